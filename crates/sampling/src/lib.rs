@@ -1,7 +1,8 @@
 //! The estimator toolbox of mcrender.
 //!
 //! Everything a Monte Carlo estimator of an integral needs, and nothing about
-//! scenes: reproducible random streams ([`rng`]), warps from the unit square to
+//! scenes: reproducible random streams ([`rng`]) and the samplers built on them
+//! ([`sampler`]: independent, stratified, Owen-scrambled Sobol), warps from the unit square to
 //! the domains of light transport together with their densities ([`warp`]),
 //! densities that carry their measure ([`pdf`]), discrete and piecewise-constant
 //! distributions ([`distribution`]), multiple-importance-sampling weights
@@ -20,6 +21,7 @@ pub mod gof;
 pub mod mis;
 pub mod pdf;
 pub mod rng;
+pub mod sampler;
 pub mod stats;
 pub mod warp;
 
@@ -27,3 +29,4 @@ pub use frame::Frame;
 pub use glam::{Vec2, Vec3};
 pub use pdf::{Area, Discrete, Pdf, SolidAngle};
 pub use rng::SampleStream;
+pub use sampler::{PixelSample, Sampler, SamplerKind};

@@ -1,0 +1,353 @@
+//! Samplers: where the numbers of one pixel sample come from — independent
+//! hashes, jittered strata over the render's samples, or Owen-scrambled Sobol
+//! points — behind one concrete type, [`PixelSample`], that integrators draw
+//! 1D and 2D values from, dimension after dimension.
+//!
+//! Every value is a pure function of `(seed, pixel, sample index, dimension)`
+//! and of the render-wide [`Sampler`] (kind and total samples per pixel), so
+//! renders are the same on any thread count, and renders of disjoint
+//! sample-index ranges merge into the render of their union.
+//!
+//! # The kinds
+//!
+//! - [`SamplerKind::Independent`]: dimension `d` is
+//!   [`SampleStream::bits_at`]`(d)` — exactly the numbers of the plain stream.
+//! - [`SamplerKind::Stratified`]: with `N` the render's samples per pixel, a 1D
+//!   request puts sample `i` in stratum `π_d(i)` of `N` equal strata and
+//!   jitters it inside: `(π_d(i) + ξ) / N`. A 2D request uses a jittered grid
+//!   of `a × b` cells, `a` the largest divisor of `N` with `a ≤ √N` and
+//!   `b = N / a`, when `b ≤ 2a` (so every power of two is exact); otherwise the
+//!   `m × m` grid, `m = ⌊√N⌋`, takes the samples with `π_d(i) < m²` and the
+//!   other `N − m²` are independent. `π_d` is a pseudo-random permutation of
+//!   `0..N` per pixel and dimension (Kensler 2013, "Correlated multi-jittered
+//!   sampling", §3), so each sample's stratum is a pure function of its index,
+//!   and each sample is marginally uniform. Sample indices `≥ N` (past the
+//!   render's total) are independent.
+//! - [`SamplerKind::Sobol`]: padded Owen-scrambled Sobol (Burley 2020,
+//!   "Practical hash-based Owen scrambling", §4; pbrt-v4's `PaddedSobolSampler`):
+//!   the aligned dimension pair `(2k, 2k + 1)` is Sobol dimensions 0 and 1 —
+//!   a (0, 2)-sequence in base 2 — Owen-scrambled and index-shuffled with a seed
+//!   `hash(seed, pixel, k)`. Every 2D request is therefore a (0, 2)-net at
+//!   power-of-two counts, pairs are decorrelated from each other, and there is
+//!   no dimension limit. Sobol_burley has 2¹⁶ samples: sample indices past it
+//!   are independent.
+//!
+//! 2D requests start at an even dimension: a request at an odd dimension
+//! skips it (one dimension of padding), for every kind, so that a pair never
+//! straddles two Sobol seeds.
+
+use glam::Vec2;
+
+use crate::rng::{SampleStream, mix64};
+
+/// The largest `f32` below 1.
+const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+/// Samples of one sobol_burley sequence.
+const SOBOL_SAMPLES: u32 = 1 << 16;
+/// Salts keeping the per-pixel, per-dimension keys of different uses apart.
+const PIXEL_SALT: u64 = 0xA076_1D64_78BD_642F;
+const SALT_1D: u64 = 0xE703_7ED1_A0B4_28DB;
+const SALT_2D: u64 = 0x8EBC_6AF0_9C88_C6E3;
+const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The closed set of samplers (the CLI and the Mitsuba loader name them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SamplerKind {
+    /// Independent uniform numbers.
+    #[default]
+    Independent,
+    /// Jittered strata over the render's samples per pixel.
+    Stratified,
+    /// Padded Owen-scrambled Sobol points.
+    Sobol,
+}
+
+impl SamplerKind {
+    /// Every sampler.
+    pub const ALL: [Self; 3] = [Self::Independent, Self::Stratified, Self::Sobol];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Independent => "independent",
+            Self::Stratified => "stratified",
+            Self::Sobol => "sobol",
+        }
+    }
+
+    /// The sampler called `name`, or an error listing the valid names.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|s| s.name()).collect();
+                format!(
+                    "unknown sampler `{name}` (expected one of {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// The render-wide sampler: its kind and the render's total samples per
+/// pixel (which the stratified sampler divides into strata; it is the same
+/// for every sample-index range of one render).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sampler {
+    kind: SamplerKind,
+    spp: u32,
+    /// The stratified 2D grid: columns and rows (`columns · rows ≤ spp`).
+    grid: (u32, u32),
+}
+
+impl Default for Sampler {
+    /// The independent sampler.
+    fn default() -> Self {
+        Self::new(SamplerKind::Independent, 1)
+    }
+}
+
+impl Sampler {
+    /// A `kind` sampler for a render of `spp` samples per pixel in total
+    /// (0 counts as 1).
+    pub fn new(kind: SamplerKind, spp: u32) -> Self {
+        let spp = spp.max(1);
+        Self {
+            kind,
+            spp,
+            grid: grid(spp),
+        }
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> SamplerKind {
+        self.kind
+    }
+
+    /// The render's total samples per pixel.
+    pub fn spp(&self) -> u32 {
+        self.spp
+    }
+
+    /// The stratified 2D grid, columns × rows.
+    pub fn grid(&self) -> (u32, u32) {
+        self.grid
+    }
+
+    /// The numbers of sample `index` of pixel `pixel` under `seed`.
+    #[inline]
+    pub fn pixel_sample(&self, seed: u64, pixel: u32, index: u32) -> PixelSample {
+        let mode = match self.kind {
+            SamplerKind::Stratified if index < self.spp => Mode::Stratified {
+                spp: self.spp,
+                grid: self.grid,
+            },
+            SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol,
+            _ => Mode::Independent,
+        };
+        PixelSample {
+            mode,
+            stream: SampleStream::new(seed, pixel, index),
+            pixel_key: mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT)),
+            index,
+        }
+    }
+}
+
+/// The 2D grid for `n` strata: `a × n/a` with `a` the largest divisor
+/// `≤ √n` when `n/a ≤ 2a`, otherwise `⌊√n⌋ × ⌊√n⌋`.
+fn grid(n: u32) -> (u32, u32) {
+    let m = n.isqrt();
+    let a = (1..=m).rev().find(|&a| n.is_multiple_of(a)).unwrap_or(1);
+    if n / a <= 2 * a { (n / a, a) } else { (m, m) }
+}
+
+/// What a [`PixelSample`] computes, resolved per sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mode {
+    Independent,
+    Stratified { spp: u32, grid: (u32, u32) },
+    Sobol,
+}
+
+/// The numbers of one pixel sample: the type every integrator draws from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelSample {
+    mode: Mode,
+    /// The independent numbers (the jitter inside strata, and the fallback).
+    stream: SampleStream,
+    /// `hash(seed, pixel)`: keys the permutations and Sobol seeds.
+    pixel_key: u64,
+    index: u32,
+}
+
+impl PixelSample {
+    /// The independent sample `index` of `pixel`: the numbers of
+    /// [`SampleStream::new`]`(seed, pixel, index)`.
+    pub fn independent(seed: u64, pixel: u32, index: u32) -> Self {
+        Sampler::default().pixel_sample(seed, pixel, index)
+    }
+
+    /// The dimension the next request starts at.
+    #[inline]
+    pub fn dimension(&self) -> u32 {
+        self.stream.dimension()
+    }
+
+    /// Jump to `dimension` (the integrators' dimension allocation does).
+    #[inline]
+    pub fn set_dimension(&mut self, dimension: u32) {
+        self.stream.set_dimension(dimension);
+    }
+
+    /// The next uniform number in `[0, 1)` (one dimension).
+    #[inline]
+    pub fn next_1d(&mut self) -> f32 {
+        let d = self.stream.dimension();
+        let jitter = self.stream.next_f32();
+        match self.mode {
+            Mode::Independent => jitter,
+            Mode::Stratified { spp, .. } => {
+                let stratum = permute(self.index, spp, self.key(d, SALT_1D));
+                ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
+            }
+            Mode::Sobol => sobol_burley::sample(self.index, d & 1, self.key(d >> 1, 0)),
+        }
+    }
+
+    /// The next point of `[0, 1)²` (an aligned pair of dimensions: an odd
+    /// dimension is skipped first).
+    #[inline]
+    pub fn next_2d(&mut self) -> Vec2 {
+        let d = self.stream.dimension().next_multiple_of(2);
+        self.stream.set_dimension(d);
+        let jitter = self.stream.next_2d();
+        match self.mode {
+            Mode::Independent => jitter,
+            Mode::Stratified {
+                spp,
+                grid: (columns, rows),
+            } => {
+                let cell = permute(self.index, spp, self.key(d, SALT_2D));
+                if cell >= columns * rows {
+                    return jitter;
+                }
+                let (x, y) = (cell % columns, cell / columns);
+                let u = (x as f32 + jitter.x) / columns as f32;
+                let v = (y as f32 + jitter.y) / rows as f32;
+                Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
+            }
+            Mode::Sobol => {
+                let seed = self.key(d >> 1, 0);
+                Vec2::new(
+                    sobol_burley::sample(self.index, 0, seed),
+                    sobol_burley::sample(self.index, 1, seed),
+                )
+            }
+        }
+    }
+
+    /// A 32-bit key of this pixel, `dimension` and `salt`.
+    #[inline]
+    fn key(&self, dimension: u32, salt: u64) -> u32 {
+        let k = self.pixel_key ^ salt ^ (dimension as u64 + 1).wrapping_mul(GOLDEN_GAMMA);
+        (mix64(k) >> 32) as u32
+    }
+}
+
+/// A pseudo-random permutation of `0..n` chosen by `seed`, applied to `i < n`
+/// (Kensler 2013, listing 3: a hash that is a bijection on the enclosing power
+/// of two, cycle-walked back into `0..n`).
+pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
+    debug_assert!(i < n);
+    let p = seed;
+    let mut w = n - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170_893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929_eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935_fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dc_b303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e50_1cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860_a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < n {
+            break;
+        }
+    }
+    ((i as u64 + p as u64) % n as u64) as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for kind in SamplerKind::ALL {
+            assert_eq!(SamplerKind::parse(kind.name()), Ok(kind));
+        }
+        assert!(SamplerKind::parse("halton").unwrap_err().contains("sobol"));
+    }
+
+    #[test]
+    fn independent_is_the_plain_stream() {
+        let mut a = PixelSample::independent(5, 17, 3);
+        let mut b = SampleStream::new(5, 17, 3);
+        assert_eq!(a.next_1d(), b.next_f32());
+        assert_eq!(a.next_1d(), b.next_f32());
+        assert_eq!(a.next_2d(), b.next_2d());
+    }
+
+    #[test]
+    fn grids() {
+        assert_eq!(grid(1), (1, 1));
+        assert_eq!(grid(2), (2, 1));
+        assert_eq!(grid(8), (4, 2));
+        assert_eq!(grid(64), (8, 8));
+        assert_eq!(grid(12), (4, 3));
+        assert_eq!(grid(7), (2, 2));
+        assert_eq!(grid(22), (4, 4));
+    }
+
+    #[test]
+    fn permute_is_a_permutation() {
+        for n in [1, 2, 3, 7, 64, 100, 1000] {
+            for seed in [0, 1, 0xDEAD_BEEF] {
+                let mut seen = vec![false; n as usize];
+                for i in 0..n {
+                    let j = permute(i, n, seed) as usize;
+                    assert!(!seen[j], "n {n} seed {seed}: {j} twice");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_d_requests_are_aligned() {
+        let mut s = Sampler::new(SamplerKind::Sobol, 16).pixel_sample(1, 2, 3);
+        s.next_1d();
+        let u = s.next_2d();
+        assert_eq!(s.dimension(), 4);
+        let mut t = Sampler::new(SamplerKind::Sobol, 16).pixel_sample(1, 2, 3);
+        t.set_dimension(2);
+        assert_eq!(t.next_2d(), u);
+    }
+}
