@@ -18,6 +18,7 @@ use render::renderer::{self, RenderSettings};
 use render::scene::{FilterDescription, IntegratorKind};
 use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
+use sampling::{Sampler, SamplerKind};
 
 use crate::SceneArgs;
 use crate::output::check_output;
@@ -41,6 +42,9 @@ pub struct RenderArgs {
     /// Seed of every random stream.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     seed: u64,
+    /// Sampler: independent, stratified or sobol (default: the scene's, else independent).
+    #[arg(long, value_parser = SamplerKind::parse)]
+    sampler: Option<SamplerKind>,
     /// Worker threads, 1 to 1024 (default: all cores). The image does not depend on it.
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
@@ -301,6 +305,9 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     if let Some(kind) = args.integrator {
         scene.integrator.kind = kind.into();
     }
+    if let Some(sampler) = args.sampler {
+        scene.sampler = sampler;
+    }
     if args.direct.strategy.is_some() && args.integrator.is_none() {
         scene.integrator.kind = IntegratorKind::Direct;
     }
@@ -352,6 +359,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         spp: scene.spp,
         first_sample: 0,
         seed: args.seed,
+        sampler: Sampler::new(scene.sampler, scene.spp),
         time_limit,
     };
     let outcome = pool.install(|| {
@@ -400,6 +408,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "spp": outcome.spp_done,
             "spp_requested": scene.spp,
             "seed": args.seed,
+            "sampler": scene.sampler.name(),
             "threads": pool.current_num_threads(),
             "integrator": format!("{:?}", integrator),
             "seconds": { "load": load_seconds, "bvh_build": build_seconds, "render": render_seconds },

@@ -3,8 +3,9 @@
 //! thread count (see the determinism contract of [`crate::film`]).
 //!
 //! Sample `i` of pixel `(x, y)` draws its random numbers from
-//! `SampleStream::new(seed, y·width + x, i)`: dimensions 0–1 jitter the film
-//! position inside the pixel (box filter), the integrator uses the rest.
+//! `sampler.pixel_sample(seed, y·width + x, i)`: dimensions 0–1 jitter the
+//! film position inside the pixel (box filter), the integrator uses the rest
+//! (`integrator::dimensions`).
 //! Between passes the loop checks the time budget and the cancel flag; a pass
 //! cut short by cancellation is discarded, so the film only ever holds whole
 //! passes.
@@ -14,10 +15,10 @@ use std::time::{Duration, Instant};
 
 use glam::Vec2;
 use rayon::prelude::*;
-use sampling::SampleStream;
+use sampling::Sampler;
 
 use crate::film::{Film, FilmTile, TileRect};
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, dimensions};
 use crate::world::World;
 
 /// Tile edge in pixels: small enough to balance two cores on a 256² film,
@@ -34,6 +35,9 @@ pub struct RenderSettings {
     pub first_sample: u32,
     /// The seed of every random stream.
     pub seed: u64,
+    /// Where the numbers come from; built for the whole render's spp, which
+    /// stays the same for every `first_sample` range of it.
+    pub sampler: Sampler,
     /// Stop at the first pass boundary after this much time.
     pub time_limit: Option<Duration>,
 }
@@ -88,7 +92,7 @@ pub fn render(
                 return;
             }
             tile.reset(rect);
-            let tile_rays = render_tile(world, integrator, tile, rect, width, settings.seed, index);
+            let tile_rays = render_tile(world, integrator, tile, rect, width, settings, index);
             pass_rays.fetch_add(tile_rays, Ordering::Relaxed);
         });
         if cancel.load(Ordering::Relaxed) {
@@ -126,17 +130,19 @@ fn render_tile(
     tile: &mut FilmTile,
     rect: TileRect,
     width: u32,
-    seed: u64,
+    settings: &RenderSettings,
     index: u32,
 ) -> u64 {
     let mut rays = 0u64;
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
-            let mut stream = SampleStream::new(seed, y * width + x, index);
-            let film_point = Vec2::new(x as f32, y as f32) + stream.next_2d();
+            let mut sample = settings
+                .sampler
+                .pixel_sample(settings.seed, y * width + x, index);
+            let film_point = Vec2::new(x as f32, y as f32) + dimensions::film_jitter(&mut sample);
             let ray = world.camera.generate_ray(film_point);
             let estimate =
-                integrator.radiance(world, ray.origin, ray.direction, ray.t_max, &mut stream);
+                integrator.radiance(world, ray.origin, ray.direction, ray.t_max, &mut sample);
             rays += estimate.rays as u64;
             tile.add_sample(x, y, estimate.radiance);
         }

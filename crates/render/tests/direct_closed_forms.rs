@@ -44,8 +44,8 @@ use render::scene::{
     SceneDescription, ShapeDescription, TriangleMesh,
 };
 use render::world::{LightPick, World};
-use sampling::SampleStream;
 use sampling::mis::Heuristic;
+use sampling::{SampleStream, Sampler, SamplerKind};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
 /// Film side in pixels: one 16 × 16 tile.
@@ -169,6 +169,7 @@ impl Builder {
                 filter: FilterDescription::Box,
             },
             spp: 1,
+            sampler: sampling::SamplerKind::Independent,
             integrator: IntegratorDescription {
                 kind: IntegratorKind::Direct,
                 ..Default::default()
@@ -336,6 +337,8 @@ struct Case {
 struct Config {
     label: String,
     settings: DirectSettings,
+    /// Where the render's numbers come from.
+    sampler: SamplerKind,
     /// Multiplier of the case's sample count (the naive strategies need more).
     cost: u32,
 }
@@ -375,8 +378,21 @@ fn config(
             heuristic,
             hide_emitters: false,
         },
+        sampler: SamplerKind::Independent,
         cost,
     }
+}
+
+/// `configs` rendered with `sampler`.
+fn with_sampler(configs: Vec<Config>, sampler: SamplerKind) -> Vec<Config> {
+    configs
+        .into_iter()
+        .map(|mut c| {
+            c.label += &format!(" [{}]", sampler.name());
+            c.sampler = sampler;
+            c
+        })
+        .collect()
 }
 
 /// The same configuration with `lights` light and `bsdfs` direction samples
@@ -432,15 +448,18 @@ fn every_allocation() -> Vec<Config> {
 fn render_film(
     scene: &SceneDescription,
     settings: DirectSettings,
+    sampler: SamplerKind,
     samples: u32,
     seed: u64,
 ) -> Film {
     let world = World::build(scene).expect("the scene builds");
     let pixels = scene.film.width * scene.film.height;
+    let spp = samples.div_ceil(pixels);
     let render_settings = RenderSettings {
-        spp: samples.div_ceil(pixels),
+        spp,
         first_sample: 0,
         seed,
+        sampler: Sampler::new(sampler, spp),
         time_limit: None,
     };
     let cancel = AtomicBool::new(false);
@@ -547,7 +566,13 @@ fn check(title: &str, cases: &[Case], configs: &[Config]) {
         .enumerate()
         .map(|(i, &(case, config))| {
             let samples = case.samples * config.cost;
-            let film = render_film(&case.scene, config.settings, samples, 1000 + i as u64);
+            let film = render_film(
+                &case.scene,
+                config.settings,
+                config.sampler,
+                samples,
+                1000 + i as u64,
+            );
             let stats = pooled(&film);
             let expected = if config.settings.strategy.samples_lights() {
                 case.expected
@@ -709,6 +734,35 @@ fn polygon_lights_match_lamberts_formula_for_every_strategy() {
     check(title, &polygon_cases(), &every_strategy());
 }
 
+/// The estimators stay unbiased under the stratified and Sobol samplers: a
+/// representative subset (every case; cosine, BSDF, both light strategies and
+/// MIS; and MIS with 2 + 3 samples, which spreads its samples over several
+/// dimension blocks). The film's standard error assumes independent samples;
+/// within a stratified or Sobol pixel they are negatively correlated, so it
+/// overestimates the true error and the test is conservative for them.
+#[test]
+fn closed_forms_hold_under_every_sampler() {
+    let light = (LightAllocation::Total, LightPick::Power);
+    let mut subset: Vec<Config> = [
+        Strategy::Cosine,
+        Strategy::Bsdf,
+        Strategy::LightArea,
+        Strategy::LightSolidAngle,
+        Strategy::Mis,
+    ]
+    .into_iter()
+    .map(|s| config(s, Heuristic::POWER, light.0, light.1))
+    .collect();
+    let c = config(Strategy::Mis, Heuristic::POWER, light.0, LightPick::Uniform);
+    subset.push(with_counts(c, 2, 3));
+    let mut cases = sphere_cases();
+    cases.extend(polygon_cases());
+    for sampler in [SamplerKind::Stratified, SamplerKind::Sobol] {
+        let title = format!("sphere and polygon lights, {} sampler", sampler.name());
+        check(&title, &cases, &with_sampler(subset.clone(), sampler));
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 3. Furnace
 
@@ -752,7 +806,7 @@ fn furnace_shows_albedo_times_environment_at_every_pixel() {
     let failures: Vec<String> = configs
         .par_iter()
         .flat_map_iter(|config| {
-            let film = render_film(&case.scene, config.settings, 1 << 16, 7);
+            let film = render_film(&case.scene, config.settings, config.sampler, 1 << 16, 7);
             let mut failures = Vec::new();
             for (x, y) in (0..FILM).flat_map(|y| (0..FILM).map(move |x| (x, y))) {
                 let p = film.pixel(x, y);
@@ -880,6 +934,7 @@ fn estimated_standard_errors_match_the_spread_of_independent_renders() {
                 pooled(&render_film(
                     &case.scene,
                     c.settings,
+                    c.sampler,
                     1 << 14,
                     50_000 + seed,
                 ))
@@ -923,7 +978,13 @@ fn cone_sampling_has_the_lowest_variance_on_a_small_sphere() {
     let variance = |strategy| {
         let light = (LightAllocation::Total, LightPick::Power);
         let c = config(strategy, Heuristic::POWER, light.0, light.1);
-        let s = pooled(&render_film(&case.scene, c.settings, 1 << 16, 99));
+        let s = pooled(&render_film(
+            &case.scene,
+            c.settings,
+            c.sampler,
+            1 << 16,
+            99,
+        ));
         s.variance_of_mean().y * s.count as f64
     };
     let [cone, area, hemisphere] = [

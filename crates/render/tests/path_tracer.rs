@@ -85,8 +85,9 @@ use render::scene::{
     ShapeDescription,
 };
 use render::world::{LightPick, World};
+use sampling::{Sampler, SamplerKind};
 
-use common::{ZTest, cornell, image_mean_and_se, reference, render_with, sidak_z};
+use common::{ZTest, cornell, image_mean_and_se, reference, render_sampled, render_with, sidak_z};
 
 // ---------------------------------------------------------------------------
 // 1. Furnaces
@@ -142,6 +143,7 @@ fn scene(
             filter: FilterDescription::Box,
         },
         spp: 1,
+        sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription::default(),
         materials: vec![material],
         shapes: vec![sphere],
@@ -271,16 +273,17 @@ fn check_furnace(
     world: &World,
     settings: PathSettings,
     expected: DVec3,
-    spp: u32,
+    (spp, sampler): (u32, SamplerKind),
     seed: u64,
 ) -> Result<String, String> {
-    let film = render_with(
+    let film = render_sampled(
         world,
         &Integrator::Path(settings),
         (scene.film.width, scene.film.height),
         spp,
         0,
         seed,
+        Sampler::new(sampler, spp),
     );
     let mut failures = Vec::new();
     if film.rejected_samples() != 0 {
@@ -327,8 +330,9 @@ fn check_furnace(
         }
     }
     let line = format!(
-        "{:<55} mean {:.5} {:.5} {:.5} (expected {:.5} {:.5} {:.5}), SE {:.1e}, z {:+.2} {:+.2} {:+.2}; pixels: {pixels}",
+        "{:<55} {} mean {:.5} {:.5} {:.5} (expected {:.5} {:.5} {:.5}), SE {:.1e}, z {:+.2} {:+.2} {:+.2}; pixels: {pixels}",
         describe(&settings),
+        sampler.name(),
         mean.x,
         mean.y,
         mean.z,
@@ -347,14 +351,21 @@ fn check_furnace(
     }
 }
 
-/// Run the furnace cases in parallel, print every line, fail on any failure.
-fn run_furnace(title: &str, scene: &SceneDescription, cases: Vec<(PathSettings, DVec3, u32)>) {
+/// Run the furnace cases in parallel with `sampler`, print every line, fail
+/// on any failure.
+fn run_furnace(
+    title: &str,
+    scene: &SceneDescription,
+    sampler: SamplerKind,
+    cases: Vec<(PathSettings, DVec3, u32)>,
+) {
     let world = World::build(scene).expect("the furnace builds");
     let results: Vec<Result<String, String>> = cases
         .par_iter()
         .enumerate()
         .map(|(i, &(settings, expected, spp))| {
-            check_furnace(scene, &world, settings, expected, spp, 1000 + i as u64)
+            let seed = 1000 + i as u64;
+            check_furnace(scene, &world, settings, expected, (spp, sampler), seed)
         })
         .collect();
     println!("{title}:");
@@ -399,7 +410,8 @@ fn closed_furnace_is_exactly_one_with_all_bounces() {
     for settings in furnace_settings(2, 5).into_iter().filter(|s| s.nee) {
         cases.push((settings, DVec3::splat(closed_expected(2)), 512));
     }
-    run_furnace("closed furnace (expected 1)", &scene, cases);
+    let title = "closed furnace (expected 1)";
+    run_furnace(title, &scene, SamplerKind::Independent, cases);
 }
 
 #[test]
@@ -412,7 +424,45 @@ fn convex_furnace_shows_albedo_times_environment() {
         .chain(furnace_settings(3, 5))
         .map(|s| (s, expected, 256))
         .collect();
-    run_furnace("convex furnace (expected ρL)", &scene, cases);
+    let title = "convex furnace (expected ρL)";
+    run_furnace(title, &scene, SamplerKind::Independent, cases);
+}
+
+/// Unbiasedness under the stratified and Sobol samplers, on a representative
+/// subset: the closed furnace unbounded (roulette from 2 segments, so every
+/// vertex's block is used) and at depth 2, the convex furnace at depth 3, BSDF
+/// bounces with and without NEE. The per-pixel standard errors assume
+/// independent samples: under these samplers they overestimate the error, so
+/// the test is conservative for them.
+#[test]
+fn furnaces_hold_under_every_sampler() {
+    let bsdf = |s: &PathSettings| s.bounce == DirectionSampler::Bsdf;
+    let closed = closed_furnace();
+    let convex = convex_furnace();
+    let convex_expected = Vec3::from_array(CONVEX_ALBEDO).as_dvec3()
+        * Vec3::from_array(CONVEX_ENVIRONMENT).as_dvec3();
+    for sampler in [SamplerKind::Stratified, SamplerKind::Sobol] {
+        let cases = furnace_settings(-1, 2)
+            .into_iter()
+            .filter(bsdf)
+            .map(|s| (s, DVec3::splat(closed_expected(-1)), 256))
+            .chain(
+                furnace_settings(2, 5)
+                    .into_iter()
+                    .filter(|s| bsdf(s) && s.nee)
+                    .map(|s| (s, DVec3::splat(closed_expected(2)), 256)),
+            )
+            .collect();
+        let title = format!("closed furnace (expected 1), {} sampler", sampler.name());
+        run_furnace(&title, &closed, sampler, cases);
+        let cases = furnace_settings(3, 5)
+            .into_iter()
+            .filter(bsdf)
+            .map(|s| (s, convex_expected, 128))
+            .collect();
+        let title = format!("convex furnace (expected ρL), {} sampler", sampler.name());
+        run_furnace(&title, &convex, sampler, cases);
+    }
 }
 
 // ---------------------------------------------------------------------------

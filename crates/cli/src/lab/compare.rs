@@ -1,5 +1,6 @@
-//! `mcrender compare`: render several direct-lighting strategies of one scene
-//! with the same seeds and budget (equal spp or equal time), measure each
+//! `mcrender compare`: render several direct-lighting strategies of one scene,
+//! each with one or several samplers (`--samplers`), with the same seeds and
+//! budget (equal spp or equal time), measure each
 //! against one reference, and write the images, error heat maps on a shared
 //! scale, the side-by-side grid, the convergence plot, the table (CSV,
 //! Markdown, JSON) and a self-contained HTML report.
@@ -12,6 +13,7 @@ use clap::Args;
 use render::image_io::Image;
 use render::integrator::Strategy;
 use render::metrics;
+use sampling::SamplerKind;
 use serde_json::json;
 
 use super::colormap::LogScale;
@@ -22,7 +24,8 @@ use super::plots::{Measure, Series, slope, write_convergence};
 use super::report::{Figure, Report};
 use super::table::{self, Row};
 use super::{
-    LabArgs, Progressive, Reference, ReferenceSource, Session, preview_scale, write_exr_and_png,
+    LabArgs, Progressive, Reference, ReferenceSource, Session, Technique, preview_scale,
+    write_exr_and_png,
 };
 use crate::SceneArgs;
 
@@ -34,6 +37,10 @@ pub struct CompareArgs {
     /// Strategies to compare, comma-separated (default: all of them).
     #[arg(long, value_delimiter = ',', value_parser = Strategy::parse, value_name = "S,S,…")]
     strategies: Vec<Strategy>,
+    /// Samplers to compare, comma-separated: every strategy is rendered with
+    /// each, named `strategy+sampler` (default: independent, names unchanged).
+    #[arg(long, value_delimiter = ',', value_parser = SamplerKind::parse, value_name = "S,S,…")]
+    samplers: Vec<SamplerKind>,
     /// Equal samples: every strategy renders N spp (default: the scene's spp).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     spp: Option<u32>,
@@ -47,9 +54,9 @@ pub struct CompareArgs {
     exposure: f32,
 }
 
-/// One strategy's render and its measurements.
+/// One technique's render and its measurements.
 struct Outcome {
-    strategy: Strategy,
+    technique: Technique,
     render: Progressive,
     image: Image,
     errors: Vec<f64>,
@@ -68,6 +75,16 @@ pub fn strategies(list: &[Strategy]) -> Result<Vec<Strategy>> {
     Ok(list.to_vec())
 }
 
+/// The samplers asked for, checked for duplicates (empty: the default).
+fn samplers(list: &[SamplerKind]) -> Result<&[SamplerKind]> {
+    for (i, s) in list.iter().enumerate() {
+        if list[..i].contains(s) {
+            bail!("--samplers: {} is listed twice", s.name());
+        }
+    }
+    Ok(list)
+}
+
 /// Run `mcrender compare`.
 pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     if !args.exposure.is_finite() {
@@ -76,22 +93,20 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let strategies = strategies(&args.strategies)?;
+    let techniques = Technique::product(&strategies(&args.strategies)?, samplers(&args.samplers)?);
     let session = args.lab.start(&args.scene, args.spp, args.time)?;
     let mut outcomes = Vec::new();
-    for &strategy in &strategies {
-        let render = session.render(strategy)?;
+    for technique in techniques {
+        let render = session.render(&technique)?;
         let image = render.film.mean_image();
         let errors = metrics::rel_mse_map(&image, &session.reference.image)
             .context("internal error: cannot compare with the reference")?;
         eprintln!(
             "mcrender: {}: {} spp in {:.2} s",
-            strategy.name(),
-            render.spp,
-            render.seconds
+            technique.name, render.spp, render.seconds
         );
         outcomes.push(Outcome {
-            strategy,
+            technique,
             render,
             image,
             errors,
@@ -123,7 +138,7 @@ fn rows(outcomes: &[Outcome]) -> Vec<Row> {
                 .unwrap_or_default();
             let variance = o.render.film.variance_of_mean_image().mean();
             Row::new(
-                o.strategy.name(),
+                &o.technique.name,
                 o.render.spp,
                 o.render.seconds,
                 o.render.rays,
@@ -176,7 +191,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
     }
     let mut figures = Vec::new();
     for outcome in outcomes {
-        let name = outcome.strategy.name();
+        let name = outcome.technique.name.as_str();
         write_exr_and_png(dir, name, &outcome.image, args.exposure)?;
         let picture = heatmap(
             &outcome.errors,
@@ -239,7 +254,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
     let series: Vec<Series<'_>> = outcomes
         .iter()
         .map(|o| Series {
-            name: o.strategy.name(),
+            name: &o.technique.name,
             snapshots: &o.render.snapshots,
         })
         .collect();
@@ -291,7 +306,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
                 "strategies".into(),
                 outcomes
                     .iter()
-                    .map(|o| o.strategy.name())
+                    .map(|o| o.technique.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", "),
             ),

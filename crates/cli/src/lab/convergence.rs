@@ -7,11 +7,12 @@ use std::process::ExitCode;
 use anyhow::{Result, bail};
 use clap::Args;
 use render::integrator::Strategy;
+use sampling::SamplerKind;
 use serde_json::{Value, json};
 
 use super::compare::{reference_json, write_text};
 use super::plots::{Measure, Series, slope, write_convergence};
-use super::{LabArgs, ReferenceSource, Snapshot, write_exr_and_png};
+use super::{LabArgs, ReferenceSource, Snapshot, Technique, write_exr_and_png};
 use crate::SceneArgs;
 
 /// Options of `mcrender convergence`.
@@ -22,6 +23,9 @@ pub struct ConvergenceArgs {
     /// The direct-lighting strategy.
     #[arg(long, value_parser = Strategy::parse)]
     strategy: Strategy,
+    /// The sampler (default: independent); when given, the series is named `strategy+sampler`.
+    #[arg(long, value_parser = SamplerKind::parse)]
+    sampler: Option<SamplerKind>,
     /// The last samples-per-pixel count (the series is 1, 2, 4, … and this).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     max_spp: u32,
@@ -65,10 +69,15 @@ pub fn run(args: &ConvergenceArgs) -> Result<ExitCode> {
         bail!("--max-spp must be at least 1");
     }
     let session = args.lab.start(&args.scene, Some(args.max_spp), None)?;
-    let render = session.render(args.strategy)?;
+    let technique = Technique::new(
+        args.strategy,
+        args.sampler.unwrap_or_default(),
+        args.sampler.is_some(),
+    );
+    let render = session.render(&technique)?;
     let (scene, reference) = (&session.scene, &session.reference);
     let dir = &args.lab.out;
-    let name = args.strategy.name();
+    let name = technique.name.as_str();
     write_exr_and_png(dir, name, &render.film.mean_image(), 0.0)?;
     if let ReferenceSource::Rendered { .. } = reference.source {
         write_exr_and_png(dir, "reference", &reference.image, 0.0)?;
@@ -93,7 +102,8 @@ pub fn run(args: &ConvergenceArgs) -> Result<ExitCode> {
         "width": scene.width,
         "height": scene.height,
         "seed": args.lab.seed,
-        "strategy": name,
+        "strategy": args.strategy.name(),
+        "sampler": technique.sampler.name(),
         "reference": reference_json(reference),
         "reference_note": reference.describe(),
         "series": series_json(&render.snapshots),

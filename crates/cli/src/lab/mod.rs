@@ -38,6 +38,7 @@ use render::metrics::{self, ErrorMetrics};
 use render::renderer::{self, RenderSettings};
 use render::scene::IntegratorKind;
 use render::world::World;
+use sampling::{Sampler, SamplerKind};
 
 use crate::SceneArgs;
 use crate::output::create_output_dir;
@@ -98,6 +99,50 @@ impl LabArgs {
     }
 }
 
+/// What the lab renders and compares: a strategy with a sampler, under a name
+/// (the strategy's, or `strategy+sampler` when samplers are compared).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Technique {
+    /// The direct-lighting strategy.
+    pub strategy: Strategy,
+    /// Where its numbers come from.
+    pub sampler: SamplerKind,
+    /// The name in tables, plots and file names.
+    pub name: String,
+}
+
+impl Technique {
+    /// `strategy` with `sampler`, named after the strategy alone, or after
+    /// both when `show_sampler`.
+    pub fn new(strategy: Strategy, sampler: SamplerKind, show_sampler: bool) -> Self {
+        let name = if show_sampler {
+            format!("{}+{}", strategy.name(), sampler.name())
+        } else {
+            strategy.name().to_owned()
+        };
+        Self {
+            strategy,
+            sampler,
+            name,
+        }
+    }
+
+    /// Every strategy of `strategies` with every sampler of `samplers` (the
+    /// independent one when empty), samplers named when any is given.
+    pub fn product(strategies: &[Strategy], samplers: &[SamplerKind]) -> Vec<Self> {
+        let show = !samplers.is_empty();
+        let samplers = if show {
+            samplers
+        } else {
+            &[SamplerKind::Independent]
+        };
+        strategies
+            .iter()
+            .flat_map(|&s| samplers.iter().map(move |&k| Self::new(s, k, show)))
+            .collect()
+    }
+}
+
 /// A loaded scene, its budget and reference: renders of strategies to compare.
 pub struct Session {
     /// The scene.
@@ -113,13 +158,13 @@ pub struct Session {
 }
 
 impl Session {
-    /// Renders `strategy` within the budget, measured against the reference
+    /// Renders `technique` within the budget, measured against the reference
     /// at every snapshot (warning first if it cannot see the point lights).
-    pub fn render(&self, strategy: Strategy) -> Result<Progressive> {
-        self.scene.warn_about_unseen_lights(strategy);
+    pub fn render(&self, technique: &Technique) -> Result<Progressive> {
+        self.scene.warn_about_unseen_lights(technique.strategy);
         render_progressive(
             &self.scene,
-            strategy,
+            technique,
             self.seed,
             self.budget,
             Some(&self.reference.image),
@@ -265,18 +310,20 @@ pub struct Progressive {
     pub snapshots: Vec<Snapshot>,
 }
 
-/// Renders `strategy` within `budget` as renders of samples `[0, 1)`,
+/// Renders `technique` within `budget` as renders of samples `[0, 1)`,
 /// `[1, 2)`, `[2, 4)`, … merged into one film, measuring the mean against
-/// `reference` (if given) after each.
+/// `reference` (if given) after each. The sampler is built for the budget's
+/// spp (a stratified render is fully stratified only at its last snapshot).
 pub fn render_progressive(
     scene: &LabScene,
-    strategy: Strategy,
+    technique: &Technique,
     seed: u64,
     budget: Budget,
     reference: Option<&Image>,
     cancel: &AtomicBool,
 ) -> Result<Progressive> {
-    let integrator = scene.integrator(strategy);
+    let integrator = scene.integrator(technique.strategy);
+    let sampler = Sampler::new(technique.sampler, budget.spp);
     let mut film = Film::new(scene.width, scene.height);
     let (mut spp, mut seconds, mut rays) = (0u32, 0.0f64, 0u64);
     let mut snapshots = Vec::new();
@@ -297,6 +344,7 @@ pub fn render_progressive(
             spp: end - spp,
             first_sample: spp,
             seed,
+            sampler,
             time_limit,
         };
         let outcome = scene.pool.install(|| {
@@ -311,7 +359,7 @@ pub fn render_progressive(
             )
         });
         if outcome.cancelled {
-            bail!("interrupted while rendering {}", strategy.name());
+            bail!("interrupted while rendering {}", technique.name);
         }
         film.merge(&outcome.film)
             .context("internal error: film sizes differ")?;
@@ -431,7 +479,8 @@ pub fn reference(
         REFERENCE_STRATEGY.name(),
         REFERENCE_FACTOR
     );
-    let render = render_progressive(scene, REFERENCE_STRATEGY, seed, budget, None, cancel)?;
+    let technique = Technique::new(REFERENCE_STRATEGY, SamplerKind::Independent, false);
+    let render = render_progressive(scene, &technique, seed, budget, None, cancel)?;
     Ok(Reference {
         image: render.film.mean_image(),
         source: ReferenceSource::Rendered {

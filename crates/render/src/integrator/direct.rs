@@ -16,15 +16,18 @@
 //!
 //! Several lights: `per-light` sums N samples of every light; `total` draws N
 //! lights from a discrete distribution (uniform, ∝ power or ∝ area) and divides
-//! by the probability of the pick. Emitters seen by the camera count as in
+//! by the probability of the pick. Light sample k (of all lights in turn with
+//! `per-light`) and direction sample k draw from dimension block k
+//! (`integrator::dimensions`). Emitters seen by the camera count as in
 //! Mitsuba unless hidden.
 
 use glam::Vec3;
-use sampling::SampleStream;
+use sampling::PixelSample;
 use sampling::mis::{Heuristic, Technique};
 use sampling::pdf::{Pdf, SolidAngle};
 
 use super::Estimate;
+use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use crate::light::LightSampling;
 use crate::scene::Rgb;
@@ -156,7 +159,7 @@ pub fn radiance(
     origin: Vec3,
     direction: Vec3,
     t_max: f32,
-    stream: &mut SampleStream,
+    sample: &mut PixelSample,
 ) -> Estimate {
     let mut estimate = Estimate {
         radiance: Rgb::ZERO,
@@ -184,7 +187,7 @@ pub fn radiance(
         _ => None,
     };
     if let Some(sampling) = light_sampling {
-        estimate.radiance += vertex.light_estimate(sampling, stream, &mut estimate.rays);
+        estimate.radiance += vertex.light_estimate(sampling, sample, &mut estimate.rays);
     }
     let sampler = if vertex.mis {
         Some(DirectionSampler::Bsdf)
@@ -192,7 +195,7 @@ pub fn radiance(
         settings.strategy.direction_sampler()
     };
     if let Some(sampler) = sampler {
-        estimate.radiance += vertex.direction_estimate(sampler, stream, &mut estimate.rays);
+        estimate.radiance += vertex.direction_estimate(sampler, sample, &mut estimate.rays);
     }
     estimate
 }
@@ -212,7 +215,7 @@ impl Vertex<'_> {
     fn light_estimate(
         &self,
         sampling: LightSampling,
-        stream: &mut SampleStream,
+        sample: &mut PixelSample,
         rays: &mut u32,
     ) -> Rgb {
         let &Self {
@@ -233,8 +236,7 @@ impl Vertex<'_> {
             LightAllocation::Total => n,
         };
         for k in 0..rounds {
-            let u_pick = stream.next_f32();
-            let u = stream.next_2d();
+            let (u_pick, u) = dimensions::light(sample, k);
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
                 LightAllocation::Total => match world.pick_light_with(settings.pick, u_pick) {
@@ -281,7 +283,7 @@ impl Vertex<'_> {
     fn direction_estimate(
         &self,
         sampler: DirectionSampler,
-        stream: &mut SampleStream,
+        sample: &mut PixelSample,
         rays: &mut u32,
     ) -> Rgb {
         let &Self {
@@ -296,9 +298,8 @@ impl Vertex<'_> {
             return Rgb::ZERO;
         }
         let mut sum = Rgb::ZERO;
-        for _ in 0..n {
-            let u_lobe = stream.next_f32();
-            let u = stream.next_2d();
+        for k in 0..n {
+            let (u_lobe, u) = dimensions::direction(sample, k);
             let Some((wi_local, pdf)) = sampler.sample(shading, u_lobe, u) else {
                 continue;
             };

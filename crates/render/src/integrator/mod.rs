@@ -2,6 +2,7 @@
 //! A closed set, dispatched by `match`.
 
 mod debug;
+pub mod dimensions;
 mod direct;
 mod directions;
 mod path;
@@ -11,7 +12,7 @@ pub use directions::DirectionSampler;
 pub use path::PathSettings;
 
 use glam::Vec3;
-use sampling::SampleStream;
+use sampling::PixelSample;
 
 use crate::scene::{IntegratorDescription, IntegratorKind, Rgb};
 use crate::world::World;
@@ -71,21 +72,21 @@ impl Integrator {
     }
 
     /// Estimate the radiance along the camera ray `origin + t·direction`,
-    /// `t < t_max`, drawing random numbers from `stream`.
+    /// `t < t_max`, drawing random numbers from `sample`.
     pub fn radiance(
         &self,
         world: &World,
         origin: Vec3,
         direction: Vec3,
         t_max: f32,
-        stream: &mut SampleStream,
+        sample: &mut PixelSample,
     ) -> Estimate {
         match self {
             Self::Direct(settings) => {
-                direct::radiance(settings, world, origin, direction, t_max, stream)
+                direct::radiance(settings, world, origin, direction, t_max, sample)
             }
             Self::Path(settings) => {
-                path::radiance(settings, world, origin, direction, t_max, stream)
+                path::radiance(settings, world, origin, direction, t_max, sample)
             }
             Self::Albedo => debug::albedo(world, origin, direction, t_max),
             Self::Normals => debug::normals(world, origin, direction, t_max),

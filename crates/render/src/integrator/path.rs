@@ -18,19 +18,16 @@
 //! min(max throughput channel, 0.95) and divides by it: no bias, no clamping.
 
 use glam::Vec3;
-use sampling::SampleStream;
+use sampling::PixelSample;
 use sampling::mis::power_heuristic2;
 use sampling::pdf::{Pdf, SolidAngle};
 
 use super::Estimate;
+use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use crate::light::LightSampling;
 use crate::scene::Rgb;
 use crate::world::{LightPick, World};
-
-/// Random dimensions per path vertex: light pick 1, light point 2, lobe 1,
-/// direction 2, roulette 1. The camera uses dimensions 0 and 1.
-const DIMENSIONS_PER_VERTEX: u32 = 7;
 
 /// The parameters of the path tracer (Mitsuba's `path`, plus teaching knobs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,7 +71,7 @@ pub fn radiance(
     mut origin: Vec3,
     mut direction: Vec3,
     mut t_max: f32,
-    stream: &mut SampleStream,
+    sample: &mut PixelSample,
 ) -> Estimate {
     let max_depth = u32::try_from(settings.max_depth).unwrap_or(u32::MAX);
     let mut estimate = Estimate::default();
@@ -116,10 +113,10 @@ pub fn radiance(
         }
 
         let shading = Shading::new(world.material(&hit), &hit, -direction);
-        stream.set_dimension(2 + (segments - 1) * DIMENSIONS_PER_VERTEX);
-        let u_pick = stream.next_f32();
-        let u_light = stream.next_2d();
+        // Vertex `segments − 1` draws from its dimension block.
+        let vertex = segments - 1;
         if settings.nee {
+            let (u_pick, u_light) = dimensions::light(sample, vertex);
             estimate.radiance += throughput
                 * next_event(
                     settings,
@@ -133,8 +130,7 @@ pub fn radiance(
         }
 
         // Continue the path.
-        let u_lobe = stream.next_f32();
-        let u_dir = stream.next_2d();
+        let (u_lobe, u_dir) = dimensions::direction(sample, vertex);
         let Some((wi, pdf)) = settings.bounce.sample(&shading, u_lobe, u_dir) else {
             break;
         };
@@ -150,8 +146,8 @@ pub fn radiance(
         t_max = f32::INFINITY;
         segments += 1;
 
-        let u_roulette = stream.next_f32();
         if segments > settings.rr_depth {
+            let u_roulette = dimensions::roulette(sample, vertex);
             let survival = throughput.max_element().min(0.95);
             if u_roulette >= survival {
                 break;

@@ -82,6 +82,7 @@ pub fn cornell_box() -> SceneDescription {
             filter: FilterDescription::Box,
         },
         spp: 64,
+        sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription {
             max_depth: 2,
             ..IntegratorDescription::default()

@@ -6,6 +6,7 @@
 //! is in world space unless a field says otherwise.
 
 use glam::{Mat4, Vec3};
+use sampling::SamplerKind;
 
 /// Linear RGB (Rec. 709 primaries).
 pub type Rgb = Vec3;
@@ -21,6 +22,8 @@ pub struct SceneDescription {
     pub film: FilmDescription,
     /// Samples per pixel asked for by the scene.
     pub spp: u32,
+    /// The sampler asked for by the scene (Mitsuba's `<sampler type>`, mapped).
+    pub sampler: SamplerKind,
     /// Integrator and its parameters.
     pub integrator: IntegratorDescription,
     /// Materials, referenced by index from [`ShapeDescription::material`].

@@ -13,8 +13,9 @@
 //!   and mcrender's `<string name="strategy">`. None given: `path`.
 //! - `<sensor type="perspective">`: `fov` (39.5978°, a 50 mm lens on 36 mm
 //!   film), `fov_axis` (x), `near_clip` (0.01), `far_clip` (10⁴), `to_world`;
-//!   a nested `<sampler>` (independent, stratified, multijitter, ldsampler:
-//!   only `sample_count`, 4) and `<film type="hdrfilm">` (`width` 768,
+//!   a nested `<sampler>` (`sample_count`, 4) whose type maps to ours:
+//!   independent → independent, stratified and multijitter → stratified,
+//!   ldsampler → sobol (orthogonal and others are an error) and `<film type="hdrfilm">` (`width` 768,
 //!   `height` 576, `pixel_format` and `component_format` accepted and left to
 //!   the output writer, `<rfilter>` box or gaussian with `stddev` 0.5, the
 //!   default). No sensor: that camera at the origin looking down +z.
@@ -48,6 +49,7 @@ use std::path::Path;
 
 use glam::{Mat3, Mat4, Vec3};
 use roxmltree::{Document, Node, ParsingOptions};
+use sampling::SamplerKind;
 
 use super::description::{
     CameraDescription, EmitterDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
@@ -230,7 +232,7 @@ struct Parts {
     /// Names declared by `<default>`.
     declared: HashSet<String>,
     integrator: Option<IntegratorDescription>,
-    sensor: Option<(CameraDescription, FilmDescription, u32)>,
+    sensor: Option<(CameraDescription, FilmDescription, u32, SamplerKind)>,
     materials: Vec<MaterialDescription>,
     bsdf_ids: HashMap<String, usize>,
     default_material: Option<usize>,
@@ -240,7 +242,7 @@ struct Parts {
 
 impl Parts {
     fn into_description(self, source: &str) -> SceneDescription {
-        let (camera, film, spp) = self.sensor.unwrap_or((
+        let (camera, film, spp, sampler) = self.sensor.unwrap_or((
             CameraDescription {
                 to_world: Mat4::IDENTITY,
                 fov_degrees: DEFAULT_FOV_DEGREES,
@@ -250,12 +252,14 @@ impl Parts {
             },
             default_film(),
             4,
+            SamplerKind::Independent,
         ));
         SceneDescription {
             source: source.into(),
             camera,
             film,
             spp,
+            sampler,
             integrator: self.integrator.unwrap_or_default(),
             materials: self.materials,
             shapes: self.shapes,
@@ -731,20 +735,24 @@ impl Loader<'_> {
             far_clip: p.float(self, "far_clip")?.unwrap_or(1e4),
             to_world: p.transform(self, "to_world")?.unwrap_or(Mat4::IDENTITY),
         };
-        let spp = match p.plugin(self, "sampler")? {
-            None => 4,
+        let (spp, sampler) = match p.plugin(self, "sampler")? {
+            None => (4, SamplerKind::Independent),
             Some(mut sampler) => {
-                if !["independent", "stratified", "multijitter", "ldsampler"]
-                    .contains(&sampler.ty.as_str())
-                {
-                    return Err(self.unknown_type(
-                        &sampler,
-                        "independent, stratified, multijitter, ldsampler",
-                    ));
-                }
+                // Mitsuba's samplers, mapped to ours (docs/samplers.md).
+                let kind = match sampler.ty.as_str() {
+                    "independent" => SamplerKind::Independent,
+                    "stratified" | "multijitter" => SamplerKind::Stratified,
+                    "ldsampler" => SamplerKind::Sobol,
+                    _ => {
+                        return Err(self.unknown_type(
+                            &sampler,
+                            "independent, stratified, multijitter, ldsampler",
+                        ));
+                    }
+                };
                 let spp = sampler.int(self, "sample_count")?.unwrap_or(4);
                 sampler.finish(self)?;
-                spp
+                (spp, kind)
             }
         };
         let film = match p.plugin(self, "film")? {
@@ -752,7 +760,7 @@ impl Loader<'_> {
             Some(film) => self.film(film)?,
         };
         p.finish(self)?;
-        self.scene.sensor = Some((camera, film, spp));
+        self.scene.sensor = Some((camera, film, spp, sampler));
         Ok(())
     }
 

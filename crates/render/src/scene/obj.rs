@@ -153,6 +153,7 @@ pub fn load_scene(
             filter: FilterDescription::Box,
         },
         spp: 64,
+        sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription::default(),
         materials,
         shapes,

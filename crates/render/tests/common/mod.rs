@@ -19,6 +19,7 @@ use render::load::load_scene;
 use render::renderer::{RenderSettings, render};
 use render::scene::{IntegratorDescription, IntegratorKind, SceneDescription};
 use render::world::World;
+use sampling::{Sampler, SamplerKind};
 
 /// The built-in Cornell box (Mitsuba's `mi.cornell_box()`, 256², box filter).
 pub fn cornell() -> SceneDescription {
@@ -32,15 +33,30 @@ pub fn cornell() -> SceneDescription {
 pub fn render_with(
     world: &World,
     integrator: &Integrator,
+    size: (u32, u32),
+    spp: u32,
+    first_sample: u32,
+    seed: u64,
+) -> Film {
+    let sampler = Sampler::new(SamplerKind::Independent, first_sample + spp);
+    render_sampled(world, integrator, size, spp, first_sample, seed, sampler)
+}
+
+/// [`render_with`] with the numbers of `sampler`.
+pub fn render_sampled(
+    world: &World,
+    integrator: &Integrator,
     (width, height): (u32, u32),
     spp: u32,
     first_sample: u32,
     seed: u64,
+    sampler: Sampler,
 ) -> Film {
     let settings = RenderSettings {
         spp,
         first_sample,
         seed,
+        sampler,
         time_limit: None,
     };
     let cancel = AtomicBool::new(false);

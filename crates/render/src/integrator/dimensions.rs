@@ -1,0 +1,70 @@
+//! The dimension allocation every integrator follows: which dimensions of a
+//! pixel sample feed which decision (docs/samplers.md).
+//!
+//! ```text
+//! dims 0–1                film jitter (camera, 2D)
+//! block k = 2 + 8k:       +0 light pick   (1D)   +1 lobe choice (1D)
+//!                         +2 light point  (2D)   +4 direction   (2D)
+//!                         +6 roulette     (1D)   +7 padding
+//! ```
+//!
+//! The path tracer gives block `k` to path vertex `k` (the camera ray's hit is
+//! vertex 0). The direct integrator gives block `k` to its `k`-th light sample
+//! (pick and point) and to its `k`-th direction sample (lobe and direction),
+//! so with one sample of each it draws exactly what the path tracer's first
+//! vertex draws. Every 2D request starts at an even dimension, so with the
+//! Sobol sampler each is a (0, 2)-sequence; the light pick and the lobe choice
+//! share a pair too.
+
+use glam::Vec2;
+use sampling::PixelSample;
+
+/// The first dimension of the vertex blocks (after the film jitter).
+const FIRST_BLOCK: u32 = 2;
+/// Dimensions per block.
+const BLOCK: u32 = 8;
+const LIGHT_PICK: u32 = 0;
+const LOBE: u32 = 1;
+const LIGHT_POINT: u32 = 2;
+const DIRECTION: u32 = 4;
+const ROULETTE: u32 = 6;
+
+/// The film jitter inside the pixel: dimensions 0–1.
+#[inline]
+pub fn film_jitter(sample: &mut PixelSample) -> Vec2 {
+    sample.set_dimension(0);
+    sample.next_2d()
+}
+
+/// Dimension `offset` of block `k` (saturating, far past any real path).
+#[inline]
+fn at(k: u32, offset: u32) -> u32 {
+    FIRST_BLOCK
+        .saturating_add(k.saturating_mul(BLOCK))
+        .saturating_add(offset)
+}
+
+/// The light pick (1D) and the point on the light (2D) of block `k`.
+#[inline]
+pub fn light(sample: &mut PixelSample, k: u32) -> (f32, Vec2) {
+    sample.set_dimension(at(k, LIGHT_PICK));
+    let pick = sample.next_1d();
+    sample.set_dimension(at(k, LIGHT_POINT));
+    (pick, sample.next_2d())
+}
+
+/// The lobe choice (1D) and the direction (2D) of block `k`.
+#[inline]
+pub fn direction(sample: &mut PixelSample, k: u32) -> (f32, Vec2) {
+    sample.set_dimension(at(k, LOBE));
+    let lobe = sample.next_1d();
+    sample.set_dimension(at(k, DIRECTION));
+    (lobe, sample.next_2d())
+}
+
+/// The Russian-roulette number of block `k`.
+#[inline]
+pub fn roulette(sample: &mut PixelSample, k: u32) -> f32 {
+    sample.set_dimension(at(k, ROULETTE));
+    sample.next_1d()
+}
