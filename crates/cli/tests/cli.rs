@@ -262,6 +262,11 @@ fn bad_inputs() -> Vec<BadInput> {
             &["lamp.obj", "-D res"],
         ),
         render_ok("--spp 0", &["--spp", "0"], &["--spp"]),
+        render_ok(
+            "--sampler halton",
+            &["--sampler", "halton"],
+            &["halton", "independent, stratified, sobol"],
+        ),
         render_ok("--spp -5", &["--spp", "-5"], &["--spp", "-5"]),
         render_ok("-D without =", &["-D", "res"], &["-D", "NAME=VALUE", "res"]),
         render_ok("-D without a name", &["-D", "=5"], &["-D", "NAME=VALUE"]),
@@ -635,6 +640,50 @@ fn threads_do_not_change_the_image_but_the_seed_does() {
         bits(&one) != bits(&seeded),
         "--seed 7 gives the image of seed 0"
     );
+}
+
+/// Every sampler renders a finite image that does not depend on the thread
+/// count; the samplers differ from each other; the stats name the sampler.
+#[test]
+fn samplers_are_deterministic_and_distinct() {
+    let dir = scratch("samplers");
+    let cornell = cornell_xml();
+    let render = |sampler: &str, threads: &str| {
+        let name = format!("{sampler}-{threads}.exr");
+        let stats = format!("{sampler}-{threads}.json");
+        let args = [
+            "render",
+            &cornell,
+            "-D",
+            "res=16",
+            "-D",
+            "max_depth=-1",
+            "--spp",
+            "8",
+            "--sampler",
+            sampler,
+            "--threads",
+            threads,
+            "-o",
+            &name,
+            "--stats",
+            &stats,
+        ];
+        assert_success(&run(&dir, &args), &name);
+        assert_eq!(read_json(&dir.join(&stats))["sampler"], sampler);
+        read(&dir.join(&name))
+    };
+    let mut images = Vec::new();
+    for sampler in ["independent", "stratified", "sobol"] {
+        let one = render(sampler, "1");
+        assert_finite(&one, sampler);
+        assert!(
+            bits(&one) == bits(&render(sampler, "2")),
+            "{sampler}: threads 1 and 2 differ"
+        );
+        images.push(bits(&one));
+    }
+    assert!(images[0] != images[1] && images[1] != images[2] && images[0] != images[2]);
 }
 
 /// `--time` stops at a pass boundary: at least one pass, fewer than asked.

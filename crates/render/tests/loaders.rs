@@ -9,6 +9,7 @@ use render::scene::{
     MaterialModel, SceneDescription, TriangleMesh, cornell, mitsuba, obj, orbiter, ply, transform,
     validate,
 };
+use sampling::SamplerKind;
 
 fn data(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -254,6 +255,26 @@ fn transform_operations_compose_in_file_order() {
     ));
 }
 
+/// Mitsuba's sampler types map to ours (docs/samplers.md).
+#[test]
+fn sampler_types_map_to_ours() {
+    for (ty, kind) in [
+        ("independent", SamplerKind::Independent),
+        ("stratified", SamplerKind::Stratified),
+        ("multijitter", SamplerKind::Stratified),
+        ("ldsampler", SamplerKind::Sobol),
+    ] {
+        let xml = format!(
+            "<scene version=\"3.0.0\"><sensor type=\"perspective\"><sampler type=\"{ty}\">\
+             <integer name=\"sample_count\" value=\"16\"/></sampler></sensor></scene>"
+        );
+        let scene = from_xml(&xml).unwrap();
+        assert_eq!((scene.sampler, scene.spp), (kind, 16), "{ty}");
+    }
+    let none = from_xml("<scene version=\"3.0.0\"></scene>").unwrap();
+    assert_eq!(none.sampler, SamplerKind::Independent);
+}
+
 #[test]
 fn sphere_light_scene_with_lookat_and_nested_bsdfs() {
     let scene = mitsuba::load(&data("sphere-light/scene.xml"), &[]).unwrap();
@@ -417,6 +438,7 @@ fn every_bad_xml_input_names_its_line() {
         ("wrong value type", sensor("<string name=\"fov\" value=\"45\"/>"), 3, "must be a <float>"),
         ("integer for a boolean", scene("<integrator type=\"path\">\n<integer name=\"hide_emitters\" value=\"1\"/>\n</integrator>"), 3, "must be a <boolean>"),
         ("unparsable number", sensor("<float name=\"fov\" value=\"4five\"/>"), 3, "cannot parse \"4five\""),
+        ("orthogonal sampler", sensor("<sampler type=\"orthogonal\"/>"), 3, "unknown <sampler> type \"orthogonal\" (supported: independent, stratified, multijitter, ldsampler)"),
         ("unparsable integer", sensor("<sampler type=\"independent\">\n<integer name=\"sample_count\" value=\"1.5\"/>\n</sampler>"), 4, "as an integer"),
         ("NaN", sensor("<float name=\"fov\" value=\"nan\"/>"), 3, "not a finite number"),
         ("infinity in a colour", shape("<bsdf type=\"diffuse\">\n<rgb name=\"reflectance\" value=\"1, inf, 0\"/>\n</bsdf>"), 4, "not a finite number"),
