@@ -290,7 +290,7 @@ fn compare_ranks_samplers_as_techniques() {
         number(&sobol["relmse"], "relMSE"),
     );
     assert!(
-        rel_s * 1.5 < rel_i,
+        rel_s * 3.0 < rel_i,
         "relMSE: sobol {rel_s:.3e}, independent {rel_i:.3e}"
     );
     let (slope_i, slope_s) = (
@@ -299,7 +299,7 @@ fn compare_ranks_samplers_as_techniques() {
     );
     eprintln!("relMSE {rel_i:.3e} → {rel_s:.3e}, RMSE slope {slope_i:+.3} → {slope_s:+.3}");
     assert!(
-        slope_s < slope_i - 0.1,
+        slope_s < -0.75 && slope_i > -0.7,
         "RMSE slopes: sobol {slope_s}, independent {slope_i}"
     );
 }
