@@ -239,8 +239,6 @@ fn compare_writes_every_file_and_ranks_light_sampling_first() {
     assert!(!html.contains("src=\"http") && !html.contains("src=\"/"));
 }
 
-/// Equal time: every strategy renders about the same wall time against a
-/// given reference, and the report names that file.
 /// `--samplers`: every strategy with every sampler, named `strategy+sampler`;
 /// on the light-sampled Cornell box (8², 1 to 256 spp, against a 16384-spp
 /// Sobol reference of another seed) Sobol beats independent sampling:
@@ -304,6 +302,8 @@ fn compare_ranks_samplers_as_techniques() {
     );
 }
 
+/// Equal time: every strategy renders about the same wall time against a
+/// given reference, and the report names that file.
 #[test]
 fn compare_at_equal_time_against_a_reference_file() {
     let dir = scratch("equal-time");
