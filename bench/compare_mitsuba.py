@@ -3,6 +3,7 @@
 
     python3 bench/compare_mitsuba.py            # full run (about 5 minutes on 2 cores)
     python3 bench/compare_mitsuba.py --quick    # a quarter of the samples, 2 timing runs
+    python3 bench/compare_mitsuba.py --sampler sobol   # mcrender with another sampler
 
 The first run creates bench/.venv (mitsuba 3.9.1, drjit 1.5.0, numpy from
 bench/requirements.txt) and re-runs itself in it. Mitsuba's fast variant
@@ -198,9 +199,10 @@ class Mitsuba:
 
 
 class McRender:
-    def __init__(self, binary, tmp):
+    def __init__(self, binary, tmp, sampler):
         self.bin = binary
         self.tmp = tmp
+        self.sampler = sampler
         self.n = 0
 
     def render(self, extra, spp, seed):
@@ -208,7 +210,7 @@ class McRender:
         out = os.path.join(self.tmp, f"mc{self.n}.pfm")
         st = os.path.join(self.tmp, f"mc{self.n}.json")
         cmd = [self.bin, "render", SCENE, *extra, "--spp", str(spp), "--seed", str(seed),
-               "-o", out, "--stats", st]
+               "--sampler", self.sampler, "-o", out, "--stats", st]
         load = loadavg()
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
@@ -384,7 +386,7 @@ def report(results, info):
           f"- Mitsuba {info['mitsuba']} (drjit {info['drjit']}), variant `{info['variant']}`"
           + (f" — {info['variant_note']}" if info.get("variant_note") else ""),
           f"- {info['mcrender_version']} (git {info['git']}), `{info['binary_profile']}` build, "
-          f"{info['mc_threads']} threads",
+          f"{info['mc_threads']} threads, sampler `{info.get('sampler', 'independent')}`",
           f"- Mode: {'quick' if info['quick'] else 'full'}; timings: Mitsuba min of {info['mi_reps']} warm "
           f"runs (scene load and first JIT render excluded), mcrender min of {info['reps']} runs at N* "
           f"(`seconds.render` from `--stats`, scene load excluded); runs alternate; whole script "
@@ -470,6 +472,8 @@ def main():
     ap.add_argument("--only", nargs="*", default=None, help="cases to run: " + ", ".join(c["key"] for c in CASES))
     ap.add_argument("--binary", default=None, help="mcrender binary (default: target/release/mcrender, "
                     "built first unless --no-build)")
+    ap.add_argument("--sampler", default="independent", choices=["independent", "stratified", "sobol"],
+                    help="mcrender's --sampler (Mitsuba keeps its independent sampler)")
     ap.add_argument("--no-build", action="store_true", help="do not run cargo build --release first")
     ap.add_argument("--out", default=os.path.join(HERE, "results"), help="folder for <date>.md and .json")
     ap.add_argument("--report", metavar="RESULTS.json", default=None,
@@ -523,7 +527,7 @@ def main():
         mi.set_variant(variant)
     mi.set_log_level(mi.LogLevel.Warn)
     mits = Mitsuba(mi, variant)
-    mc = McRender(frozen, tmp)
+    mc = McRender(frozen, tmp, args.sampler)
 
     # ---- references
     refs = {p: np.array(mi.Bitmap(p), dtype=np.float64)[..., :3] for p in (REF_GI, REF_DIRECT, REF_EMITTER)}
@@ -553,10 +557,11 @@ def main():
                 mcrender_version=mc_version, git=git_state(),
                 binary_profile="release" if not args.binary else args.binary,
                 mc_threads=results[0]["mcrender"][0]["threads"] if results else "?",
-                quick=quick, reps=reps, mi_reps=1 + reps,
+                quick=quick, reps=reps, mi_reps=1 + reps, sampler=args.sampler,
                 emitter_px=int((~keep).sum()), total_seconds=time.perf_counter() - t_start)
     os.makedirs(args.out, exist_ok=True)
-    stem = info["date"] + ("-quick" if quick else "")
+    stem = (info["date"] + ("-quick" if quick else "")
+            + ("" if args.sampler == "independent" else f"-{args.sampler}"))
     path = os.path.join(args.out, stem + ".json")
     with open(path, "w") as f:
         json.dump(dict(info=info, results=results), f, indent=1)

@@ -239,11 +239,10 @@ impl PixelSample {
                 Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
             }
             Mode::Sobol => {
-                let seed = self.key(d >> 1, 0);
-                Vec2::new(
-                    sobol_burley::sample(self.index, 0, seed),
-                    sobol_burley::sample(self.index, 1, seed),
-                )
+                // Sobol dimensions 0–1 (the 4D call is SIMD: one pass for both,
+                // equal to two `sample` calls).
+                let [x, y, _, _] = sobol_burley::sample_4d(self.index, 0, self.key(d >> 1, 0));
+                Vec2::new(x, y)
             }
         }
     }
