@@ -183,12 +183,6 @@ pub struct PixelSample {
 }
 
 impl PixelSample {
-    /// The independent sample `index` of `pixel`: the numbers of
-    /// [`SampleStream::new`]`(seed, pixel, index)`.
-    pub fn independent(seed: u64, pixel: u32, index: u32) -> Self {
-        Sampler::default().pixel_sample(seed, pixel, index)
-    }
-
     /// The dimension the next request starts at.
     #[inline]
     pub fn dimension(&self) -> u32 {
@@ -307,7 +301,7 @@ mod tests {
 
     #[test]
     fn independent_is_the_plain_stream() {
-        let mut a = PixelSample::independent(5, 17, 3);
+        let mut a = Sampler::default().pixel_sample(5, 17, 3);
         let mut b = SampleStream::new(5, 17, 3);
         assert_eq!(a.next_1d(), b.next_f32());
         assert_eq!(a.next_1d(), b.next_f32());
