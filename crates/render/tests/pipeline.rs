@@ -5,9 +5,12 @@
 mod common;
 
 use render::film::Film;
-use render::scene::IntegratorKind;
+use render::integrator::Integrator;
+use render::scene::{IntegratorDescription, IntegratorKind};
+use render::world::World;
+use sampling::{Sampler, SamplerKind};
 
-use common::{cornell, reference, render_film, sidak_z, z_test_pass_fraction};
+use common::{cornell, reference, render_film, render_sampled, sidak_z, z_test_pass_fraction};
 
 #[test]
 fn emitters_seen_by_the_camera_line_up_with_mitsuba_pixel_for_pixel() {
@@ -62,4 +65,32 @@ fn renders_are_bit_identical_for_any_thread_count() {
     // And a different seed gives a different image.
     let other = render_film(&scene, IntegratorKind::Path, -1, 8, 8);
     assert!(other.state() != films[0].state());
+}
+
+/// With every sampler, the render of samples 0..15 merged with the render of
+/// sample 15 (one pass) is the 16-sample render bit for bit: a sample-index
+/// range draws the numbers of the whole render (the stratified sampler's strata
+/// stay those of the render's 16 spp; a sampler built for the range's 15 spp
+/// fails this).
+#[test]
+fn sample_ranges_merge_into_the_whole_render_under_every_sampler() {
+    let mut scene = cornell();
+    scene.film.width = 24;
+    scene.film.height = 16;
+    let world = World::build(&scene).unwrap();
+    let integrator = Integrator::new(&IntegratorDescription {
+        kind: IntegratorKind::Path,
+        max_depth: -1,
+        ..Default::default()
+    })
+    .unwrap();
+    let size = (24, 16);
+    for kind in SamplerKind::ALL {
+        let sampler = Sampler::new(kind, 16);
+        let whole = render_sampled(&world, &integrator, size, 16, 0, 5, sampler);
+        let mut merged = render_sampled(&world, &integrator, size, 15, 0, 5, sampler);
+        let last = render_sampled(&world, &integrator, size, 1, 15, 5, sampler);
+        merged.merge(&last).unwrap();
+        assert!(merged.state() == whole.state(), "{}", kind.name());
+    }
 }
