@@ -387,6 +387,37 @@ fn convergence_of_an_unbiased_strategy_has_slope_minus_one_half() {
     assert!(read_text(&out.join("convergence.svg")).contains("<svg"));
     assert_eq!(read(&out.join("light-solid-angle.exr")).width(), 32);
     assert_eq!(read(&out.join("reference.exr")).width(), 32);
+    assert_eq!(document["sampler"], "independent");
+}
+
+/// `convergence --sampler`: the series is named `strategy+sampler` and the
+/// JSON says which sampler it was.
+#[test]
+fn convergence_names_its_sampler() {
+    let dir = scratch("convergence-sampler");
+    let cornell = cornell_xml();
+    let args = [
+        "convergence",
+        &cornell,
+        "-D",
+        "res=8",
+        "--strategy",
+        "mis",
+        "--sampler",
+        "sobol",
+        "--max-spp",
+        "4",
+        "--out",
+        "out",
+    ];
+    let printed = assert_success(&run(&dir, &args), "convergence --sampler").stdout;
+    assert!(printed.contains("mis+sobol,4,"), "{printed}");
+    let document = read_json(&dir.join("out/convergence.json"));
+    assert_eq!(
+        (&document["strategy"], &document["sampler"]),
+        (&"mis".into(), &"sobol".into())
+    );
+    assert_eq!(read(&dir.join("out/mis+sobol.exr")).width(), 8);
 }
 
 // ------------------------------------------------------------------- diff --
