@@ -120,8 +120,12 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
     );
     let _ = writeln!(
         out,
-        "film        {}×{}, {:?} filter, {} spp",
-        scene.film.width, scene.film.height, scene.film.filter, scene.spp
+        "film        {}×{}, {:?} filter, {} spp, {} sampler",
+        scene.film.width,
+        scene.film.height,
+        scene.film.filter,
+        scene.spp,
+        scene.sampler.name()
     );
     let i = &scene.integrator;
     let _ = writeln!(

@@ -838,6 +838,7 @@ fn info_describes_the_cornell_box() {
             "32×32"
         };
         assert!(film.contains(side), "{film}");
+        assert!(film.contains("independent sampler"), "{film}");
     }
 }
 
