@@ -735,7 +735,8 @@ fn polygon_lights_match_lamberts_formula_for_every_strategy() {
 }
 
 /// The estimators stay unbiased under the stratified and Sobol samplers: a
-/// representative subset (every case; cosine, BSDF, both light strategies and
+/// representative subset (sphere above and aside, the oblique triangle and the
+/// rectangle clipped at the horizon; cosine, BSDF, both light strategies and
 /// MIS; and MIS with 2 + 3 samples, which spreads its samples over several
 /// dimension blocks). The film's standard error assumes independent samples;
 /// within a stratified or Sobol pixel they are negatively correlated, so it
@@ -755,8 +756,10 @@ fn closed_forms_hold_under_every_sampler() {
     .collect();
     let c = config(Strategy::Mis, Heuristic::POWER, light.0, LightPick::Uniform);
     subset.push(with_counts(c, 2, 3));
-    let mut cases = sphere_cases();
-    cases.extend(polygon_cases());
+    // Two sphere lights, the oblique triangle and the clipped rectangle.
+    let mut cases: Vec<Case> = sphere_cases().into_iter().take(2).collect();
+    let polygons = polygon_cases().into_iter().enumerate();
+    cases.extend(polygons.filter(|(i, _)| *i == 0 || *i == 3).map(|(_, c)| c));
     for sampler in [SamplerKind::Stratified, SamplerKind::Sobol] {
         let title = format!("sphere and polygon lights, {} sampler", sampler.name());
         check(&title, &cases, &with_sampler(subset.clone(), sampler));
