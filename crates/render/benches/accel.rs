@@ -1,7 +1,8 @@
 //! Benchmarks of the acceleration structure: BVH build time, and closest-hit
 //! and occlusion throughput (rays per second) for incoherent rays — origins
 //! uniform in the scene's box, directions uniform on the sphere, no end — on
-//! 1 and 2 threads (rayon over chunks of the batch calls). Scenes: a
+//! 1 and 2 threads (rayon over chunks of the batch calls), for each backend
+//! of the build (`--features render/embree` adds Embree). Scenes: a
 //! Cornell-box-like room of 36 triangles, and a bumpy tessellated sphere of
 //! 10⁶ triangles.
 
@@ -12,7 +13,7 @@ use std::time::Duration;
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Quat, Vec3};
 use rayon::prelude::*;
-use render::accel::Accel;
+use render::accel::{Accel, AccelKind};
 use render::geometry::{Primitive, Ray};
 use sampling::SampleStream;
 
@@ -143,8 +144,9 @@ fn bench_accel(c: &mut Criterion) {
         ("cornell-36", cornell_box()),
         ("bumpy-sphere-1M", bumpy_sphere(500, 1000)),
     ];
-    for (name, primitives) in scenes {
-        let mut group = c.benchmark_group(format!("accel/{name}"));
+    let backends = AccelKind::ALL.into_iter().filter(|k| k.is_available());
+    for (kind, (name, primitives)) in backends.flat_map(|k| scenes.iter().map(move |s| (k, s))) {
+        let mut group = c.benchmark_group(format!("accel/{}/{name}", kind.name()));
         group
             .sample_size(10)
             .warm_up_time(Duration::from_millis(500));
@@ -155,10 +157,14 @@ fn bench_accel(c: &mut Criterion) {
         }));
 
         group.bench_function("build", |b| {
-            b.iter_batched(|| primitives.clone(), Accel::build, BatchSize::LargeInput)
+            b.iter_batched(
+                || primitives.clone(),
+                |p| Accel::build(p, kind).unwrap(),
+                BatchSize::LargeInput,
+            )
         });
 
-        let accel = Accel::build(primitives);
+        let accel = Accel::build(primitives.clone(), kind).unwrap();
         let rays = incoherent_rays(&accel);
         let mut hits = vec![None; rays.len()];
         let mut occluded = vec![false; rays.len()];

@@ -6,7 +6,7 @@ use glam::Vec3;
 use sampling::distribution::DiscreteDistribution;
 use sampling::pdf::{Discrete, Pdf};
 
-use crate::accel::Accel;
+use crate::accel::{Accel, AccelKind};
 use crate::camera::Camera;
 use crate::geometry::{self, Primitive, Ray};
 use crate::light::{Light, LightShape};
@@ -101,9 +101,15 @@ pub struct World {
 }
 
 impl World {
-    /// Build the BVH, the materials and the lights of `scene`. Lights are
-    /// picked for next-event estimation in proportion to their power.
+    /// Build the BVH (the build's default backend, [`AccelKind::default`]),
+    /// the materials and the lights of `scene`. Lights are picked for
+    /// next-event estimation in proportion to their power.
     pub fn build(scene: &SceneDescription) -> Result<Self, LoadError> {
+        Self::build_with(scene, AccelKind::default())
+    }
+
+    /// [`World::build`] with the `accel` backend.
+    pub fn build_with(scene: &SceneDescription, accel: AccelKind) -> Result<Self, LoadError> {
         let materials: Vec<Material> = scene.materials.iter().map(Material::new).collect();
         let mut primitives = Vec::new();
         let mut info = Vec::new();
@@ -242,8 +248,11 @@ impl World {
         });
         let [uniform, power, area] = light_picks;
         let light_picks = [uniform?, power?, area?];
+        let accel = Accel::build(primitives, accel).map_err(|e| {
+            LoadError::element(&scene.source, "acceleration structure", e.to_string())
+        })?;
         Ok(Self {
-            accel: Accel::build(primitives),
+            accel,
             info,
             vertex_normals,
             materials,

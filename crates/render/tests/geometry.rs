@@ -4,11 +4,16 @@
 //! coordinates.
 
 use glam::Vec3;
-use render::accel::Accel;
+use render::accel::{Accel, AccelKind};
 use render::geometry::{
     Hit, Primitive, Ray, offset_ray_origin, spawn_ray, spawn_ray_to, surface_point,
 };
 use sampling::SampleStream;
+
+/// The build's default backend (Embree with `--features embree`) over `primitives`.
+fn build_accel(primitives: Vec<Primitive>) -> Accel {
+    Accel::build(primitives, AccelKind::default()).expect("the structure builds")
+}
 
 /// Uniform random numbers for the tests (a fixed-seed counter-based stream).
 struct Rng(SampleStream);
@@ -150,7 +155,7 @@ fn rays_through_shared_edges_and_vertices_never_fall_through() {
     // dyadic origins make `target − origin` exact, so the rays pass exactly
     // through edge points and vertices.
     let flat = grid(N, |_, _| 0.0);
-    let accel = Accel::build(flat.clone());
+    let accel = build_accel(flat.clone());
     let dyadic =
         |rng: &mut Rng, steps: u32| (rng.index(steps as usize - 1) + 1) as f32 / steps as f32;
     let mut rays = Vec::new();
@@ -180,7 +185,7 @@ fn rays_through_shared_edges_and_vertices_never_fall_through() {
         .map(|_| rng.range(0.0, 0.25))
         .collect();
     let field = grid(N, |i, j| heights[i * (N + 1) + j]);
-    let accel = Accel::build(field.clone());
+    let accel = build_accel(field.clone());
     let mut rays = Vec::new();
     for _ in 0..5000 {
         let Primitive::Triangle { p0, p1, p2 } = field[rng.index(field.len())] else {
@@ -424,7 +429,7 @@ fn random_scene(rng: &mut Rng, triangles: usize, spheres: usize, disks: usize) -
 fn bvh_agrees_with_brute_force() {
     let mut rng = Rng::new(4);
     let primitives = random_scene(&mut rng, 600, 80, 80);
-    let accel = Accel::build(primitives.clone());
+    let accel = build_accel(primitives.clone());
     assert_eq!(accel.len(), primitives.len());
     for (i, p) in primitives.iter().enumerate() {
         assert_eq!(accel.primitive(i as u32), p);
@@ -500,7 +505,7 @@ fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
             planes[axis].push(center[axis] + half * 0.5);
         }
     }
-    let accel = Accel::build(primitives.clone());
+    let accel = build_accel(primitives.clone());
     let (mut rays, mut hits) = (0, 0);
     for axis in 0..3 {
         let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -533,7 +538,7 @@ fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
 
 #[test]
 fn empty_and_single_primitive_structures() {
-    let empty = Accel::build(Vec::new());
+    let empty = build_accel(Vec::new());
     let ray = Ray::new(Vec3::ZERO, Vec3::X);
     assert!(empty.is_empty() && empty.bounds().is_empty());
     assert_eq!(empty.len(), 0);
@@ -564,7 +569,7 @@ fn empty_and_single_primitive_structures() {
             axis_v: Vec3::Z,
         },
     ] {
-        let single = Accel::build(vec![primitive]);
+        let single = build_accel(vec![primitive]);
         let hit = single.closest_hit(&ray).expect("in front of the ray");
         assert_eq!(hit.t, primitive.intersect(&ray).unwrap().t);
         assert!(hit.t == 2.0 && hit.primitive == 0);
@@ -601,7 +606,7 @@ fn hits_closer_than_obvhs_epsilon_are_found() {
         p1: Vec3::new(1.0, -1.0, 5.0),
         p2: Vec3::new(1.0, -1.0, -5.0),
     });
-    let accel = Accel::build(primitives);
+    let accel = build_accel(primitives);
     for (gap, scale) in [
         (1e-5f32, 1.0f32),
         (1e-6, 1e3),
@@ -736,7 +741,7 @@ fn point_on(rng: &mut Rng, primitive: &Primitive) -> (Vec3, Vec3) {
 #[test]
 fn spawned_rays_neither_self_intersect_nor_escape() {
     let (primitives, object, closed) = two_scale_scene();
-    let accel = Accel::build(primitives.clone());
+    let accel = build_accel(primitives.clone());
     let mut rng = Rng::new(6);
     let (mut samples, mut self_hits, mut escapes) = (0, 0, 0);
     while samples < 10_000 {
@@ -821,7 +826,7 @@ fn spawned_rays_off_huge_primitives_near_the_origin() {
         },
     ];
     for primitive in huge {
-        let accel = Accel::build(vec![primitive]);
+        let accel = build_accel(vec![primitive]);
         let (mut points, mut self_hits, mut escapes) = (0, 0, 0);
         while points < 10_000 {
             let target = rng.point_in(Vec3::splat(-1.0), Vec3::splat(1.0));
@@ -859,7 +864,7 @@ fn shadow_rays_between_surface_points_stop_short_of_the_target() {
     ] {
         // The inside of a closed box: two points on its walls always see each other.
         let walls = cube(center, half);
-        let accel = Accel::build(walls.clone());
+        let accel = build_accel(walls.clone());
         for _ in 0..2000 {
             let (i, j) = (rng.index(walls.len()), rng.index(walls.len()));
             let (p, np) = point_on(&mut rng, &walls[i]);
@@ -899,4 +904,66 @@ fn offsets_scale_with_the_coordinates_and_go_to_the_direction_side() {
             (o - p).length()
         );
     }
+}
+
+/// Embree and `bvh8` name the same primitive at the same `t`, `(b1, b2)` for
+/// every ray, single and batched, on a bumpy mesh (shared edges everywhere)
+/// with spheres and disks: Embree traverses, our tests intersect, so any
+/// disagreement is a box Embree dropped or a lane the callbacks mishandled.
+#[cfg(feature = "embree")]
+#[test]
+fn embree_and_bvh8_report_the_same_hits() {
+    let mut rng = Rng::new(11);
+    let mut primitives = grid(40, |i, j| ((i * 7 + j * 3) % 5) as f32 * 0.05);
+    primitives.extend(random_scene(&mut rng, 0, 20, 20));
+    let bvh8 = Accel::build(primitives.clone(), AccelKind::Bvh8).unwrap();
+    let embree = Accel::build(primitives.clone(), AccelKind::Embree).unwrap();
+    assert_eq!(
+        (bvh8.kind(), embree.kind()),
+        (AccelKind::Bvh8, AccelKind::Embree)
+    );
+    // Origins in a box around the grid (a thin slab) and the analytic shapes.
+    let (bounds, z) = (bvh8.bounds(), Vec3::new(0.0, 0.0, 3.0));
+    let rays: Vec<Ray> = (0..20_000)
+        .map(|k| {
+            let origin = rng.point_in(bounds.min - z, bounds.max + z);
+            let direction = rng.direction();
+            let t_max = if k % 2 == 0 {
+                f32::INFINITY
+            } else {
+                rng.range(0.0, 5.0)
+            };
+            Ray {
+                origin,
+                direction,
+                t_max,
+            }
+        })
+        .collect();
+    let mut batch = vec![None; rays.len()];
+    let mut blocked = vec![false; rays.len()];
+    embree.closest_hits(&rays, &mut batch);
+    embree.occluded_batch(&rays, &mut blocked);
+    let mut hits = 0;
+    for ((ray, batched), blocked) in rays.iter().zip(&batch).zip(&blocked) {
+        let expected = bvh8.closest_hit(ray);
+        let single = embree.closest_hit(ray);
+        assert_eq!(*batched, single, "{ray:?}");
+        assert_eq!(*blocked, embree.occluded(ray), "{ray:?}");
+        assert_eq!(*blocked, expected.is_some(), "{ray:?}");
+        match (single, expected) {
+            (None, None) => {}
+            (Some(hit), Some(expected)) => {
+                hits += 1;
+                assert_eq!(hit.t, expected.t, "{ray:?}");
+                // Ties in t may name either primitive.
+                if hit.primitive == expected.primitive {
+                    assert_eq!((hit.b1, hit.b2), (expected.b1, expected.b2), "{ray:?}");
+                }
+            }
+            _ => panic!("Embree {single:?} but bvh8 {expected:?} for {ray:?}"),
+        }
+    }
+    // 2702 of the 20 000 rays hit (fixed seed); most leave the scene.
+    assert!(hits > 2500, "only {hits} hits");
 }

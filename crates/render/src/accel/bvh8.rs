@@ -30,7 +30,7 @@
 //! which can only drop constraints from the min/max reductions (see
 //! `intersect_node`): the test stays conservative.
 
-use glam::{Vec3, Vec4};
+use glam::Vec4;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
@@ -38,8 +38,7 @@ use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use rayon::prelude::*;
 
 use crate::geometry::{
-    self, Bounds3, Hit, PreparedRay, Primitive, PrimitiveHit, Ray, SurfacePoint, Triangles4,
-    intersect_triangles4, triangle_normal,
+    Hit, PreparedRay, Primitive, PrimitiveHit, Ray, Triangles4, intersect_triangles4,
 };
 
 /// Primitives of a leaf: the SIMD width.
@@ -81,8 +80,9 @@ struct Node {
 /// lanes without a triangle).
 type Block = [Vec4; 9];
 
-/// The BVH with its leaves.
-pub(super) struct Bvh8Scene {
+/// The BVH with its leaves, over some of the primitives of a list that the
+/// caller keeps and passes to each query (the one the tree was built from).
+pub(super) struct Bvh8 {
     /// The root: a node, or a leaf when there are at most four primitives;
     /// `None` without primitives.
     root: Option<u32>,
@@ -91,14 +91,9 @@ pub(super) struct Bvh8Scene {
     /// Per block, the lanes holding triangles (low 4 bits) and other
     /// primitives (high 4 bits).
     lanes: Vec<u8>,
-    /// The primitive (input index) in each lane of each block, `4·block + lane`.
+    /// The primitive (index in the list) in each lane of each block,
+    /// `4·block + lane`.
     slot_primitives: Vec<u32>,
-    /// The primitives, in input order.
-    primitives: Vec<Primitive>,
-    /// The unit normal of each triangle (zero for other primitives), in input
-    /// order: computed once rather than at every hit.
-    normals: Vec<Vec3>,
-    bounds: Bounds3,
     /// Entries the traversal stack can need: `ARITY − 1` per level of nodes,
     /// plus one (the inline part of the stack is sized by it).
     stack_size: usize,
@@ -199,39 +194,28 @@ fn intersect_node(node: &Node, ray: &NodeRay, t_end: f32) -> (u32, [Vec4; GROUPS
     (mask, entry)
 }
 
-impl Bvh8Scene {
-    /// Build over `primitives`: boxes in parallel, a binary BVH by PLOC with
-    /// reinsertion (obvhs's medium-quality settings), collapsed to eight wide.
-    pub(super) fn build(primitives: Vec<Primitive>) -> Self {
-        let boxes: Vec<Aabb> = primitives
+impl Bvh8 {
+    /// Build over the primitives `subset` of `primitives` (indices into it):
+    /// boxes in parallel, a binary BVH by PLOC with reinsertion (obvhs's
+    /// medium-quality settings), collapsed to eight wide. Hits name
+    /// primitives by their index in `primitives`.
+    pub(super) fn build(primitives: &[Primitive], subset: &[u32]) -> Self {
+        let boxes: Vec<Aabb> = subset
             .par_iter()
-            .map(|p| {
-                let b = p.bounds();
+            .map(|&i| {
+                let b = primitives[i as usize].bounds();
                 Aabb::new(b.min.into(), b.max.into())
             })
             .collect();
-        let bounds = primitives
-            .iter()
-            .fold(Bounds3::EMPTY, |b, p| b.union(p.bounds()));
-        let normals = primitives
-            .par_iter()
-            .map(|p| match *p {
-                Primitive::Triangle { p0, p1, p2 } => triangle_normal([p0, p1, p2]),
-                _ => Vec3::ZERO,
-            })
-            .collect();
         let mut scene = Self {
-            normals,
             root: None,
             nodes: Vec::new(),
             blocks: Vec::new(),
             lanes: Vec::new(),
             slot_primitives: Vec::new(),
-            primitives,
-            bounds,
             stack_size: 1,
         };
-        if scene.primitives.is_empty() {
+        if subset.is_empty() {
             return scene;
         }
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
@@ -242,7 +226,7 @@ impl Bvh8Scene {
             3,
         );
         ReinsertionOptimizer::default().run(&mut bvh2, REINSERTION_BATCH_RATIO, None);
-        scene.collapse(&bvh2, &boxes);
+        scene.collapse(&bvh2, &boxes, primitives, subset);
         scene
     }
 
@@ -250,7 +234,8 @@ impl Bvh8Scene {
     /// nodes become 8-wide nodes, leaves, or are skipped, by minimising the
     /// surface area heuristic over all such choices (dynamic programming, as
     /// in Ylitie et al. 2017, §4, for 8-wide trees).
-    fn collapse(&mut self, bvh2: &Bvh2, boxes: &[Aabb]) {
+    /// `boxes` and the binary BVH's primitive indices are those of `subset`.
+    fn collapse(&mut self, bvh2: &Bvh2, boxes: &[Aabb], primitives: &[Primitive], subset: &[u32]) {
         let plan = CollapsePlan::new(bvh2);
         // Work: a binary node (or, for oversized binary leaves, a run of
         // primitives) to turn into child `slot` of node `parent` (or the root).
@@ -263,11 +248,12 @@ impl Bvh8Scene {
         while let Some((subtree, parent, level)) = work.pop() {
             let children: Vec<(Subtree, Aabb)> = match subtree {
                 Subtree::Binary(n) if plan.leaf[n] => {
-                    self.leaf(plan.primitives(bvh2, n), parent, &mut deepest, level);
+                    let leaf = plan.primitives(bvh2, n);
+                    self.leaf(&leaf, primitives, subset, parent, &mut deepest, level);
                     continue;
                 }
                 Subtree::Primitives(list) if list.len() <= WIDTH => {
-                    self.leaf(list, parent, &mut deepest, level);
+                    self.leaf(&list, primitives, subset, parent, &mut deepest, level);
                     continue;
                 }
                 Subtree::Binary(n) if !bvh2.nodes[n].is_leaf() => plan
@@ -321,10 +307,13 @@ impl Bvh8Scene {
         self.stack_size = (ARITY - 1) * deepest + 1;
     }
 
-    /// Make a leaf of `primitives` (at most four) as child `parent`.
+    /// Make a leaf of `leaf` (at most four indices into `subset`) as child
+    /// `parent`.
     fn leaf(
         &mut self,
-        primitives: Vec<u32>,
+        leaf: &[u32],
+        primitives: &[Primitive],
+        subset: &[u32],
         parent: Option<(usize, usize)>,
         deepest: &mut usize,
         level: usize,
@@ -333,8 +322,11 @@ impl Bvh8Scene {
         assert!(block < LEAF as usize, "too many leaves");
         let mut rows = [Vec4::NAN; 9];
         let (mut triangles, mut others) = (0u8, 0u8);
-        for (lane, &index) in primitives.iter().enumerate() {
-            match self.primitives[index as usize] {
+        let mut slots = [u32::MAX; WIDTH];
+        for (lane, &local) in leaf.iter().enumerate() {
+            let index = subset[local as usize];
+            slots[lane] = index;
+            match primitives[index as usize] {
                 Primitive::Triangle { p0, p1, p2 } => {
                     for (vertex, p) in [p0, p1, p2].into_iter().enumerate() {
                         for axis in 0..3 {
@@ -346,8 +338,6 @@ impl Bvh8Scene {
                 _ => others |= 1 << lane,
             }
         }
-        let mut slots = [u32::MAX; WIDTH];
-        slots[..primitives.len()].copy_from_slice(&primitives);
         self.blocks.push(rows);
         self.lanes.push(triangles | (others << 4));
         self.slot_primitives.extend(slots);
@@ -369,6 +359,7 @@ impl Bvh8Scene {
     #[inline(always)]
     fn intersect_leaf(
         &self,
+        primitives: &[Primitive],
         block: usize,
         ray: &PreparedRay,
         rows: &Rows,
@@ -391,7 +382,7 @@ impl Bvh8Scene {
         while others != 0 {
             let slot = WIDTH * block + others.trailing_zeros() as usize;
             others &= others - 1;
-            let primitive = &self.primitives[self.slot_primitives[slot] as usize];
+            let primitive = &primitives[self.slot_primitives[slot] as usize];
             if let Some(hit) = primitive.intersect_prepared(ray, t_max) {
                 t_max = hit.t;
                 found(slot, hit);
@@ -400,19 +391,26 @@ impl Bvh8Scene {
         t_max
     }
 
+    /// The nearest hit of `ray` in `0 < t < ray.t_max`; `primitives` is the
+    /// list the tree was built from.
     #[inline]
-    pub(super) fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+    pub(super) fn closest_hit(&self, primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
         // A stack that holds what the tree can need in small trees, and spills
         // to the heap only in the rare deep traversals of large ones.
         if self.stack_size <= 16 {
-            self.closest_hit_with(ray, &mut Stack::<16>::new())
+            self.closest_hit_with(primitives, ray, &mut Stack::<16>::new())
         } else {
-            self.closest_hit_with(ray, &mut Stack::<32>::new())
+            self.closest_hit_with(primitives, ray, &mut Stack::<32>::new())
         }
     }
 
     #[inline(always)]
-    fn closest_hit_with<const N: usize>(&self, ray: &Ray, stack: &mut Stack<N>) -> Option<Hit> {
+    fn closest_hit_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        ray: &Ray,
+        stack: &mut Stack<N>,
+    ) -> Option<Hit> {
         let root = self.root?;
         let prepared = PreparedRay::new(ray);
         let rows = rows(&prepared);
@@ -423,9 +421,10 @@ impl Bvh8Scene {
         'traversal: loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                t_max = self.intersect_leaf(block, &prepared, &rows, t_max, |slot, hit| {
-                    closest = Some((slot, hit));
-                });
+                t_max =
+                    self.intersect_leaf(primitives, block, &prepared, &rows, t_max, |slot, hit| {
+                        closest = Some((slot, hit));
+                    });
             } else {
                 let node = &self.nodes[next as usize];
                 let (mask, t_near) = intersect_node(node, &node_ray, t_max * ROBUST);
@@ -473,17 +472,24 @@ impl Bvh8Scene {
         closest.map(|(slot, hit)| Hit::new(self.slot_primitives[slot], hit))
     }
 
+    /// Whether `ray` hits anything in `0 < t < ray.t_max`; `primitives` is
+    /// the list the tree was built from.
     #[inline]
-    pub(super) fn occluded(&self, ray: &Ray) -> bool {
+    pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         if self.stack_size <= 16 {
-            self.occluded_with(ray, &mut Stack::<16>::new())
+            self.occluded_with(primitives, ray, &mut Stack::<16>::new())
         } else {
-            self.occluded_with(ray, &mut Stack::<32>::new())
+            self.occluded_with(primitives, ray, &mut Stack::<32>::new())
         }
     }
 
     #[inline(always)]
-    fn occluded_with<const N: usize>(&self, ray: &Ray, stack: &mut Stack<N>) -> bool {
+    fn occluded_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        ray: &Ray,
+        stack: &mut Stack<N>,
+    ) -> bool {
         let Some(root) = self.root else {
             return false;
         };
@@ -496,7 +502,9 @@ impl Bvh8Scene {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
                 let mut hit = false;
-                self.intersect_leaf(block, &prepared, &rows, t_max, |_, _| hit = true);
+                self.intersect_leaf(primitives, block, &prepared, &rows, t_max, |_, _| {
+                    hit = true
+                });
                 if hit {
                     return true;
                 }
@@ -518,32 +526,6 @@ impl Bvh8Scene {
                 None => return false,
             }
         }
-    }
-
-    /// The surface point of `hit`, a hit of `ray`: as
-    /// [`geometry::surface_point`] computes it, with triangle normals cached.
-    #[inline]
-    pub(super) fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
-        let i = hit.primitive as usize;
-        match self.primitives[i] {
-            Primitive::Triangle { p0, p1, p2 } => {
-                geometry::triangle_surface_point([p0, p1, p2], self.normals[i], ray, hit)
-            }
-            ref primitive => geometry::surface_point(primitive, ray, hit),
-        }
-    }
-
-    #[inline]
-    pub(super) fn primitive(&self, index: u32) -> &Primitive {
-        &self.primitives[index as usize]
-    }
-
-    pub(super) fn bounds(&self) -> Bounds3 {
-        self.bounds
-    }
-
-    pub(super) fn len(&self) -> usize {
-        self.primitives.len()
     }
 }
 

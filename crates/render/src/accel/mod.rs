@@ -1,62 +1,213 @@
 //! The acceleration structure: the one module the renderer traces rays
 //! through. Built once over a list of [`Primitive`]s, it answers closest-hit
 //! and occlusion queries, one ray at a time or over batches of rays (the
-//! interface is batch-first, DESIGN §3.1, so that a packet backend can slot in
-//! behind it). The backend — today an 8-wide BVH collapsed from a PLOC binary
-//! BVH built by `obvhs`, with a conservative box test and four-triangle SIMD
-//! leaves (`bvh8.rs`) — stays private.
+//! interface is batch-first, DESIGN §3.1, so that packet backends slot in
+//! behind it). It owns the primitives and what hits need of them (triangle
+//! normals, surface points); the backends only trace. The backends are a
+//! closed set ([`AccelKind`]), chosen when the structure is built:
+//!
+//! - `bvh8` (`bvh8.rs`, always built): an 8-wide BVH collapsed from a PLOC
+//!   binary BVH built by `obvhs`, with a conservative box test and
+//!   four-triangle SIMD leaves. Batches are traced ray by ray.
+//! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 for the
+//!   triangles, traced in 16-ray packets for batches and one ray at a time
+//!   otherwise, with a `bvh8` over the analytic primitives (spheres, disks),
+//!   which Embree does not have; the nearer hit wins.
 
 mod bvh8;
+#[cfg(feature = "embree")]
+mod embree;
 
-use crate::geometry::{Bounds3, Hit, Primitive, Ray, SurfacePoint};
+use std::fmt;
 
-/// A BVH over a fixed list of primitives.
+use glam::Vec3;
+use rayon::prelude::*;
+
+use crate::geometry::{
+    self, Bounds3, Hit, Primitive, Ray, SurfacePoint, triangle_normal, triangle_surface_point,
+};
+
+/// The acceleration backends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelKind {
+    /// Our 8-wide BVH (pure Rust).
+    Bvh8,
+    /// Embree 3 for triangles (needs the cargo feature `embree`).
+    Embree,
+}
+
+impl AccelKind {
+    /// Every backend.
+    pub const ALL: [Self; 2] = [Self::Bvh8, Self::Embree];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bvh8 => "bvh8",
+            Self::Embree => "embree",
+        }
+    }
+
+    /// Whether this build has the backend.
+    pub fn is_available(self) -> bool {
+        match self {
+            Self::Bvh8 => true,
+            Self::Embree => cfg!(feature = "embree"),
+        }
+    }
+}
+
+impl Default for AccelKind {
+    /// The fastest backend this build has: Embree when the feature is on.
+    fn default() -> Self {
+        if Self::Embree.is_available() {
+            Self::Embree
+        } else {
+            Self::Bvh8
+        }
+    }
+}
+
+/// Why a structure could not be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AccelError {
+    /// The backend is not compiled into this build.
+    Unavailable(AccelKind),
+    /// Embree reported an error.
+    Embree(String),
+}
+
+impl fmt::Display for AccelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Unavailable(kind) => write!(
+                f,
+                "the {} backend is not in this build (build with `--features {}`)",
+                kind.name(),
+                kind.name()
+            ),
+            Self::Embree(message) => write!(f, "embree: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for AccelError {}
+
+/// The backend in use.
+enum Backend {
+    Bvh8(bvh8::Bvh8),
+    #[cfg(feature = "embree")]
+    Embree(embree::EmbreeScene),
+}
+
+/// An acceleration structure over a fixed list of primitives.
 pub struct Accel {
-    backend: bvh8::Bvh8Scene,
+    backend: Backend,
+    /// The primitives, in input order.
+    primitives: Vec<Primitive>,
+    /// The unit normal of each triangle (zero for other primitives), in input
+    /// order: computed once rather than at every hit.
+    normals: Vec<Vec3>,
+    bounds: Bounds3,
 }
 
 impl Accel {
-    /// Build the BVH over `primitives` (in parallel). Hits name primitives by
-    /// their index in this list. An empty list gives a structure every ray
-    /// misses.
-    pub fn build(primitives: Vec<Primitive>) -> Self {
-        Self {
-            backend: bvh8::Bvh8Scene::build(primitives),
+    /// Build the `kind` backend over `primitives` (in parallel). Hits name
+    /// primitives by their index in this list. An empty list gives a
+    /// structure every ray misses.
+    pub fn build(primitives: Vec<Primitive>, kind: AccelKind) -> Result<Self, AccelError> {
+        let backend = match kind {
+            AccelKind::Bvh8 => {
+                let all: Vec<u32> = (0..primitives.len() as u32).collect();
+                Backend::Bvh8(bvh8::Bvh8::build(&primitives, &all))
+            }
+            #[cfg(feature = "embree")]
+            AccelKind::Embree => Backend::Embree(embree::EmbreeScene::build(&primitives)?),
+            #[cfg(not(feature = "embree"))]
+            AccelKind::Embree => return Err(AccelError::Unavailable(kind)),
+        };
+        let bounds = primitives
+            .iter()
+            .fold(Bounds3::EMPTY, |b, p| b.union(p.bounds()));
+        let normals = primitives
+            .par_iter()
+            .map(|p| match *p {
+                Primitive::Triangle { p0, p1, p2 } => triangle_normal([p0, p1, p2]),
+                _ => Vec3::ZERO,
+            })
+            .collect();
+        Ok(Self {
+            backend,
+            primitives,
+            normals,
+            bounds,
+        })
+    }
+
+    /// The backend in use.
+    pub fn kind(&self) -> AccelKind {
+        match self.backend {
+            Backend::Bvh8(_) => AccelKind::Bvh8,
+            #[cfg(feature = "embree")]
+            Backend::Embree(_) => AccelKind::Embree,
         }
     }
 
     /// The nearest hit of `ray` in `0 < t < ray.t_max`.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        self.backend.closest_hit(ray)
+        match &self.backend {
+            Backend::Bvh8(bvh) => bvh.closest_hit(&self.primitives, ray),
+            #[cfg(feature = "embree")]
+            Backend::Embree(scene) => scene.closest_hit(&self.primitives, ray),
+        }
     }
 
     /// Whether `ray` hits anything in `0 < t < ray.t_max` (stops at the first
     /// hit found).
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.backend.occluded(ray)
+        match &self.backend {
+            Backend::Bvh8(bvh) => bvh.occluded(&self.primitives, ray),
+            #[cfg(feature = "embree")]
+            Backend::Embree(scene) => scene.occluded(&self.primitives, ray),
+        }
     }
 
-    /// [`Accel::closest_hit`] of each ray of `rays` into the same place of `hits`.
+    /// [`Accel::closest_hit`] of each ray of `rays` into the same place of
+    /// `hits`. Meant for coherent batches (camera rays of a tile, shadow rays
+    /// towards one light), which packet backends trace together.
     ///
     /// # Panics
     /// If the slices differ in length.
     pub fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
-        for (ray, hit) in rays.iter().zip(hits) {
-            *hit = self.closest_hit(ray);
+        match &self.backend {
+            Backend::Bvh8(bvh) => {
+                for (ray, hit) in rays.iter().zip(hits) {
+                    *hit = bvh.closest_hit(&self.primitives, ray);
+                }
+            }
+            #[cfg(feature = "embree")]
+            Backend::Embree(scene) => scene.closest_hits(&self.primitives, rays, hits),
         }
     }
 
-    /// [`Accel::occluded`] of each ray of `rays` into the same place of `occluded`.
+    /// [`Accel::occluded`] of each ray of `rays` into the same place of
+    /// `occluded`; for coherent batches, as [`Accel::closest_hits`].
     ///
     /// # Panics
     /// If the slices differ in length.
     pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool]) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
-        for (ray, flag) in rays.iter().zip(occluded) {
-            *flag = self.occluded(ray);
+        match &self.backend {
+            Backend::Bvh8(bvh) => {
+                for (ray, flag) in rays.iter().zip(occluded) {
+                    *flag = bvh.occluded(&self.primitives, ray);
+                }
+            }
+            #[cfg(feature = "embree")]
+            Backend::Embree(scene) => scene.occluded_batch(&self.primitives, rays, occluded),
         }
     }
 
@@ -68,7 +219,13 @@ impl Accel {
     /// If `hit.primitive ≥ len()`.
     #[inline]
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
-        self.backend.surface_point(ray, hit)
+        let i = hit.primitive as usize;
+        match self.primitives[i] {
+            Primitive::Triangle { p0, p1, p2 } => {
+                triangle_surface_point([p0, p1, p2], self.normals[i], ray, hit)
+            }
+            ref primitive => geometry::surface_point(primitive, ray, hit),
+        }
     }
 
     /// Primitive number `index` of the list the structure was built from.
@@ -77,19 +234,19 @@ impl Accel {
     /// If `index ≥ len()`.
     #[inline]
     pub fn primitive(&self, index: u32) -> &Primitive {
-        self.backend.primitive(index)
+        &self.primitives[index as usize]
     }
 
     /// A box holding every primitive ([`Bounds3::EMPTY`] when there is none).
     #[inline]
     pub fn bounds(&self) -> Bounds3 {
-        self.backend.bounds()
+        self.bounds
     }
 
     /// Number of primitives.
     #[inline]
     pub fn len(&self) -> usize {
-        self.backend.len()
+        self.primitives.len()
     }
 
     /// Whether there are no primitives.
