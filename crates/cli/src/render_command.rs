@@ -9,6 +9,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use render::accel::{AccelError, AccelKind};
 use render::image_io::{WriteOptions, write_image};
 use render::integrator::{
     DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
@@ -47,6 +48,10 @@ pub struct RenderArgs {
     /// Integrator, overriding the scene's.
     #[arg(long, value_enum)]
     integrator: Option<IntegratorName>,
+    /// Acceleration backend (default: embree in builds with `--features
+    /// embree`, else bvh8). The image does not depend on it.
+    #[arg(long, value_enum)]
+    accel: Option<AccelName>,
     /// Maximum path segments (Mitsuba's max_depth: 1 emitters, 2 direct, −1 unbounded).
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(i32).range(-1..))]
     max_depth: Option<i32>,
@@ -112,6 +117,24 @@ enum Switch {
     On,
     /// Disabled.
     Off,
+}
+
+/// `--accel` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum AccelName {
+    /// Our 8-wide BVH (pure Rust).
+    Bvh8,
+    /// Embree 3 (builds with `--features embree` only).
+    Embree,
+}
+
+impl From<AccelName> for AccelKind {
+    fn from(name: AccelName) -> Self {
+        match name {
+            AccelName::Bvh8 => Self::Bvh8,
+            AccelName::Embree => Self::Embree,
+        }
+    }
 }
 
 /// `--bounce` values.
@@ -317,9 +340,17 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     }
     let load_seconds = load_start.elapsed().as_secs_f64();
 
+    let accel = args.accel.map_or_else(AccelKind::default, AccelKind::from);
+    if !accel.is_available() {
+        bail!(
+            "--accel {}: {}",
+            accel.name(),
+            AccelError::Unavailable(accel)
+        );
+    }
     let pool = thread_pool(args.threads)?;
     let build_start = Instant::now();
-    let world = pool.install(|| World::build(&scene))?;
+    let world = pool.install(|| World::build_with(&scene, accel))?;
     let build_seconds = build_start.elapsed().as_secs_f64();
     let mut integrator = Integrator::new(&scene.integrator)
         .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
@@ -402,6 +433,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "seed": args.seed,
             "threads": pool.current_num_threads(),
             "integrator": format!("{:?}", integrator),
+            "accel": accel.name(),
             "seconds": { "load": load_seconds, "bvh_build": build_seconds, "render": render_seconds },
             "primitives": world.primitive_count(),
             "degenerate_triangles_skipped": loaded.degenerate_triangles,

@@ -466,6 +466,7 @@ fn help_and_version_succeed() {
         "--seed",
         "--threads",
         "--integrator",
+        "--accel",
         "--max-depth",
         "--variance",
         "--stats",
@@ -474,6 +475,46 @@ fn help_and_version_succeed() {
         "-D",
     ] {
         assert!(help.contains(option), "render --help lacks {option}");
+    }
+}
+
+// ---------------------------------------------------------------- accel --
+
+/// `--accel`: both backends render the same image, bit for bit; in a build
+/// without Embree, `--accel embree` is a one-line error naming the feature.
+#[test]
+fn accel_backends_render_the_same_image() {
+    let dir = scratch("accel");
+    let render = |accel: &str| {
+        let output = format!("{accel}.pfm");
+        run(
+            &dir,
+            &[
+                "render",
+                "--spp",
+                "2",
+                "--threads",
+                "2",
+                "--accel",
+                accel,
+                "-o",
+                &output,
+            ],
+        )
+    };
+    assert_success(&render("bvh8"), "--accel bvh8");
+    let embree = render("embree");
+    if render::accel::AccelKind::Embree.is_available() {
+        assert_success(&embree, "--accel embree");
+        let (a, b) = (read(&dir.join("bvh8.pfm")), read(&dir.join("embree.pfm")));
+        assert!(a.pixels() == b.pixels(), "the backends' images differ");
+    } else {
+        let err = stderr(&embree);
+        assert!(!embree.status.success(), "--accel embree succeeded");
+        assert!(
+            err.contains("--features embree") && err.lines().count() == 1,
+            "{err}"
+        );
     }
 }
 

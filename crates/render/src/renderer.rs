@@ -12,11 +12,12 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use sampling::SampleStream;
 
 use crate::film::{Film, FilmTile, TileRect};
+use crate::geometry::Ray;
 use crate::integrator::Integrator;
 use crate::world::World;
 
@@ -119,7 +120,13 @@ pub fn render(
     }
 }
 
-/// Sample `index` of every pixel of `rect`; returns the rays traced.
+/// Pixels of a tile.
+const TILE_PIXELS: usize = (TILE_SIZE * TILE_SIZE) as usize;
+
+/// Sample `index` of every pixel of `rect` (at most `TILE_SIZE` square);
+/// returns the rays traced. The tile's camera rays are traced as one batch
+/// (coherent: packets for a packet backend), then each pixel's estimate goes
+/// on from its first hit.
 fn render_tile(
     world: &World,
     integrator: &Integrator,
@@ -129,17 +136,30 @@ fn render_tile(
     seed: u64,
     index: u32,
 ) -> u64 {
+    let mut streams = [SampleStream::new(seed, 0, index); TILE_PIXELS];
+    let mut camera_rays = [Ray::new(Vec3::ZERO, Vec3::Z); TILE_PIXELS];
+    let mut first_hits = [None; TILE_PIXELS];
+    let pixels = || (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)));
+    let mut count = 0;
+    for ((x, y), (stream, ray)) in pixels().zip(streams.iter_mut().zip(&mut camera_rays)) {
+        *stream = SampleStream::new(seed, y * width + x, index);
+        let film_point = Vec2::new(x as f32, y as f32) + stream.next_2d();
+        let camera = world.camera.generate_ray(film_point);
+        *ray = Ray {
+            origin: camera.origin,
+            direction: camera.direction,
+            t_max: camera.t_max,
+        };
+        count += 1;
+    }
+    world.intersect_batch(&camera_rays[..count], &mut first_hits[..count]);
     let mut rays = 0u64;
-    for y in rect.y0..rect.y1 {
-        for x in rect.x0..rect.x1 {
-            let mut stream = SampleStream::new(seed, y * width + x, index);
-            let film_point = Vec2::new(x as f32, y as f32) + stream.next_2d();
-            let ray = world.camera.generate_ray(film_point);
-            let estimate =
-                integrator.radiance(world, ray.origin, ray.direction, ray.t_max, &mut stream);
-            rays += estimate.rays as u64;
-            tile.add_sample(x, y, estimate.radiance);
-        }
+    let traced = streams.iter_mut().zip(&camera_rays).zip(first_hits);
+    for ((x, y), ((stream, ray), first)) in pixels().zip(traced) {
+        let estimate =
+            integrator.radiance_from_hit(world, ray.origin, ray.direction, first, stream);
+        rays += estimate.rays as u64;
+        tile.add_sample(x, y, estimate.radiance);
     }
     rays
 }

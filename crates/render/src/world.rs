@@ -272,8 +272,34 @@ impl World {
             t_max,
         };
         let hit = self.accel.closest_hit(&ray)?;
+        Some(self.surface_hit(&ray, &hit))
+    }
+
+    /// [`World::intersect`] of each ray of the coherent batch `rays` (the
+    /// camera rays of a tile) into the same place of `hits`, traced together
+    /// ([`Accel::closest_hits`]: Embree's packets).
+    ///
+    /// # Panics
+    /// If the slices differ in length.
+    pub fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<SurfaceHit>]) {
+        assert_eq!(rays.len(), hits.len(), "one hit per ray");
+        // Primitive hits of a chunk of rays, on the stack.
+        const CHUNK: usize = 64;
+        let mut found = [None; CHUNK];
+        for (rays, hits) in rays.chunks(CHUNK).zip(hits.chunks_mut(CHUNK)) {
+            let found = &mut found[..rays.len()];
+            self.accel.closest_hits(rays, found);
+            for ((ray, hit), found) in rays.iter().zip(hits).zip(found.iter()) {
+                *hit = found.as_ref().map(|h| self.surface_hit(ray, h));
+            }
+        }
+    }
+
+    /// What shading needs of `hit`, a hit of `ray`.
+    #[inline]
+    fn surface_hit(&self, ray: &Ray, hit: &geometry::Hit) -> SurfaceHit {
         let info = self.info[hit.primitive as usize];
-        let surface = self.accel.surface_point(&ray, &hit);
+        let surface = self.accel.surface_point(ray, hit);
         // Already unit length (SurfacePoint::normal); no per-hit renormalisation.
         let mut geometric_normal = surface.normal;
         if info.flipped {
@@ -293,13 +319,13 @@ impl World {
                 };
             }
         }
-        Some(SurfaceHit {
+        SurfaceHit {
             position: surface.position,
             geometric_normal,
             shading_normal,
             light: info.light.map(|l| l as usize),
             material: info.material,
-        })
+        }
     }
 
     /// The material of a hit surface.

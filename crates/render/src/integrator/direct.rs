@@ -149,20 +149,20 @@ impl Default for DirectSettings {
     }
 }
 
-/// The direct-lighting estimate along a camera ray.
+/// The direct-lighting estimate along the camera ray `direction`, whose
+/// closest hit (traced by the caller) is `first`.
 pub fn radiance(
     settings: &DirectSettings,
     world: &World,
-    origin: Vec3,
     direction: Vec3,
-    t_max: f32,
+    first: Option<SurfaceHit>,
     stream: &mut SampleStream,
 ) -> Estimate {
     let mut estimate = Estimate {
         radiance: Rgb::ZERO,
         rays: 1,
     };
-    let Some(hit) = world.intersect(origin, direction, t_max) else {
+    let Some(hit) = first else {
         if !settings.hide_emitters {
             estimate.radiance = world.environment_radiance(direction);
         }

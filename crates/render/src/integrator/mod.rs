@@ -14,7 +14,7 @@ use glam::Vec3;
 use sampling::SampleStream;
 
 use crate::scene::{IntegratorDescription, IntegratorKind, Rgb};
-use crate::world::World;
+use crate::world::{SurfaceHit, World};
 
 /// A radiance estimate and the number of rays it traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -70,25 +70,25 @@ impl Integrator {
         })
     }
 
-    /// Estimate the radiance along the camera ray `origin + t·direction`,
-    /// `t < t_max`, drawing random numbers from `stream`.
-    pub fn radiance(
+    /// Estimate the radiance along the camera ray from `origin` along
+    /// `direction`, drawing random numbers from `stream`, given the ray's
+    /// closest hit `first` (the caller traces camera rays, in batches:
+    /// [`World::intersect_batch`]). The estimate counts the camera ray.
+    pub fn radiance_from_hit(
         &self,
         world: &World,
         origin: Vec3,
         direction: Vec3,
-        t_max: f32,
+        first: Option<SurfaceHit>,
         stream: &mut SampleStream,
     ) -> Estimate {
         match self {
-            Self::Direct(settings) => {
-                direct::radiance(settings, world, origin, direction, t_max, stream)
-            }
+            Self::Direct(settings) => direct::radiance(settings, world, direction, first, stream),
             Self::Path(settings) => {
-                path::radiance(settings, world, origin, direction, t_max, stream)
+                path::radiance(settings, world, origin, direction, first, stream)
             }
-            Self::Albedo => debug::albedo(world, origin, direction, t_max),
-            Self::Normals => debug::normals(world, origin, direction, t_max),
+            Self::Albedo => debug::albedo(world, first),
+            Self::Normals => debug::normals(first),
         }
     }
 }

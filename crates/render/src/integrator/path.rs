@@ -26,7 +26,7 @@ use super::Estimate;
 use super::directions::{DirectionSampler, Shading};
 use crate::light::LightSampling;
 use crate::scene::Rgb;
-use crate::world::{LightPick, World};
+use crate::world::{LightPick, SurfaceHit, World};
 
 /// Random dimensions per path vertex: light pick 1, light point 2, lobe 1,
 /// direction 2, roulette 1. The camera uses dimensions 0 and 1.
@@ -67,13 +67,14 @@ impl PathSettings {
     }
 }
 
-/// The path-traced radiance estimate along a camera ray.
+/// The path-traced radiance estimate along the camera ray from `origin`
+/// along `direction`, whose closest hit (traced by the caller) is `first`.
 pub fn radiance(
     settings: &PathSettings,
     world: &World,
     mut origin: Vec3,
     mut direction: Vec3,
-    mut t_max: f32,
+    first: Option<SurfaceHit>,
     stream: &mut SampleStream,
 ) -> Estimate {
     let max_depth = u32::try_from(settings.max_depth).unwrap_or(u32::MAX);
@@ -87,9 +88,12 @@ pub fn radiance(
     let mut bounce_pdf: Option<Pdf<SolidAngle>> = None;
     let mut previous = origin;
     let mut segments = 1u32;
+    let mut first = Some(first);
     loop {
         estimate.rays += 1;
-        let hit = world.intersect(origin, direction, t_max);
+        let hit = first
+            .take()
+            .unwrap_or_else(|| world.intersect(origin, direction, f32::INFINITY));
         let camera_ray = bounce_pdf.is_none();
         let counts = !(camera_ray && settings.hide_emitters);
         let Some(hit) = hit else {
@@ -147,7 +151,6 @@ pub fn radiance(
         previous = hit.position;
         direction = shading.frame.to_world(wi);
         origin = world.spawn_origin(&hit, direction);
-        t_max = f32::INFINITY;
         segments += 1;
 
         let u_roulette = stream.next_f32();
