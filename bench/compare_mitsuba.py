@@ -3,6 +3,7 @@
 
     python3 bench/compare_mitsuba.py            # full run (about 5 minutes on 2 cores)
     python3 bench/compare_mitsuba.py --quick    # a quarter of the samples, 2 timing runs
+    python3 bench/compare_mitsuba.py --backends bvh8 embree   # each mcrender row per backend
 
 The first run creates bench/.venv (mitsuba 3.9.1, drjit 1.5.0, numpy from
 bench/requirements.txt) and re-runs itself in it. Mitsuba's fast variant
@@ -20,6 +21,10 @@ a fit relMSE = c/spp + r0 (r0: the reference's own relMSE) gives the spp N* at
 which mcrender reaches Mitsuba's relMSE, and mcrender renders N* spp several
 times. The ratio is min mcrender time at N* / min Mitsuba time at S. Mitsuba and
 mcrender runs alternate, and each run records the 1-minute load average.
+
+--backends runs every mcrender configuration once per acceleration backend
+(`--accel`); asking for embree builds the binary with `--features embree`
+(needs Debian's libembree-dev, see the README), which has both backends.
 
 relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + 1e-2).
 Progress goes to stderr; the Markdown report goes to stdout and to
@@ -198,9 +203,10 @@ class Mitsuba:
 
 
 class McRender:
-    def __init__(self, binary, tmp):
+    def __init__(self, binary, tmp, backends):
         self.bin = binary
         self.tmp = tmp
+        self.backends = backends
         self.n = 0
 
     def render(self, extra, spp, seed):
@@ -270,7 +276,8 @@ def run_case(case, mits, mc, refs, keep, spp_scale, reps):
             f"relMSE {m['relmse']:.3e}  load {m['load']:.2f}")
 
     fit_spp = sorted({max(1, int(round(S * f))) for f in case.get("fit", FIT_FRACTIONS)})
-    mcs = [dict(label=lab, args=args, fit=[], nstar_runs=[]) for lab, args in case["mc"]]
+    mcs = [dict(label=f"{lab} [{backend}]", args=[*args, "--accel", backend], fit=[], nstar_runs=[])
+           for lab, args in case["mc"] for backend in mc.backends]
 
     # phase 1: mcrender at the fit points (one run each), after one Mitsuba run
     mi_run()
@@ -471,6 +478,9 @@ def main():
     ap.add_argument("--binary", default=None, help="mcrender binary (default: target/release/mcrender, "
                     "built first unless --no-build)")
     ap.add_argument("--no-build", action="store_true", help="do not run cargo build --release first")
+    ap.add_argument("--backends", nargs="+", default=["bvh8"], choices=["bvh8", "embree"],
+                    help="mcrender acceleration backends (--accel) to run each configuration with "
+                    "(default bvh8; embree builds with --features embree)")
     ap.add_argument("--out", default=os.path.join(HERE, "results"), help="folder for <date>.md and .json")
     ap.add_argument("--report", metavar="RESULTS.json", default=None,
                     help="only rewrite the Markdown report of an earlier run from its JSON")
@@ -485,8 +495,10 @@ def main():
     # ---- mcrender binary (copied so that a concurrent build cannot swap it mid-run)
     binary = args.binary or os.path.join(ROOT, "target", "release", "mcrender")
     if not args.binary and not args.no_build:
-        log("cargo build --release -p mcrender-cli")
-        subprocess.run(["cargo", "build", "--release", "-p", "mcrender-cli"], cwd=ROOT, check=True)
+        features = ["--features", "embree"] if "embree" in args.backends else []
+        log(" ".join(["cargo build --release -p mcrender-cli", *features]))
+        subprocess.run(["cargo", "build", "--release", "-p", "mcrender-cli", *features], cwd=ROOT,
+                       check=True)
     if not os.path.exists(binary):
         sys.exit(f"no mcrender binary at {binary}: run `cargo build --release` first")
     tmp = tempfile.mkdtemp(prefix="mcrender_bench_")
@@ -523,7 +535,7 @@ def main():
         mi.set_variant(variant)
     mi.set_log_level(mi.LogLevel.Warn)
     mits = Mitsuba(mi, variant)
-    mc = McRender(frozen, tmp)
+    mc = McRender(frozen, tmp, args.backends)
 
     # ---- references
     refs = {p: np.array(mi.Bitmap(p), dtype=np.float64)[..., :3] for p in (REF_GI, REF_DIRECT, REF_EMITTER)}
