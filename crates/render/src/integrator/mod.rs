@@ -15,7 +15,7 @@ use glam::Vec3;
 use sampling::PixelSample;
 
 use crate::scene::{IntegratorDescription, IntegratorKind, Rgb};
-use crate::world::World;
+use crate::world::{SurfaceHit, World};
 
 /// A radiance estimate and the number of rays it traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -71,25 +71,25 @@ impl Integrator {
         })
     }
 
-    /// Estimate the radiance along the camera ray `origin + t·direction`,
-    /// `t < t_max`, drawing random numbers from `sample`.
-    pub fn radiance(
+    /// Estimate the radiance along the camera ray from `origin` along
+    /// `direction`, drawing random numbers from `sample`, given the ray's
+    /// closest hit `first` (the caller traces camera rays, in batches:
+    /// [`World::intersect_batch`]). The estimate counts the camera ray.
+    pub fn radiance_from_hit(
         &self,
         world: &World,
         origin: Vec3,
         direction: Vec3,
-        t_max: f32,
+        first: Option<SurfaceHit>,
         sample: &mut PixelSample,
     ) -> Estimate {
         match self {
-            Self::Direct(settings) => {
-                direct::radiance(settings, world, origin, direction, t_max, sample)
-            }
+            Self::Direct(settings) => direct::radiance(settings, world, direction, first, sample),
             Self::Path(settings) => {
-                path::radiance(settings, world, origin, direction, t_max, sample)
+                path::radiance(settings, world, origin, direction, first, sample)
             }
-            Self::Albedo => debug::albedo(world, origin, direction, t_max),
-            Self::Normals => debug::normals(world, origin, direction, t_max),
+            Self::Albedo => debug::albedo(world, first),
+            Self::Normals => debug::normals(first),
         }
     }
 }

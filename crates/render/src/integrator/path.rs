@@ -27,7 +27,7 @@ use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use crate::light::LightSampling;
 use crate::scene::Rgb;
-use crate::world::{LightPick, World};
+use crate::world::{LightPick, SurfaceHit, World};
 
 /// The parameters of the path tracer (Mitsuba's `path`, plus teaching knobs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,13 +64,14 @@ impl PathSettings {
     }
 }
 
-/// The path-traced radiance estimate along a camera ray.
+/// The path-traced radiance estimate along the camera ray from `origin`
+/// along `direction`, whose closest hit (traced by the caller) is `first`.
 pub fn radiance(
     settings: &PathSettings,
     world: &World,
     mut origin: Vec3,
     mut direction: Vec3,
-    mut t_max: f32,
+    first: Option<SurfaceHit>,
     sample: &mut PixelSample,
 ) -> Estimate {
     let max_depth = u32::try_from(settings.max_depth).unwrap_or(u32::MAX);
@@ -84,9 +85,12 @@ pub fn radiance(
     let mut bounce_pdf: Option<Pdf<SolidAngle>> = None;
     let mut previous = origin;
     let mut segments = 1u32;
+    let mut first = Some(first);
     loop {
         estimate.rays += 1;
-        let hit = world.intersect(origin, direction, t_max);
+        let hit = first
+            .take()
+            .unwrap_or_else(|| world.intersect(origin, direction, f32::INFINITY));
         let camera_ray = bounce_pdf.is_none();
         let counts = !(camera_ray && settings.hide_emitters);
         let Some(hit) = hit else {
@@ -143,7 +147,6 @@ pub fn radiance(
         previous = hit.position;
         direction = shading.frame.to_world(wi);
         origin = world.spawn_origin(&hit, direction);
-        t_max = f32::INFINITY;
         segments += 1;
 
         if segments > settings.rr_depth {
