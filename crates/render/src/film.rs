@@ -1,64 +1,105 @@
 //! The film: per-pixel sums of a box filter's samples, from which a render
 //! reports each pixel's mean and the variance of that mean.
 //!
-//! Each pixel holds, per channel, Σx and Σx² in f64 and the count n of its
-//! samples. Mean = Σx / n; variance of the mean = s² / n with
-//! s² = (Σx² − (Σx)² / n) / (n − 1), clamped at 0 (DESIGN §1). A sample with a
-//! NaN or infinite component never reaches the sums: the tile rejects it and
-//! counts it, and it does not count towards n.
+//! Each pixel holds, per channel, Σx and Σx² as exact fixed-point integers and
+//! the count n of its samples. Mean = Σx / n; variance of the mean = s² / n
+//! with s² = (Σx² − (Σx)² / n) / (n − 1), clamped at 0 (DESIGN §1), both
+//! converted to f64 only when read. A sample with a NaN or infinite component,
+//! or one beyond ±[`MAX_SAMPLE`], never reaches the sums: the tile rejects it
+//! and counts it, and it does not count towards n.
+//!
+//! # Fixed point
+//!
+//! A sample x (f32, per channel) adds round(x · 2^[`SUM_SHIFT`]) to an i128 Σx
+//! and round(x² · 2^[`SQUARE_SHIFT`]) to an i128 Σx² (x and x² computed exactly
+//! in f64; the scalings are powers of two, so only the final rounding is
+//! inexact). With SUM_SHIFT = 64, SQUARE_SHIFT = 40 and |x| ≤ 2^24:
+//!
+//! - Σx has a quantum of 2^-64 ≈ 5.4e-20. Every f32 with |x| ≥ 2^-41 ≈ 4.5e-13
+//!   is held exactly (its ulp, 2^(e−23), is a multiple of 2^-64); smaller ones
+//!   are rounded by at most 2^-65.
+//! - Σx² has a quantum of 2^-40 ≈ 9.1e-13: each square is rounded by at most
+//!   4.5e-13 (exact when x² ≥ 2^7), far below what an f32 variance image shows.
+//! - One sample adds at most 2^24 · 2^64 = 2^88 to Σx and 2^48 · 2^40 = 2^88 to
+//!   Σx², so 2^39 ≈ 5.5·10^11 samples *of the maximum value* fit in one pixel
+//!   before either i128 (< 2^127) could overflow; real pixels, with values
+//!   near 1 and at most millions of samples, are ~2^60 away from it.
+//! - 2^24 ≈ 1.7·10^7 is the largest accepted |x|: larger samples are rejected
+//!   like NaNs (a radiance that large is a numerical accident, not light).
 //!
 //! # Determinism contract
 //!
-//! f64 addition is commutative but not associative, so a pixel's sums depend
-//! on how its samples are grouped. A render is bit-identical for any thread
-//! count and any order in which tiles finish when its loop keeps these rules:
-//!
-//! 1. A *pass* is a range of sample indices fixed by the render's settings
-//!    alone (for example samples `[k·m, (k + 1)·m)` of every pixel).
-//! 2. In each pass, every pixel lies in exactly one tile of [`Film::tiles`]; the
-//!    worker adds the pixel's samples of that pass to a fresh (or
-//!    [`FilmTile::reset`]) tile in sample-index order, so the tile holds the
-//!    pass's partial sums P = ((0 + x₀) + x₁) + ….
-//! 3. [`Film::merge_tile`] adds P to the film: one addition per pixel and pass.
-//!    The tiles of one pass touch disjoint pixels and may merge in any order;
-//!    passes merge in pass order, so a pixel's sums are ((P₁ + P₂) + P₃) + ….
-//!
-//! A render resumed from a saved state ([`Film::to_bytes`]) and continued with
-//! the next passes therefore equals the uninterrupted render bit for bit.
-//! [`Film::merge`] adds another film's sums in one addition per pixel:
-//! `a.merge(&b)` equals the single render of a's passes followed by b's bit for
-//! bit exactly when b holds one pass (its sums are one P per pixel); when b
-//! holds several, `a + (P₁ + P₂)` and `(a + P₁) + P₂` may differ in the last
-//! bits. Counts are integers and exact in any grouping.
+//! Integer addition is associative and commutative, so a pixel's sums are the
+//! exact sums of its accepted samples, whatever their grouping: a film is bit
+//! for bit the same for any thread count, tile order, split into passes,
+//! resume from a saved state ([`Film::to_bytes`]) or [`Film::merge`] of films
+//! holding disjoint sets of samples — as long as each sample is added once.
+//! (Sums wrap on overflow, which keeps even that case associative; the bound
+//! above keeps it out of reach.)
 
 use glam::{DVec3, Vec3};
 
+use crate::hash;
 use crate::image_io::Image;
 
-/// One pixel's running sums.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The largest accepted |x| of a sample component, 2^24.
+pub const MAX_SAMPLE: f32 = 16_777_216.0;
+/// Σx holds round(x · 2^SUM_SHIFT).
+pub const SUM_SHIFT: i32 = 64;
+/// Σx² holds round(x² · 2^SQUARE_SHIFT).
+pub const SQUARE_SHIFT: i32 = 40;
+
+/// round(v · 2^shift) for |v| ≤ 2^48 and shift ≤ 64: exact in f64 up to the
+/// rounding, and the result (≤ 2^112) fits an i128.
+fn fixed(v: f64, shift: i32) -> i128 {
+    (v * 2f64.powi(shift)).round() as i128
+}
+
+/// The f64 nearest a fixed-point value (the i128 → f64 cast rounds to nearest).
+fn real(v: i128, shift: i32) -> f64 {
+    v as f64 * 2f64.powi(-shift)
+}
+
+/// One pixel's running sums, in the fixed point of the module documentation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PixelStats {
-    /// Σx per channel.
-    pub sum: DVec3,
-    /// Σx² per channel.
-    pub sum_sq: DVec3,
+    /// Σ round(x · 2^64) per channel.
+    pub sum: [i128; 3],
+    /// Σ round(x² · 2^40) per channel.
+    pub sum_sq: [i128; 3],
     /// Number of accepted samples n.
     pub count: u64,
 }
 
 impl PixelStats {
+    /// Adds a sample whose components all lie within ±[`MAX_SAMPLE`].
     fn add(&mut self, rgb: Vec3) {
-        let x = rgb.as_dvec3();
-        self.sum += x;
-        // Exact: the square of an f32 fits in an f64's mantissa.
-        self.sum_sq += x * x;
-        self.count += 1;
+        for (c, x) in rgb.to_array().into_iter().enumerate() {
+            let x = f64::from(x);
+            self.sum[c] = self.sum[c].wrapping_add(fixed(x, SUM_SHIFT));
+            // Exact: the square of an f32 fits in an f64's mantissa.
+            self.sum_sq[c] = self.sum_sq[c].wrapping_add(fixed(x * x, SQUARE_SHIFT));
+        }
+        self.count = self.count.wrapping_add(1);
     }
 
-    fn merge(&mut self, other: &PixelStats) {
-        self.sum += other.sum;
-        self.sum_sq += other.sum_sq;
-        self.count = self.count.saturating_add(other.count);
+    /// Adds another set of samples' sums and count (exact, in any order).
+    pub fn merge(&mut self, other: &PixelStats) {
+        for c in 0..3 {
+            self.sum[c] = self.sum[c].wrapping_add(other.sum[c]);
+            self.sum_sq[c] = self.sum_sq[c].wrapping_add(other.sum_sq[c]);
+        }
+        self.count = self.count.wrapping_add(other.count);
+    }
+
+    /// Σx per channel, in f64.
+    pub fn sum(&self) -> DVec3 {
+        DVec3::from_array(self.sum.map(|s| real(s, SUM_SHIFT)))
+    }
+
+    /// Σx² per channel, in f64.
+    pub fn sum_of_squares(&self) -> DVec3 {
+        DVec3::from_array(self.sum_sq.map(|s| real(s, SQUARE_SHIFT)))
     }
 
     /// The mean Σx / n, zero when n = 0.
@@ -66,7 +107,7 @@ impl PixelStats {
         if self.count == 0 {
             DVec3::ZERO
         } else {
-            self.sum / self.count as f64
+            self.sum() / self.count as f64
         }
     }
 
@@ -76,8 +117,8 @@ impl PixelStats {
         if self.count < 2 {
             return DVec3::ZERO;
         }
-        let n = self.count as f64;
-        let s2 = (self.sum_sq - self.sum * self.sum / n) / (n - 1.0);
+        let (n, sum) = (self.count as f64, self.sum());
+        let s2 = (self.sum_of_squares() - sum * sum / n) / (n - 1.0);
         s2.max(DVec3::ZERO) / n
     }
 }
@@ -150,8 +191,8 @@ impl FilmTile {
     }
 
     /// Adds a sample to pixel `(x, y)`, in film (global) coordinates. Returns
-    /// false, and counts the sample as rejected, if a component is NaN or
-    /// infinite.
+    /// false, and counts the sample as rejected, if a component is NaN,
+    /// infinite or beyond ±[`MAX_SAMPLE`].
     ///
     /// # Panics
     /// If `(x, y)` lies outside the tile.
@@ -161,7 +202,8 @@ impl FilmTile {
             "sample at ({x}, {y}) outside tile {:?}",
             self.rect
         );
-        if !rgb.is_finite() {
+        // NaN fails the comparison too.
+        if !rgb.abs().cmple(Vec3::splat(MAX_SAMPLE)).all() {
             self.rejected += 1;
             return false;
         }
@@ -170,7 +212,7 @@ impl FilmTile {
         true
     }
 
-    /// Samples rejected for a NaN or infinite component.
+    /// Samples rejected for a NaN, infinite or out-of-range component.
     pub fn rejected_samples(&self) -> u64 {
         self.rejected
     }
@@ -185,7 +227,7 @@ pub struct FilmState {
     pub height: u32,
     /// Per-pixel sums, row-major from the top row; `width × height` of them.
     pub pixels: Vec<PixelStats>,
-    /// Samples rejected for a NaN or infinite component.
+    /// Samples rejected for a NaN, infinite or out-of-range component.
     pub rejected: u64,
 }
 
@@ -203,6 +245,9 @@ pub enum FilmError {
     /// The bytes do not start with the film state's magic number.
     #[error("not a film state: the magic number is missing")]
     NotAFilmState,
+    /// The checksum does not match the contents.
+    #[error("film state is corrupted or truncated (checksum mismatch)")]
+    Corrupted,
     /// The film state was written by an incompatible version.
     #[error("film state version {found} is not supported (expected {FORMAT_VERSION})")]
     UnsupportedVersion {
@@ -221,13 +266,15 @@ pub enum FilmError {
     },
 }
 
-/// Magic number and version of [`Film::to_bytes`].
+/// Magic number and version of [`Film::to_bytes`] (version 1 held f64 sums).
 const MAGIC: &[u8; 8] = b"MCRFILM\0";
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 /// Magic, version, width, height, rejected.
 const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 8;
-/// Σx, Σx² (3 f64 each) and n (u64).
-const PIXEL_BYTES: usize = 7 * 8;
+/// Σx, Σx² (3 i128 each) and n (u64).
+const PIXEL_BYTES: usize = 6 * 16 + 8;
+/// The trailing checksum.
+const CHECKSUM_BYTES: usize = 8;
 
 /// `width × height`, saturated at `usize::MAX` (a length no state matches).
 fn pixel_count(width: u32, height: u32) -> usize {
@@ -304,8 +351,8 @@ impl Film {
             .collect()
     }
 
-    /// Adds a tile's sums and rejections to the film (see the determinism
-    /// contract in the module documentation).
+    /// Adds a tile's sums and rejections to the film (exact: tiles and passes
+    /// may merge in any order).
     ///
     /// # Panics
     /// If the tile does not lie inside the film.
@@ -329,11 +376,12 @@ impl Film {
                 }
             }
         }
-        self.state.rejected = self.state.rejected.saturating_add(tile.rejected);
+        self.state.rejected = self.state.rejected.wrapping_add(tile.rejected);
     }
 
     /// Adds another film's sums, counts and rejections (a render of other
-    /// samples of the same pixels); bit-identity as in the module documentation.
+    /// samples of the same pixels): exact, so merging films of disjoint sample
+    /// sets in any grouping equals the single render of their union bit for bit.
     pub fn merge(&mut self, other: &Film) -> Result<(), FilmError> {
         if (self.width(), self.height()) != (other.width(), other.height()) {
             return Err(FilmError::SizeMismatch {
@@ -344,7 +392,7 @@ impl Film {
         for (p, o) in self.state.pixels.iter_mut().zip(&other.state.pixels) {
             p.merge(o);
         }
-        self.state.rejected = self.state.rejected.saturating_add(other.state.rejected);
+        self.state.rejected = self.state.rejected.wrapping_add(other.state.rejected);
         Ok(())
     }
 
@@ -384,49 +432,52 @@ impl Film {
         self.state.pixels.iter().map(|p| p.count).sum()
     }
 
-    /// Samples rejected for a NaN or infinite component.
+    /// Samples rejected for a NaN, infinite or out-of-range component.
     pub fn rejected_samples(&self) -> u64 {
         self.state.rejected
     }
 
     /// The state as bytes: magic `MCRFILM\0`, version (u32), width, height
-    /// (u32), rejected (u64), then per pixel Σx, Σx² (3 × f64 each) and n
-    /// (u64); all little-endian.
+    /// (u32), rejected (u64), then per pixel Σx, Σx² (3 × i128 each, the
+    /// fixed point of the module documentation) and n (u64), then the FNV-1a
+    /// hash of everything before it (u64, [`hash::seal`]); all little-endian.
+    /// 104 bytes per pixel.
     pub fn to_bytes(&self) -> Vec<u8> {
         let s = &self.state;
-        let mut bytes = Vec::with_capacity(HEADER_BYTES + s.pixels.len() * PIXEL_BYTES);
+        let mut bytes =
+            Vec::with_capacity(HEADER_BYTES + s.pixels.len() * PIXEL_BYTES + CHECKSUM_BYTES);
         bytes.extend_from_slice(MAGIC);
         for v in [FORMAT_VERSION, s.width, s.height] {
             bytes.extend_from_slice(&v.to_le_bytes());
         }
         bytes.extend_from_slice(&s.rejected.to_le_bytes());
         for p in &s.pixels {
-            for v in p.sum.to_array().into_iter().chain(p.sum_sq.to_array()) {
+            for v in p.sum.iter().chain(&p.sum_sq) {
                 bytes.extend_from_slice(&v.to_le_bytes());
             }
             bytes.extend_from_slice(&p.count.to_le_bytes());
         }
-        bytes
+        hash::seal(bytes)
     }
 
-    /// The film of [`Film::to_bytes`]'s output.
+    /// The film of [`Film::to_bytes`]'s output. Checks, in order: the magic
+    /// number, the version, the checksum, and the length against the size.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, FilmError> {
         if bytes.get(..MAGIC.len()) != Some(MAGIC) {
             return Err(FilmError::NotAFilmState);
         }
+        let half = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
+        if bytes.len() >= 12 && half(8) != FORMAT_VERSION {
+            return Err(FilmError::UnsupportedVersion { found: half(8) });
+        }
+        let payload = hash::unseal(bytes).ok_or(FilmError::Corrupted)?;
         let wrong_length = |expected| FilmError::WrongLength {
             what: "bytes",
             expected,
             found: bytes.len(),
         };
-        if bytes.len() < HEADER_BYTES {
-            return Err(wrong_length(HEADER_BYTES));
-        }
-        let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"));
-        let half = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
-        let version = half(8);
-        if version != FORMAT_VERSION {
-            return Err(FilmError::UnsupportedVersion { found: version });
+        if payload.len() < HEADER_BYTES {
+            return Err(wrong_length(HEADER_BYTES + CHECKSUM_BYTES));
         }
         let (width, height) = (half(12), half(16));
         let count = pixel_count(width, height);
@@ -434,18 +485,20 @@ impl Film {
             .checked_mul(PIXEL_BYTES)
             .and_then(|n| n.checked_add(HEADER_BYTES))
             .unwrap_or(usize::MAX);
-        if bytes.len() != expected {
-            return Err(wrong_length(expected));
+        if payload.len() != expected {
+            return Err(wrong_length(expected.saturating_add(CHECKSUM_BYTES)));
         }
-        let float3 =
-            |at: usize| DVec3::from_array([0, 8, 16].map(|o| f64::from_bits(word(at + o))));
+        let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes"));
+        let wide =
+            |at: usize| i128::from_le_bytes(bytes[at..at + 16].try_into().expect("16 bytes"));
+        let wide3 = |at: usize| [0, 16, 32].map(|o| wide(at + o));
         let pixels = (0..count)
             .map(|i| {
                 let at = HEADER_BYTES + i * PIXEL_BYTES;
                 PixelStats {
-                    sum: float3(at),
-                    sum_sq: float3(at + 24),
-                    count: word(at + 48),
+                    sum: wide3(at),
+                    sum_sq: wide3(at + 48),
+                    count: word(at + 96),
                 }
             })
             .collect();

@@ -4,9 +4,11 @@
 //! `sampling` crate; this crate applies it to scenes.
 
 pub mod accel;
+pub mod atomic_file;
 pub mod camera;
 pub mod film;
 pub mod geometry;
+pub mod hash;
 pub mod image_io;
 pub mod integrator;
 pub mod light;

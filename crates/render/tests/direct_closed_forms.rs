@@ -461,10 +461,7 @@ fn pooled(film: &Film) -> PixelStats {
     let mut all = PixelStats::default();
     for y in 0..film.height() {
         for x in 0..film.width() {
-            let p = film.pixel(x, y);
-            all.sum += p.sum;
-            all.sum_sq += p.sum_sq;
-            all.count += p.count;
+            all.merge(film.pixel(x, y));
         }
     }
     all

@@ -191,6 +191,28 @@ fn non_finite_samples_are_rejected_and_counted() {
 }
 
 #[test]
+fn samples_beyond_the_fixed_point_range_are_rejected_and_the_limit_itself_is_exact() {
+    let mut film = Film::new(1, 1);
+    let mut tile = FilmTile::new(film.tiles(1)[0]);
+    let limit = render::film::MAX_SAMPLE;
+    assert!(tile.add_sample(0, 0, Vec3::new(limit, -limit, 0.0)));
+    assert!(!tile.add_sample(0, 0, Vec3::new(limit * 1.01, 0.0, 0.0)));
+    assert!(!tile.add_sample(0, 0, Vec3::new(0.0, 0.0, -limit * 1.01)));
+    // The smallest f32 the fixed point holds exactly, and a subnormal that rounds to 0.
+    assert!(tile.add_sample(0, 0, Vec3::new(0.0, 2f32.powi(-41), 1e-40)));
+    film.merge_tile(&tile);
+    assert_eq!(film.rejected_samples(), 2);
+    let p = film.pixel(0, 0);
+    assert_eq!(p.count, 2);
+    assert_eq!(
+        p.sum(),
+        DVec3::new(limit as f64, -(limit as f64) + 2f64.powi(-41), 0.0)
+    );
+    assert_eq!(p.sum[0], 1i128 << 88);
+    assert_eq!(p.sum_sq[0], 1i128 << 88);
+}
+
+#[test]
 #[should_panic(expected = "outside tile")]
 fn a_sample_outside_its_tile_panics() {
     let film = Film::new(4, 4);
@@ -243,7 +265,7 @@ fn tiles_cover_the_film_once_in_row_major_order() {
 }
 
 #[test]
-fn merged_films_of_single_passes_equal_the_multi_pass_render_bit_for_bit() {
+fn films_merged_in_any_grouping_equal_the_single_render_bit_for_bit() {
     let (width, height) = (7, 5);
     let samples = sample_lists(width, height, &[12, 5, 9], 3);
     let bounds = [0, 4, 7, 12];
@@ -261,6 +283,16 @@ fn merged_films_of_single_passes_equal_the_multi_pass_render_bit_for_bit() {
         merged.merge(&part).unwrap();
     }
     assert_eq!(merged.to_bytes(), single.to_bytes());
+    // Multi-pass parts merged either way round: exact sums do not care.
+    let mut first_two = Film::new(width, height);
+    render(&mut first_two, &samples, &bounds[..3], 2);
+    let mut last = Film::new(width, height);
+    render(&mut last, &samples, &bounds[2..], 3);
+    let mut ab = first_two.clone();
+    ab.merge(&last).unwrap();
+    last.merge(&first_two).unwrap();
+    assert_eq!(ab.to_bytes(), single.to_bytes());
+    assert_eq!(last.to_bytes(), single.to_bytes());
     // Resuming a saved two-pass render with the third pass is bit-identical too.
     let mut resumed = Film::new(width, height);
     render(&mut resumed, &samples, &bounds[..3], 3);
@@ -290,27 +322,38 @@ fn film_state_round_trips_through_bytes_and_rejects_bad_bytes() {
     tile.add_sample(0, 0, Vec3::NAN);
     film.merge_tile(&tile);
     let bytes = film.to_bytes();
-    assert_eq!(bytes.len(), 28 + 6 * 56);
+    // Header, 104 bytes per pixel, checksum.
+    assert_eq!(bytes.len(), 28 + 6 * 104 + 8);
     assert_eq!(Film::from_bytes(&bytes).unwrap(), film);
     assert_eq!(Film::from_state(film.state().clone()).unwrap(), film);
 
     assert_eq!(Film::from_bytes(b"PF\n"), Err(FilmError::NotAFilmState));
-    assert!(matches!(
-        Film::from_bytes(&bytes[..bytes.len() - 1]),
-        Err(FilmError::WrongLength { what: "bytes", .. })
-    ));
-    assert!(matches!(
-        Film::from_bytes(&bytes[..10]),
-        Err(FilmError::WrongLength { .. })
-    ));
-    let mut future = bytes.clone();
-    future[8] = 2;
+    for n in [bytes.len() - 1, 30, 10] {
+        assert_eq!(
+            Film::from_bytes(&bytes[..n]),
+            Err(FilmError::Corrupted),
+            "{n} bytes"
+        );
+    }
+    for i in 12..bytes.len() {
+        let mut flipped = bytes.clone();
+        flipped[i] ^= 0x80;
+        assert_eq!(
+            Film::from_bytes(&flipped),
+            Err(FilmError::Corrupted),
+            "byte {i}"
+        );
+    }
+    let mut old = bytes.clone();
+    old[8] = 1;
     assert_eq!(
-        Film::from_bytes(&future),
-        Err(FilmError::UnsupportedVersion { found: 2 })
+        Film::from_bytes(&old),
+        Err(FilmError::UnsupportedVersion { found: 1 })
     );
-    let mut huge = bytes;
+    // A consistent checksum over a header whose size disagrees with the data.
+    let mut huge = bytes[..bytes.len() - 8].to_vec();
     huge[12..20].fill(0xff);
+    let huge = render::hash::seal(huge);
     assert!(matches!(
         Film::from_bytes(&huge),
         Err(FilmError::WrongLength { .. })

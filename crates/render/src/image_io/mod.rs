@@ -16,10 +16,11 @@ mod png;
 mod rgb_image;
 
 use std::fmt;
-use std::fs::{self, File};
-use std::io::{self, Write};
+use std::fs;
+use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::atomic_file::write_atomically;
 
 pub use png::{linear_to_srgb, srgb_to_linear};
 pub use rgb_image::Image;
@@ -168,30 +169,4 @@ fn format_of(path: &Path) -> Result<ImageFormat, ImageError> {
             .map(|e| e.to_string_lossy().into_owned())
             .unwrap_or_default(),
     })
-}
-
-/// Writes `bytes` to a fresh temporary file beside `path`, flushes it to disk,
-/// and renames it over `path`; the temporary file is removed on failure.
-fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))?;
-    let temporary = path.with_file_name(format!(
-        ".{}.{}-{}.tmp",
-        name.to_string_lossy(),
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = File::create_new(&temporary)
-        .and_then(|mut file| {
-            file.write_all(bytes)?;
-            file.sync_all()
-        })
-        .and_then(|()| fs::rename(&temporary, path));
-    if result.is_err() {
-        // Best effort: the temporary file may not exist.
-        let _ = fs::remove_file(&temporary);
-    }
-    result
 }
