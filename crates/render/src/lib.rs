@@ -15,6 +15,7 @@ pub mod light;
 pub mod load;
 pub mod material;
 pub mod metrics;
+pub mod render_state;
 pub mod renderer;
 pub mod scene;
 pub mod world;

@@ -1,12 +1,14 @@
 //! The parallel render loop: passes of one sample per pixel, tiles in parallel
-//! (rayon), merged in a fixed order — so a render is bit-identical for any
-//! thread count (see the determinism contract of [`crate::film`]).
+//! (rayon), added to the film's exact sums — so a render is bit-identical for
+//! any thread count, and for any split of its samples into renders that are
+//! resumed or merged (see the determinism contract of [`crate::film`]).
 //!
 //! Sample `i` of pixel `(x, y)` draws its random numbers from
 //! `SampleStream::new(seed, y·width + x, i)`: dimensions 0–1 jitter the film
 //! position inside the pixel (box filter), the integrator uses the rest.
-//! Between passes the loop checks the time budget and the cancel flag; a pass
-//! cut short by cancellation is discarded, so the film only ever holds whole
+//! Between passes the loop calls back with the film (where a caller saves
+//! checkpoints) and checks the time budget and the cancel flag; a pass cut
+//! short by cancellation is discarded, so the film only ever holds whole
 //! passes.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -73,8 +75,30 @@ pub fn render(
     cancel: &AtomicBool,
     mut progress: impl FnMut(Progress),
 ) -> RenderOutcome {
+    render_into(
+        world,
+        integrator,
+        Film::new(width, height),
+        settings,
+        cancel,
+        |_, p| progress(p),
+    )
+}
+
+/// Add samples `settings.first_sample ..` of every pixel to `film` (a fresh
+/// one, or a saved render to resume), calling `after_pass` with the film and
+/// the progress after each whole pass. The film must not already hold these
+/// samples.
+pub fn render_into(
+    world: &World,
+    integrator: &Integrator,
+    mut film: Film,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+    mut after_pass: impl FnMut(&Film, Progress),
+) -> RenderOutcome {
     let start = Instant::now();
-    let mut film = Film::new(width, height);
+    let width = film.width();
     let rects = film.tiles(TILE_SIZE);
     let mut tiles: Vec<FilmTile> = rects.iter().map(|&r| FilmTile::new(r)).collect();
     let mut rays = 0u64;
@@ -101,11 +125,14 @@ pub fn render(
         rays += pass_rays.into_inner();
         spp_done += 1;
         let elapsed = start.elapsed();
-        progress(Progress {
-            spp_done,
-            spp_total: settings.spp,
-            elapsed,
-        });
+        after_pass(
+            &film,
+            Progress {
+                spp_done,
+                spp_total: settings.spp,
+                elapsed,
+            },
+        );
         if settings.time_limit.is_some_and(|limit| elapsed >= limit) {
             break;
         }
