@@ -1,13 +1,16 @@
 //! The `mcrender` command line: `render` a scene (the built-in Cornell box when
-//! no file is given) and print `info` about one.
+//! no file is given), `merge` renders of disjoint samples, print `info` about a
+//! scene, and the estimator lab.
 //!
 //! Every failure is one line on stderr naming the file, line or element and
 //! what is wrong, and a non-zero exit status; never a panic or a backtrace.
 
 mod info;
 mod lab;
+mod merge_command;
 mod output;
 mod render_command;
+mod state_file;
 mod workers;
 
 use std::path::PathBuf;
@@ -27,6 +30,9 @@ struct Cli {
 enum Command {
     /// Render a scene to an image file.
     Render(render_command::RenderArgs),
+    /// Merge the film states of renders of disjoint sample ranges
+    /// (`render --spp-range A..B --checkpoint part.state`) into one image.
+    Merge(merge_command::MergeArgs),
     /// Describe a scene: geometry, lights and their power, materials, camera, integrator.
     Info(SceneArgs),
     /// Compare direct-lighting strategies against a reference: images, error
@@ -75,6 +81,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Render(args) => render_command::run(&args),
+        Command::Merge(args) => merge_command::run(&args),
         Command::Info(args) => info::run(&args),
         Command::Compare(args) => lab::compare::run(&args),
         Command::Diff(args) => lab::diff::run(&args),

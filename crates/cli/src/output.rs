@@ -1,10 +1,11 @@
 //! Checks of output paths, made before any work so that a bad path fails in
-//! a second, not after the render.
+//! a second, not after the render; and the images a film is written as.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use render::image_io::{ImageError, ImageFormat};
+use render::film::Film;
+use render::image_io::{ImageError, ImageFormat, WriteOptions, write_image};
 
 /// Fails before any work when an output `path` cannot be written: its
 /// extension names no image format (when it is an `image`), it is a
@@ -58,4 +59,19 @@ pub fn create_output_dir(dir: &Path) -> Result<()> {
         bail!("{}: is not a directory", dir.display());
     }
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))
+}
+
+/// Writes the film's mean to `image` and, if asked, its variance of the mean
+/// to `variance`.
+pub fn write_film_images(
+    film: &Film,
+    image: &Path,
+    variance: Option<&Path>,
+    options: &WriteOptions,
+) -> Result<()> {
+    write_image(image, &film.mean_image(), options)?;
+    if let Some(path) = variance {
+        write_image(path, &film.variance_of_mean_image(), options)?;
+    }
+    Ok(())
 }

@@ -1,26 +1,34 @@
 //! `mcrender render`: load, build, render in passes, write the image (and
-//! optionally the variance and statistics); on SIGINT/SIGTERM write what the
-//! completed passes hold and exit non-zero.
+//! optionally the variance, statistics and the film state — periodically as a
+//! checkpoint); on SIGINT/SIGTERM write what the completed passes hold and exit
+//! non-zero. `--resume` continues a saved state, `--spp-range` renders one
+//! share of a render split over processes (see `mcrender merge`).
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use render::image_io::{WriteOptions, write_image};
+use render::film::Film;
+use render::image_io::WriteOptions;
 use render::integrator::{
     DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
 };
 use render::light::LightSampling;
+use render::render_state::{
+    RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
+};
 use render::renderer::{self, RenderSettings};
 use render::scene::{FilterDescription, IntegratorKind};
 use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 
 use crate::SceneArgs;
-use crate::output::check_output;
+use crate::output::{check_output, write_film_images};
+use crate::state_file::{read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
@@ -35,6 +43,23 @@ pub struct RenderArgs {
     /// Samples per pixel.
     #[arg(long, allow_negative_numbers = true)]
     spp: Option<u32>,
+    /// Render exactly samples A to B−1 of every pixel (instead of 0 to spp−1):
+    /// one share of a render split over processes, for `mcrender merge`.
+    #[arg(long, value_name = "A..B", value_parser = parse_spp_range, conflicts_with = "spp")]
+    spp_range: Option<Range<u32>>,
+    /// Save the film state to FILE (atomically) every --checkpoint-every
+    /// seconds, on SIGINT/SIGTERM and at the end; read by --resume and
+    /// `mcrender merge`.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints, saved at pass boundaries (0: every pass).
+    /// Default 60.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    checkpoint_every: Option<f64>,
+    /// Continue the render saved in FILE (same scene and options) up to the
+    /// requested samples; checkpoints go on to FILE unless --checkpoint is given.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
     /// Stop at the first pass (1 spp) boundary after SECONDS; `--spp` caps it.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time: Option<f64>,
@@ -284,6 +309,14 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     if let Some(path) = &args.stats {
         check_output(path, false)?;
     }
+    let checkpoint = args.checkpoint.as_ref().or(args.resume.as_ref());
+    if let Some(path) = checkpoint {
+        check_output(path, false)?;
+    }
+    if args.checkpoint_every.is_some() && checkpoint.is_none() {
+        bail!("--checkpoint-every needs --checkpoint FILE (or --resume FILE)");
+    }
+    let checkpoint_every = checkpoint_interval(args.checkpoint_every)?;
     if !args.exposure.is_finite() {
         bail!(
             "--exposure must be a finite number of stops, got {}",
@@ -295,9 +328,11 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     if let Some(spp) = args.spp {
         scene.spp = spp;
     }
-    if scene.spp == 0 {
-        bail!("--spp must be at least 1");
-    }
+    let requested = match &args.spp_range {
+        Some(range) => range.clone(),
+        None if scene.spp == 0 => bail!("--spp must be at least 1"),
+        None => 0..scene.spp,
+    };
     if let Some(kind) = args.integrator {
         scene.integrator.kind = kind.into();
     }
@@ -345,39 +380,66 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         _ => {}
     }
 
-    let cancel = cancel_flag()?;
     let (width, height) = (scene.film.width, scene.film.height);
-    let bar = progress_bar(scene.spp);
-    let settings = RenderSettings {
-        spp: scene.spp,
-        first_sample: 0,
+    let mut settings = RenderSettings {
+        spp: 0,
+        first_sample: requested.start,
         seed: args.seed,
         time_limit,
     };
+    let identity = RenderIdentity {
+        width,
+        height,
+        seed: args.seed,
+        scene: scene_fingerprint(&scene),
+        settings: settings_fingerprint(&integrator, &settings),
+    };
+    let (film, next) = match &args.resume {
+        Some(path) => resume(path, &identity, &requested)?,
+        None => (Film::new(width, height), requested.start),
+    };
+    settings.first_sample = next;
+    settings.spp = requested.end - next;
+
+    let cancel = cancel_flag()?;
+    let bar = progress_bar(requested.len() as u64);
+    let mut header = StateHeader {
+        identity,
+        requested: requested.clone(),
+        samples: SampleSet::from_range(requested.start..next),
+    };
+    let mut last_checkpoint = Instant::now();
+    let mut checkpoint_failed = false;
     let outcome = pool.install(|| {
-        renderer::render(
-            &world,
-            &integrator,
-            width,
-            height,
-            &settings,
-            &cancel,
-            |p| {
-                let samples = p.spp_done as f64 * width as f64 * height as f64;
-                bar.set_position(p.spp_done as u64);
-                bar.set_message(format!(
-                    "{:.1} Msamples/s",
-                    samples / p.elapsed.as_secs_f64() / 1e6
-                ));
-            },
-        )
+        renderer::render_into(&world, &integrator, film, &settings, &cancel, |film, p| {
+            let samples = p.spp_done as f64 * width as f64 * height as f64;
+            bar.set_position((next - requested.start + p.spp_done) as u64);
+            bar.set_message(format!(
+                "{:.1} Msamples/s",
+                samples / p.elapsed.as_secs_f64() / 1e6
+            ));
+            let Some(path) = checkpoint else { return };
+            if checkpoint_failed || last_checkpoint.elapsed() < checkpoint_every {
+                return;
+            }
+            header.samples = SampleSet::from_range(requested.start..next + p.spp_done);
+            if let Err(error) = write_state(path, &header, film) {
+                // Keep rendering: the image is still worth having; the
+                // final save reports the error.
+                bar.suspend(|| eprintln!("mcrender: warning: checkpoint: {error:#}"));
+                checkpoint_failed = true;
+            }
+            last_checkpoint = Instant::now();
+        })
     });
     bar.finish_and_clear();
-    if outcome.cancelled && outcome.spp_done == 0 {
+    let end = next + outcome.spp_done;
+    let spp_held = end - requested.start;
+    if spp_held == 0 {
         // An empty film would overwrite a previous image with black.
         eprintln!(
             "mcrender: interrupted before the first pass completed: wrote nothing (0 spp of {})",
-            scene.spp
+            requested.len()
         );
         return Ok(ExitCode::from(130));
     }
@@ -385,9 +447,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let options = WriteOptions {
         exposure_stops: args.exposure,
     };
-    write_image(&output, &outcome.film.mean_image(), &options)?;
-    if let Some(path) = &args.variance {
-        write_image(path, &outcome.film.variance_of_mean_image(), &options)?;
+    write_film_images(&outcome.film, &output, args.variance.as_deref(), &options)?;
+    header.samples = SampleSet::from_range(requested.start..end);
+    if let Some(path) = checkpoint {
+        write_state(path, &header, &outcome.film)?;
     }
     let render_seconds = outcome.elapsed.as_secs_f64();
     let samples = outcome.spp_done as u64 * width as u64 * height as u64;
@@ -397,8 +460,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "output": output.display().to_string(),
             "width": width,
             "height": height,
-            "spp": outcome.spp_done,
-            "spp_requested": scene.spp,
+            "spp": spp_held,
+            "spp_requested": requested.len(),
+            "spp_this_run": outcome.spp_done,
+            "samples_held": header.samples.to_string(),
             "seed": args.seed,
             "threads": pool.current_num_threads(),
             "integrator": format!("{:?}", integrator),
@@ -415,27 +480,91 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         std::fs::write(path, serde_json::to_string_pretty(&stats)? + "\n")
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let rejected = outcome.film.rejected_samples();
-    if rejected > 0 {
-        eprintln!("mcrender: warning: {rejected} NaN/infinite samples rejected");
-    }
+    warn_about_rejected(&outcome.film);
+    let saved = checkpoint.map_or_else(String::new, |p| format!(" and {}", p.display()));
     if outcome.cancelled {
         eprintln!(
-            "mcrender: interrupted: wrote the {} completed spp of {} to {}",
-            outcome.spp_done,
-            scene.spp,
+            "mcrender: interrupted: wrote the {spp_held} completed spp of {} to {}{saved}",
+            requested.len(),
             output.display()
         );
         return Ok(ExitCode::from(130));
     }
+    if outcome.spp_done == 0 {
+        eprintln!(
+            "mcrender: the resumed state already holds all {spp_held} spp → {}{saved}",
+            output.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     eprintln!(
-        "mcrender: {} spp in {:.2} s ({:.1} Msamples/s) → {}",
+        "mcrender: {} spp in {:.2} s ({:.1} Msamples/s) → {}{saved}",
         outcome.spp_done,
         render_seconds,
         samples as f64 / render_seconds / 1e6,
         output.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Says how many samples the film rejected, if any.
+pub fn warn_about_rejected(film: &Film) {
+    let rejected = film.rejected_samples();
+    if rejected > 0 {
+        eprintln!(
+            "mcrender: warning: {rejected} samples rejected (NaN, infinite or beyond ±{})",
+            render::film::MAX_SAMPLE
+        );
+    }
+}
+
+/// The film saved in `path` and the next sample to render, after checking
+/// that it is a render of `identity` holding the start of `requested`.
+fn resume(path: &Path, identity: &RenderIdentity, requested: &Range<u32>) -> Result<(Film, u32)> {
+    let state = read_state(path)?;
+    if let Some(mismatch) = identity.mismatch(&state.header.identity) {
+        bail!(
+            "{}: cannot resume: {}",
+            path.display(),
+            mismatch.describe("the file", "this command")
+        );
+    }
+    let next = match state.header.samples.ranges() {
+        [] => requested.start,
+        [held] if held.start == requested.start && held.end <= requested.end => held.end,
+        _ => bail!(
+            "{}: cannot resume: it holds samples {}, not a start of the requested {}..{}",
+            path.display(),
+            state.header.samples,
+            requested.start,
+            requested.end
+        ),
+    };
+    Ok((state.film, next))
+}
+
+/// `A..B` with A < B: samples A to B − 1.
+fn parse_spp_range(text: &str) -> Result<Range<u32>, String> {
+    let bounds = text
+        .split_once("..")
+        .and_then(|(a, b)| Some((a.trim().parse::<u32>().ok()?, b.trim().parse::<u32>().ok()?)));
+    match bounds {
+        Some((a, b)) if a < b => Ok(a..b),
+        Some((a, b)) => Err(format!(
+            "`{text}` is empty: A..B needs A < B, got {a} ≥ {b}"
+        )),
+        None => Err(format!(
+            "expected A..B (samples A to B−1, non-negative integers), got `{text}`"
+        )),
+    }
+}
+
+/// The `--checkpoint-every` interval: 0 to 10⁹ seconds, 60 by default.
+fn checkpoint_interval(seconds: Option<f64>) -> Result<Duration> {
+    match seconds.unwrap_or(60.0) {
+        s if s.is_finite() && (0.0..1e9).contains(&s) => Ok(Duration::from_secs_f64(s)),
+        s => bail!("--checkpoint-every must be a number of seconds from 0 to 1e9, got {s}"),
+    }
 }
 
 /// Direction-sampling strategies cannot hit delta lights: say so, rather
@@ -461,8 +590,8 @@ fn default_output(scene: Option<&Path>) -> PathBuf {
 }
 
 /// A progress bar with ETA and throughput on a terminal; hidden otherwise.
-fn progress_bar(spp: u32) -> ProgressBar {
-    let bar = ProgressBar::with_draw_target(Some(spp as u64), ProgressDrawTarget::stderr());
+fn progress_bar(spp: u64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(spp), ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} spp  {elapsed} (ETA {eta})  {msg}")
             .expect("the template is valid"),

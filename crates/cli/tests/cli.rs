@@ -313,6 +313,53 @@ fn bad_inputs() -> Vec<BadInput> {
             &["var.txt", "unknown image format"],
         ),
         render_ok(
+            "empty --spp-range",
+            &["--spp-range", "5..5"],
+            &["--spp-range", "5..5", "A < B"],
+        ),
+        render_ok(
+            "malformed --spp-range",
+            &["--spp-range", "4-8"],
+            &["--spp-range", "4-8", "A..B"],
+        ),
+        render_ok(
+            "--spp with --spp-range",
+            &["--spp", "4", "--spp-range", "0..4"],
+            &["--spp", "--spp-range"],
+        ),
+        render_ok(
+            "--checkpoint-every without --checkpoint",
+            &["--checkpoint-every", "5"],
+            &["--checkpoint-every", "--checkpoint FILE"],
+        ),
+        render_ok(
+            "negative --checkpoint-every",
+            &["--checkpoint", "c.state", "--checkpoint-every", "-1"],
+            &["--checkpoint-every", "-1"],
+        ),
+        render_ok(
+            "missing --resume file",
+            &["--resume", "none.state"],
+            &["none.state", "No such file"],
+        ),
+        render_ok(
+            "--resume of a scene, not a state",
+            &["--resume", "ok.xml"],
+            &["ok.xml", "not an mcrender state file"],
+        ),
+        case(
+            "merge of a missing part",
+            &[],
+            &["merge", "none.state", "-o", "m.exr"],
+            &["none.state", "No such file"],
+        ),
+        case(
+            "merge to an unknown image format",
+            &[],
+            &["merge", "a.state", "-o", "m.bmp"],
+            &["m.bmp", "unknown image format"],
+        ),
+        render_ok(
             "--stats in a missing directory",
             &["-o", "ok.exr", "--stats", "no-such-dir/s.json"],
             &["no-such-dir/s.json"],
