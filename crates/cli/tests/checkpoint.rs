@@ -417,3 +417,63 @@ fn corrupted_mismatched_and_overlapping_states_are_refused() {
         "merge",
     );
 }
+
+/// `docs/cluster/slurm.sh` parses (`bash -n`), and run as four array tasks
+/// (`SLURM_ARRAY_TASK_ID` faked) and its merge step, it gives the single
+/// render's image byte for byte.
+#[test]
+fn the_slurm_script_renders_its_shares_and_merges_them_to_the_single_render() {
+    let dir = scratch("slurm");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cluster/slurm.sh");
+    let bash = |args: &[&str], task: Option<usize>| {
+        let mut bash = std::process::Command::new("bash");
+        bash.arg(&script)
+            .args(args)
+            .current_dir(&dir)
+            .env("SCENE", common::cornell_xml())
+            .env("SPP", "10")
+            .env("TASKS", "4")
+            .env("MCRENDER", env!("CARGO_BIN_EXE_mcrender"))
+            .env("EXTRA", "-D res=8")
+            .env("SLURM_CPUS_PER_TASK", "1");
+        if let Some(task) = task {
+            bash.env("SLURM_ARRAY_TASK_ID", task.to_string());
+        }
+        let output = bash.output().expect("run bash");
+        assert_success(&output, &format!("slurm.sh {args:?} task {task:?}"));
+    };
+    let syntax = std::process::Command::new("bash")
+        .arg("-n")
+        .arg(&script)
+        .output()
+        .expect("run bash -n");
+    assert_success(&syntax, "bash -n slurm.sh");
+    for task in 0..4 {
+        bash(&["render"], Some(task));
+    }
+    bash(&["merge"], None);
+    let single = run(
+        &dir,
+        &[
+            "render",
+            &common::cornell_xml(),
+            "-D",
+            "res=8",
+            "--threads",
+            "1",
+            "--spp",
+            "10",
+            "-o",
+            "single.exr",
+        ],
+    );
+    assert_success(&single, "single render");
+    assert!(
+        bytes(&dir.join("render.exr")) == bytes(&dir.join("single.exr")),
+        "merged image differs"
+    );
+    assert_eq!(
+        state(&dir.join("merged.state")).header.samples,
+        SampleSet::from_range(0..10)
+    );
+}
