@@ -26,7 +26,11 @@ use crate::world::World;
 /// large enough that per-tile overhead vanishes.
 pub const TILE_SIZE: u32 = 16;
 
-/// What to render.
+/// What to render. Every field but `spp`, `first_sample`, `seed` and
+/// `time_limit` enters the settings fingerprint of saved states
+/// ([`crate::render_state::settings_fingerprint`]): an option added here that
+/// changes the image (a sampler choice, say) is checked on resume and merge
+/// without more code.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
     /// Samples per pixel to add (the upper bound when `time_limit` is set).
