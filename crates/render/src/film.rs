@@ -49,10 +49,38 @@ pub const SUM_SHIFT: i32 = 64;
 /// Σx² holds round(x² · 2^SQUARE_SHIFT).
 pub const SQUARE_SHIFT: i32 = 40;
 
-/// round(v · 2^shift) for |v| ≤ 2^48 and shift ≤ 64: exact in f64 up to the
-/// rounding, and the result (≤ 2^112) fits an i128.
-fn fixed(v: f64, shift: i32) -> i128 {
-    (v * 2f64.powi(shift)).round() as i128
+/// (round(x · 2^SUM_SHIFT), round(x² · 2^SQUARE_SHIFT)) for a finite |x| ≤
+/// [`MAX_SAMPLE`], rounding half away from zero (as `f64::round`), in integer
+/// arithmetic: x = ±m · 2^e from the f32's bits (m < 2^24), so x · 2^S is m
+/// shifted by e + S, and x² · 2^S is m² (< 2^48) shifted by 2e + S. (An
+/// f64→i128 cast does the same but is a slow library call.)
+fn fixed_point(x: f32) -> (i128, i128) {
+    let bits = x.to_bits();
+    let (biased, fraction) = ((bits >> 23) & 0xff, u64::from(bits & 0x7f_ffff));
+    // Subnormals have no hidden bit and the exponent of the smallest normal.
+    let (m, e) = if biased == 0 {
+        (fraction, -149)
+    } else {
+        (fraction | 0x80_0000, biased as i32 - 150)
+    };
+    let sign = if bits >> 31 == 1 { -1 } else { 1 };
+    (
+        sign * shift_rounded(m, e + SUM_SHIFT),
+        shift_rounded(m * m, 2 * e + SQUARE_SHIFT),
+    )
+}
+
+/// round(m · 2^s) for m < 2^48, half up; the callers' ranges keep m · 2^s ≤ 2^88.
+fn shift_rounded(m: u64, s: i32) -> i128 {
+    match s {
+        0.. => i128::from(m) << s,
+        // m · 2^s < 2^48 · 2^-49 = 1/2: rounds to 0.
+        ..-48 => 0,
+        _ => {
+            let k = -s;
+            ((m + (1 << (k - 1))) >> k) as i128
+        }
+    }
 }
 
 /// The f64 nearest a fixed-point value (the i128 → f64 cast rounds to nearest).
@@ -75,10 +103,9 @@ impl PixelStats {
     /// Adds a sample whose components all lie within ±[`MAX_SAMPLE`].
     fn add(&mut self, rgb: Vec3) {
         for (c, x) in rgb.to_array().into_iter().enumerate() {
-            let x = f64::from(x);
-            self.sum[c] = self.sum[c].wrapping_add(fixed(x, SUM_SHIFT));
-            // Exact: the square of an f32 fits in an f64's mantissa.
-            self.sum_sq[c] = self.sum_sq[c].wrapping_add(fixed(x * x, SQUARE_SHIFT));
+            let (x, square) = fixed_point(x);
+            self.sum[c] = self.sum[c].wrapping_add(x);
+            self.sum_sq[c] = self.sum_sq[c].wrapping_add(square);
         }
         self.count = self.count.wrapping_add(1);
     }
@@ -510,5 +537,60 @@ impl Film {
                 rejected: word(20),
             },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition, in f64: x and x² are exact there (an f32's square has
+    /// 48 significant bits), the scalings are powers of two, and the rounded
+    /// value (≤ 2^88) converts to i128 exactly.
+    fn reference(x: f32) -> (i128, i128) {
+        let x = f64::from(x);
+        let fixed = |v: f64, shift: i32| (v * 2f64.powi(shift)).round() as i128;
+        (fixed(x, SUM_SHIFT), fixed(x * x, SQUARE_SHIFT))
+    }
+
+    #[test]
+    fn integer_fixed_point_equals_the_f64_definition() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            MAX_SAMPLE,
+            -MAX_SAMPLE,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            2f32.powi(-20),
+            2f32.powi(-21) * 3.0,
+            2f32.powi(-65),
+            2f32.powi(-66) * 3.0,
+            0.1,
+            -12345.678,
+        ];
+        // Every exponent of the range, with pseudo-random mantissas and signs.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for biased in 0..=151u32 {
+            for _ in 0..64 {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let sign = (state >> 40) as u32 & 0x8000_0000;
+                values.push(f32::from_bits(
+                    sign | biased << 23 | (state as u32 & 0x7f_ffff),
+                ));
+            }
+        }
+        for x in values.into_iter().filter(|x| x.abs() <= MAX_SAMPLE) {
+            assert_eq!(
+                fixed_point(x),
+                reference(x),
+                "x = {x:e} ({:#010x})",
+                x.to_bits()
+            );
+        }
     }
 }
