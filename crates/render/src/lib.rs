@@ -4,15 +4,18 @@
 //! `sampling` crate; this crate applies it to scenes.
 
 pub mod accel;
+pub mod atomic_file;
 pub mod camera;
 pub mod film;
 pub mod geometry;
+pub mod hash;
 pub mod image_io;
 pub mod integrator;
 pub mod light;
 pub mod load;
 pub mod material;
 pub mod metrics;
+pub mod render_state;
 pub mod renderer;
 pub mod scene;
 pub mod world;

@@ -110,9 +110,14 @@ impl Default for Sampler {
 
 impl Sampler {
     /// A `kind` sampler for a render of `spp` samples per pixel in total
-    /// (0 counts as 1).
+    /// (0 counts as 1). Only the stratified sampler depends on `spp`; the
+    /// others keep 1, so that samplers (and render fingerprints) of renders
+    /// with different spp compare equal when their numbers are the same.
     pub fn new(kind: SamplerKind, spp: u32) -> Self {
-        let spp = spp.max(1);
+        let spp = match kind {
+            SamplerKind::Stratified => spp.max(1),
+            SamplerKind::Independent | SamplerKind::Sobol => 1,
+        };
         Self {
             kind,
             spp,
@@ -125,7 +130,7 @@ impl Sampler {
         self.kind
     }
 
-    /// The render's total samples per pixel.
+    /// The render's total samples per pixel (stratified), or 1.
     pub fn spp(&self) -> u32 {
         self.spp
     }
