@@ -19,6 +19,7 @@ pub mod distribution;
 pub mod frame;
 pub mod gof;
 pub mod mis;
+pub mod names;
 pub mod pdf;
 pub mod rng;
 pub mod sampler;

@@ -77,16 +77,7 @@ impl SamplerKind {
 
     /// The sampler called `name`, or an error listing the valid names.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| {
-                let names: Vec<_> = Self::ALL.iter().map(|s| s.name()).collect();
-                format!(
-                    "unknown sampler `{name}` (expected one of {})",
-                    names.join(", ")
-                )
-            })
+        crate::names::parse_name(&Self::ALL, name, Self::name, "sampler")
     }
 }
 

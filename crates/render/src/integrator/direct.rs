@@ -79,16 +79,7 @@ impl Strategy {
 
     /// The strategy called `name`, or an error listing the valid names.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| {
-                let names: Vec<_> = Self::ALL.iter().map(|s| s.name()).collect();
-                format!(
-                    "unknown strategy `{name}` (expected one of {})",
-                    names.join(", ")
-                )
-            })
+        sampling::names::parse_name(&Self::ALL, name, Self::name, "strategy")
     }
 
     /// The direction sampler of a direction strategy (`None` for light strategies).
