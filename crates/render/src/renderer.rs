@@ -15,14 +15,14 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use rayon::prelude::*;
-use sampling::Sampler;
+use sampling::{PixelSample, Sampler};
 
 use crate::film::{Film, FilmTile, TileRect};
 use crate::geometry::Ray;
 use crate::integrator::{Integrator, dimensions};
-use crate::world::World;
+use crate::world::{SurfaceHit, World};
 
 /// Tile edge in pixels: small enough to balance two cores on a 256² film,
 /// large enough that per-tile overhead vanishes.
@@ -109,7 +109,7 @@ pub fn render_into(
     let start = Instant::now();
     let width = film.width();
     let rects = film.tiles(TILE_SIZE);
-    let mut tiles: Vec<FilmTile> = rects.iter().map(|&r| FilmTile::new(r)).collect();
+    let mut tiles: Vec<TileWork> = rects.iter().map(|&r| TileWork::new(r)).collect();
     let mut rays = 0u64;
     let mut spp_done = 0;
     let mut cancelled = false;
@@ -120,7 +120,7 @@ pub fn render_into(
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
-            tile.reset(rect);
+            tile.film.reset(rect);
             let tile_rays = render_tile(world, integrator, tile, rect, width, settings, index);
             pass_rays.fetch_add(tile_rays, Ordering::Relaxed);
         });
@@ -129,7 +129,7 @@ pub fn render_into(
             break;
         }
         for tile in &tiles {
-            film.merge_tile(tile);
+            film.merge_tile(&tile.film);
         }
         rays += pass_rays.into_inner();
         spp_done += 1;
@@ -155,47 +155,65 @@ pub fn render_into(
     }
 }
 
-/// Pixels of a tile.
-const TILE_PIXELS: usize = (TILE_SIZE * TILE_SIZE) as usize;
+/// A tile's pass: its film tile and its camera-ray batch (each pixel's
+/// sample, camera ray and first hit), kept across passes so that after the
+/// first pass a tile allocates nothing.
+struct TileWork {
+    film: FilmTile,
+    samples: Vec<PixelSample>,
+    rays: Vec<Ray>,
+    hits: Vec<Option<SurfaceHit>>,
+}
 
-/// Sample `index` of every pixel of `rect` (at most `TILE_SIZE` square);
-/// returns the rays traced. The tile's camera rays are traced as one batch
-/// (coherent: packets for a packet backend), then each pixel's estimate goes
-/// on from its first hit.
+impl TileWork {
+    fn new(rect: TileRect) -> Self {
+        let pixels = rect.pixel_count();
+        Self {
+            film: FilmTile::new(rect),
+            samples: Vec::with_capacity(pixels),
+            rays: Vec::with_capacity(pixels),
+            hits: Vec::with_capacity(pixels),
+        }
+    }
+}
+
+/// Sample `index` of every pixel of `rect`; returns the rays traced. The
+/// tile's camera rays are traced as one batch (coherent: packets for a packet
+/// backend), then each pixel's estimate goes on from its first hit.
 fn render_tile(
     world: &World,
     integrator: &Integrator,
-    tile: &mut FilmTile,
+    batch: &mut TileWork,
     rect: TileRect,
     width: u32,
     settings: &RenderSettings,
     index: u32,
 ) -> u64 {
-    let pixel_sample = |pixel| settings.sampler.pixel_sample(settings.seed, pixel, index);
-    let mut samples = [pixel_sample(0); TILE_PIXELS];
-    let mut camera_rays = [Ray::new(Vec3::ZERO, Vec3::Z); TILE_PIXELS];
-    let mut first_hits = [None; TILE_PIXELS];
     let pixels = || (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)));
-    let mut count = 0;
-    for ((x, y), (sample, ray)) in pixels().zip(samples.iter_mut().zip(&mut camera_rays)) {
-        *sample = pixel_sample(y * width + x);
-        let film_point = Vec2::new(x as f32, y as f32) + dimensions::film_jitter(sample);
+    batch.samples.clear();
+    batch.rays.clear();
+    for (x, y) in pixels() {
+        let mut sample = settings
+            .sampler
+            .pixel_sample(settings.seed, y * width + x, index);
+        let film_point = Vec2::new(x as f32, y as f32) + dimensions::film_jitter(&mut sample);
         let camera = world.camera.generate_ray(film_point);
-        *ray = Ray {
+        batch.samples.push(sample);
+        batch.rays.push(Ray {
             origin: camera.origin,
             direction: camera.direction,
             t_max: camera.t_max,
-        };
-        count += 1;
+        });
     }
-    world.intersect_batch(&camera_rays[..count], &mut first_hits[..count]);
+    batch.hits.resize(batch.rays.len(), None);
+    world.intersect_batch(&batch.rays, &mut batch.hits);
     let mut rays = 0u64;
-    let traced = samples.iter_mut().zip(&camera_rays).zip(first_hits);
+    let traced = batch.samples.iter_mut().zip(&batch.rays).zip(&batch.hits);
     for ((x, y), ((sample, ray), first)) in pixels().zip(traced) {
         let estimate =
-            integrator.radiance_from_hit(world, ray.origin, ray.direction, first, sample);
+            integrator.radiance_from_hit(world, ray.origin, ray.direction, *first, sample);
         rays += estimate.rays as u64;
-        tile.add_sample(x, y, estimate.radiance);
+        batch.film.add_sample(x, y, estimate.radiance);
     }
     rays
 }
