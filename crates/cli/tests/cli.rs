@@ -237,7 +237,11 @@ fn bad_inputs() -> Vec<BadInput> {
             &["render", "dark.xml"],
             &["dark.xml", "no emitter"],
         ),
-        render_ok("resolution 0", &["-D", "res=0"], &["ok.xml:5", "0 pixels"]),
+        render_ok(
+            "resolution 0",
+            &["-D", "res=0"],
+            &["ok.xml:5", "width 0 is not in 1..=65536"],
+        ),
         render_ok(
             "resolution 70000",
             &["-D", "res=70000"],
@@ -342,6 +346,7 @@ fn bad_inputs() -> Vec<BadInput> {
             &["nocam.txt", "No such file"],
         ),
     ];
+    cases.extend(resource_limit_cases());
     if cfg!(target_os = "linux") {
         // A directory that exists but takes no new files, even for root.
         cases.push(render_ok(
@@ -351,6 +356,82 @@ fn bad_inputs() -> Vec<BadInput> {
         ));
     }
     cases
+}
+
+/// Inputs that declare more than memory holds: each fails at once, by a
+/// limit of docs/robustness.md, instead of allocating.
+fn resource_limit_cases() -> Vec<BadInput> {
+    let ply_scene = |file: &str| {
+        scene_xml(&format!(
+            r#"{LIGHT}<shape type="ply"><string name="filename" value="{file}"/></shape>"#
+        ))
+    };
+    let huge_ply = "ply\nformat ascii 1.0\nelement vertex 10000000000\n\
+        property float x\nproperty float y\nproperty float z\n\
+        element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+        0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    // No bytes per item: a reader trusting the count would loop 10^12 times.
+    let empty_items = "ply\nformat binary_little_endian 1.0\nelement nothing 1000000000000\n\
+        element vertex 0\nproperty float x\nend_header\n";
+    let nested = format!(
+        "<scene version=\"3.0.0\">{}{}</scene>",
+        r#"<shape type="sphere">"#.repeat(100_000),
+        "</shape>".repeat(100_000)
+    );
+    // 20 000 uses of a 1000-byte value: 20 MB of attribute text.
+    let expansion = format!(
+        r#"<scene version="3.0.0"><default name="x" value="{}"/><integrator type="{}"/></scene>"#,
+        "y".repeat(1000),
+        "$x".repeat(20_000)
+    );
+    vec![
+        case(
+            "PLY declaring 10^10 vertices",
+            &[
+                ("huge.xml", ply_scene("huge.ply")),
+                ("huge.ply", huge_ply.into()),
+            ],
+            &["render", "huge.xml"],
+            &["huge.ply", "10000000000 vertices"],
+        ),
+        case(
+            "PLY element of 10^12 items without properties",
+            &[
+                ("empty.xml", ply_scene("empty.ply")),
+                ("empty.ply", empty_items.into()),
+            ],
+            &["info", "empty.xml"],
+            &["empty.ply", "'nothing'", "no properties"],
+        ),
+        render_ok(
+            "a 10^6 × 10^6 film",
+            &["-D", "res=1000000"],
+            &["ok.xml", "film", "1000000"],
+        ),
+        render_ok(
+            "a 65536 × 65536 film (each side allowed, not the area)",
+            &["-D", "res=65536"],
+            &["ok.xml", "film", "4294967296 pixels"],
+        ),
+        case(
+            "a 65536 × 65536 orbiter window",
+            &[ok(), ("cam.txt", ORBITER.replace("32 24", "65536 65536"))],
+            &["render", "ok.xml", "--camera", "cam.txt"],
+            &["ok.xml", "film", "4294967296 pixels"],
+        ),
+        case(
+            "plugins nested 100 000 deep",
+            &[("deep.xml", nested)],
+            &["render", "deep.xml"],
+            &["deep.xml:1", "nested more than 16"],
+        ),
+        case(
+            "a $default expanded to 20 MB",
+            &[("expand.xml", expansion)],
+            &["render", "expand.xml"],
+            &["expand.xml:1", "substitution", "16 MiB"],
+        ),
+    ]
 }
 
 /// Every bad input: non-zero status, nothing on stdout, and one line on stderr

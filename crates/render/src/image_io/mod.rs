@@ -122,17 +122,22 @@ pub fn read_image(path: &Path) -> Result<Image, ImageError> {
         path: path.to_owned(),
         error,
     })?;
-    match format {
-        ImageFormat::Exr => openexr::decode(&bytes),
-        ImageFormat::Pfm => pfm::decode(&bytes),
-        ImageFormat::Hdr => hdr::decode(&bytes),
-        ImageFormat::Png => png::decode(&bytes),
-    }
-    .map_err(|reason| ImageError::Malformed {
+    decode_image(format, &bytes).map_err(|reason| ImageError::Malformed {
         path: path.to_owned(),
         format,
         reason,
     })
+}
+
+/// Decodes the bytes of an image file of `format`; the error says what is
+/// wrong with them. [`read_image`] is this on a file's contents.
+pub fn decode_image(format: ImageFormat, bytes: &[u8]) -> Result<Image, String> {
+    match format {
+        ImageFormat::Exr => openexr::decode(bytes),
+        ImageFormat::Pfm => pfm::decode(bytes),
+        ImageFormat::Hdr => hdr::decode(bytes),
+        ImageFormat::Png => png::decode(bytes),
+    }
 }
 
 /// Writes `image` to `path` atomically, in the format its extension names:

@@ -38,10 +38,11 @@
 //!
 //! Every number must be finite; a parameter a plugin does not take, a second
 //! value of one parameter, an element that does not belong, a file larger than
-//! [`MAX_FILE_BYTES`], more than [`MAX_XML_NODES`] nodes or plugins nested
-//! deeper than [`MAX_NESTING`] are errors.
+//! [`MAX_FILE_BYTES`], more than [`MAX_XML_NODES`] nodes, plugins nested
+//! deeper than [`MAX_NESTING`] or `$name` substitutions inserting more than
+//! [`MAX_SUBSTITUTED_BYTES`] are errors.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::{HashMap, HashSet};
 use std::io::Read;
 use std::path::Path;
@@ -63,6 +64,9 @@ pub const MAX_FILE_BYTES: usize = 16 << 20;
 pub const MAX_XML_NODES: u32 = 1 << 20;
 /// The deepest nesting of plugins (`<scene>` is level 0).
 pub const MAX_NESTING: usize = 16;
+/// The most bytes `$name` substitution may insert into a scene's attributes
+/// in all, so that a long `<default>` used many times cannot fill memory.
+pub const MAX_SUBSTITUTED_BYTES: usize = MAX_FILE_BYTES;
 
 /// Mitsuba's default field of view: its 50 mm lens on 36 mm film, 2·atan(36/100).
 const DEFAULT_FOV_DEGREES: f32 = 39.597_755;
@@ -143,6 +147,7 @@ pub fn load_str(
         base_dir,
         params: overrides.iter().cloned().collect(),
         used: RefCell::default(),
+        substituted: Cell::default(),
         ids: RefCell::default(),
         scene: Parts::default(),
     };
@@ -200,10 +205,20 @@ fn describe(node: Node) -> String {
     let mut text = format!("<{}", node.tag_name().name());
     for key in ["name", "type", "id"] {
         if let Some(value) = node.attribute(key) {
-            text += &format!(" {key}=\"{value}\"");
+            text += &format!(" {key}=\"{}\"", shorten(value));
         }
     }
     text + ">"
+}
+
+/// `text`, cut to its first 64 characters (then "…"), so that one line of a
+/// message never quotes a huge value.
+fn shorten(text: &str) -> String {
+    const SHOWN: usize = 64;
+    match text.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.to_owned(),
+    }
 }
 
 /// Numbers separated by commas and/or whitespace, as Mitsuba writes lists.
@@ -291,6 +306,8 @@ struct Loader<'s> {
     params: HashMap<String, String>,
     /// The parameters some attribute referred to.
     used: RefCell<HashSet<String>>,
+    /// Bytes inserted by `$name` substitution so far.
+    substituted: Cell<usize>,
     /// Every `id` seen so far, with the tag that declared it.
     ids: RefCell<HashMap<String, String>>,
     scene: Parts,
@@ -322,6 +339,17 @@ impl Loader<'_> {
                 "" => self.error(node, "'$' is not followed by a parameter name"),
                 _ => self.error(node, format!("undefined parameter ${name}")),
             })?;
+            let substituted = self.substituted.get() + value.len();
+            if substituted > MAX_SUBSTITUTED_BYTES {
+                return Err(self.error(
+                    node,
+                    format!(
+                        "$name substitution inserts more than {} MiB in all",
+                        MAX_SUBSTITUTED_BYTES >> 20
+                    ),
+                ));
+            }
+            self.substituted.set(substituted);
             out += value;
             self.used.borrow_mut().insert(name.into());
             rest = &after[len..];
@@ -392,8 +420,12 @@ impl Loader<'_> {
         tokens(text)
             .map(|t| match t.parse::<f32>() {
                 Ok(x) if x.is_finite() => Ok(x),
-                Ok(_) => Err(self.error(node, format!("\"{t}\" is not a finite number"))),
-                Err(_) => Err(self.error(node, format!("cannot parse \"{t}\" as a number"))),
+                Ok(_) => {
+                    Err(self.error(node, format!("\"{}\" is not a finite number", shorten(t))))
+                }
+                Err(_) => {
+                    Err(self.error(node, format!("cannot parse \"{}\" as a number", shorten(t))))
+                }
             })
             .collect()
     }
@@ -401,7 +433,10 @@ impl Loader<'_> {
     fn number(&self, node: Node, text: &str) -> Result<f32, LoadError> {
         match self.numbers(node, text)?[..] {
             [x] => Ok(x),
-            _ => Err(self.error(node, format!("expected one number, found \"{text}\""))),
+            _ => Err(self.error(
+                node,
+                format!("expected one number, found \"{}\"", shorten(text)),
+            )),
         }
     }
 
@@ -410,10 +445,14 @@ impl Loader<'_> {
         match self.numbers(node, text)?[..] {
             [x, y, z] => Ok(Vec3::new(x, y, z)),
             [x] if broadcast => Ok(Vec3::splat(x)),
-            _ if broadcast => {
-                Err(self.error(node, format!("expected 1 or 3 numbers, found \"{text}\"")))
-            }
-            _ => Err(self.error(node, format!("expected 3 numbers, found \"{text}\""))),
+            _ if broadcast => Err(self.error(
+                node,
+                format!("expected 1 or 3 numbers, found \"{}\"", shorten(text)),
+            )),
+            _ => Err(self.error(
+                node,
+                format!("expected 3 numbers, found \"{}\"", shorten(text)),
+            )),
         }
     }
 
@@ -461,13 +500,20 @@ impl Loader<'_> {
             "integer" => {
                 let text = value()?;
                 Value::Integer(text.trim().parse().map_err(|_| {
-                    self.error(node, format!("cannot parse \"{text}\" as an integer"))
+                    self.error(
+                        node,
+                        format!("cannot parse \"{}\" as an integer", shorten(text)),
+                    )
                 })?)
             }
             "boolean" => Value::Boolean(match value()?.trim().to_ascii_lowercase().as_str() {
                 "true" => true,
                 "false" => false,
-                other => return Err(self.error(node, format!("\"{other}\" is not true or false"))),
+                other => {
+                    return Err(
+                        self.error(node, format!("\"{}\" is not true or false", shorten(other)))
+                    );
+                }
             }),
             "string" => Value::String(value()?.to_owned()),
             "rgb" => Value::Color(self.vec3(node, value()?, true)?),
@@ -620,8 +666,10 @@ impl Loader<'_> {
         let mut parts = version.split('.');
         let major = parts.next().and_then(|m| m.parse::<u32>().ok());
         if major != Some(3) || parts.any(|p| p.parse::<u32>().is_err()) {
-            let message =
-                format!("version \"{version}\" is not supported (only Mitsuba 3, \"3.x\")");
+            let message = format!(
+                "version \"{}\" is not supported (only Mitsuba 3, \"3.x\")",
+                shorten(version)
+            );
             return Err(self.error(root, message));
         }
         let children = self.elements(root)?;
@@ -671,7 +719,7 @@ impl Loader<'_> {
             plugin.node,
             format!(
                 "unknown <{tag}> type \"{}\" (supported: {known})",
-                plugin.ty
+                shorten(&plugin.ty)
             ),
         )
     }
@@ -763,17 +811,7 @@ impl Loader<'_> {
         let mut film = default_film();
         film.width = p.int(self, "width")?.unwrap_or(film.width);
         film.height = p.int(self, "height")?.unwrap_or(film.height);
-        for side in [film.width, film.height] {
-            if side == 0 || side > validate::MAX_RESOLUTION {
-                return Err(self.error(
-                    p.node,
-                    format!(
-                        "a side of {side} pixels is not in 1..={}",
-                        validate::MAX_RESOLUTION
-                    ),
-                ));
-            }
-        }
+        validate::check_film_size(film.width, film.height).map_err(|m| self.error(p.node, m))?;
         // The image writer chooses its own format.
         p.string(self, "pixel_format")?;
         p.string(self, "component_format")?;
@@ -1068,7 +1106,7 @@ impl<'a, 'i> Plugin<'a, 'i> {
                 let words: Vec<_> = choices.iter().map(|(w, _)| *w).collect();
                 Err(loader.error(
                     node,
-                    format!("\"{word}\" is not one of {}", words.join(", ")),
+                    format!("\"{}\" is not one of {}", shorten(&word), words.join(", ")),
                 ))
             }
         }

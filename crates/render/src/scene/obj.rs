@@ -212,7 +212,20 @@ fn mixed_normals(path: &Path) -> LoadError {
 fn read(path: &Path, with_materials: bool) -> Result<ObjFile, LoadError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
-    check_obj_lines(path, &text)?;
+    let read_file = |mtl: &Path| {
+        std::fs::read_to_string(mtl)
+            .map_err(|e| LoadError::file(mtl, format!("cannot read material library: {e}")))
+    };
+    parse(&text, path, with_materials.then_some(&read_file))
+}
+
+/// Where [`parse`] gets the text of an MTL file from, given its path.
+pub type MtlSource<'a> = &'a dyn Fn(&Path) -> Result<String, LoadError>;
+
+/// Parses the text of an OBJ file; `path` names it in errors and locates its
+/// `mtllib` files, whose text `mtl_source` gives (`None`: materials ignored).
+pub fn parse(text: &str, path: &Path, mtl_source: Option<MtlSource>) -> Result<ObjFile, LoadError> {
+    check_obj_lines(path, text)?;
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -223,11 +236,9 @@ fn read(path: &Path, with_materials: bool) -> Result<ObjFile, LoadError> {
     // tobj folds a failed MTL into a bare error code: keep ours, with its line.
     let mtl_error = RefCell::new(None);
     let mut reader = LineCounter::new(text.as_bytes());
-    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
-        if !with_materials {
-            return Ok((Vec::new(), Default::default()));
-        }
-        read_mtl(&directory.join(mtl), &mtl_error)
+    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| match mtl_source {
+        None => Ok((Vec::new(), Default::default())),
+        Some(source) => read_mtl(&directory.join(mtl), source, &mtl_error),
     })
     .map_err(|e| tobj_error(path, e, reader.line()))?;
     if let Some(e) = mtl_error.into_inner() {
@@ -378,14 +389,17 @@ fn tobj_error(path: &Path, error: tobj::LoadError, line: u32) -> LoadError {
     }
 }
 
-/// Reads an MTL file; on failure, `error` gets the first error in full.
-fn read_mtl(path: &Path, error: &RefCell<Option<LoadError>>) -> tobj::MTLLoadResult {
+/// Reads an MTL file from `source`; on failure, `error` gets the first error in full.
+fn read_mtl(
+    path: &Path,
+    source: MtlSource,
+    error: &RefCell<Option<LoadError>>,
+) -> tobj::MTLLoadResult {
     let stash = |e: LoadError| {
         error.borrow_mut().get_or_insert(e);
         tobj::LoadError::MaterialParseError
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LoadError::file(path, format!("cannot read material library: {e}")))
+    let text = source(path)
         .and_then(|text| prepare_mtl(path, &text))
         .map_err(stash)?;
     let mut reader = LineCounter::new(text.as_bytes());

@@ -7,15 +7,18 @@
 //! [`super::validate::validate_and_clean`] to count.
 
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufRead, BufReader};
 use std::path::Path;
 
 use glam::Vec3;
-use ply_rs_bw::parser::Parser;
+use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{Property, PropertyAccess, PropertyAccessResult};
 
 use super::description::TriangleMesh;
 use super::error::LoadError;
+
+/// The most vertices a mesh may declare: indices are `u32`.
+pub const MAX_VERTICES: usize = u32::MAX as usize;
 
 /// The vertex properties read: position, then normal.
 const VERTEX_KEYS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
@@ -51,22 +54,48 @@ impl PropertyAccess for Element {
 /// Reads a PLY file as a triangle mesh in the file's coordinates.
 pub fn load(path: &Path) -> Result<TriangleMesh, LoadError> {
     let file = File::open(path).map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
-    let ply = Parser::<Element>::new()
-        .read_ply(&mut BufReader::new(file))
-        .map_err(|e| match e.line() {
-            Some(line) => LoadError::at_line(path, line as u32, format!("invalid PLY: {e}")),
-            None => LoadError::file(path, format!("invalid PLY: {e}")),
-        })?;
+    parse(BufReader::new(file), path)
+}
+
+/// Reads the PLY bytes of `reader` as a triangle mesh; `path` names them in errors.
+pub fn parse(reader: impl BufRead, path: &Path) -> Result<TriangleMesh, LoadError> {
+    let invalid = |e: ParseError| match e.line() {
+        Some(line) => LoadError::at_line(path, line as u32, format!("invalid PLY: {e}")),
+        None => LoadError::file(path, format!("invalid PLY: {e}")),
+    };
     let fail = |message: String| LoadError::file(path, message);
+    let parser = Parser::<Element>::new();
+    let mut reader = Reader::new(reader);
+    let header = parser.read_header(&mut reader).map_err(invalid)?;
+    // The counts are checked before any element is read: a binary element
+    // without properties takes no bytes, so a forged count would otherwise
+    // fill memory, and 32-bit indices cannot reach past u32::MAX vertices.
+    for (name, element) in &header.elements {
+        if element.properties.is_empty() && element.count > 0 {
+            return Err(fail(format!(
+                "element '{name}' declares {} items but has no properties",
+                element.count
+            )));
+        }
+    }
+    if let Some(vertex) = header.elements.get("vertex")
+        && vertex.count > MAX_VERTICES
+    {
+        return Err(fail(format!(
+            "declares {} vertices, more than the {MAX_VERTICES} that 32-bit indices reach",
+            vertex.count
+        )));
+    }
+    let payload = parser.read_payload(&mut reader, &header).map_err(invalid)?;
     let element = |name: &str| {
-        ply.payload
+        payload
             .get(name)
             .ok_or_else(|| fail(format!("has no '{name}' element")))
     };
 
     let vertices = element("vertex")?;
     let has = |key: &str| {
-        ply.header
+        header
             .elements
             .get("vertex")
             .is_some_and(|e| e.properties.contains_key(key))

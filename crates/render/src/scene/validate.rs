@@ -16,6 +16,25 @@ use super::error::LoadError;
 
 /// The largest film side, in pixels.
 pub const MAX_RESOLUTION: u32 = 65536;
+/// The most film pixels: 2^26 (8192 × 8192) pixels of film sums take 3.5 GiB.
+pub const MAX_PIXELS: u64 = 1 << 26;
+
+/// A film of `width` × `height` pixels: each side in 1..=[`MAX_RESOLUTION`],
+/// at most [`MAX_PIXELS`] in all.
+pub fn check_film_size(width: u32, height: u32) -> Result<(), String> {
+    for (axis, size) in [("width", width), ("height", height)] {
+        if size == 0 || size > MAX_RESOLUTION {
+            return Err(format!("{axis} {size} is not in 1..={MAX_RESOLUTION}"));
+        }
+    }
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels > MAX_PIXELS {
+        return Err(format!(
+            "{width} × {height} = {pixels} pixels is more than the {MAX_PIXELS} allowed"
+        ));
+    }
+    Ok(())
+}
 
 /// What [`validate_and_clean`] changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -26,7 +45,7 @@ pub struct ValidationReport {
 
 /// Checks everything a render relies on and removes degenerate triangles.
 ///
-/// Errors: a film side of 0 or above [`MAX_RESOLUTION`]; 0 samples per pixel;
+/// Errors: a film failing [`check_film_size`]; 0 samples per pixel;
 /// a NaN or infinite number anywhere; a camera that cannot see (singular
 /// `to_world`, fov outside (0°, 180°), clip planes not 0 < near < far); a
 /// reflectance outside [0, 1] or kd + ks > 1 in some channel; a negative
@@ -38,14 +57,7 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
     let fail = |element: &str, message: String| LoadError::element(&source, element, message);
 
     let film = &scene.film;
-    for (axis, size) in [("width", film.width), ("height", film.height)] {
-        if size == 0 || size > MAX_RESOLUTION {
-            return Err(fail(
-                "film",
-                format!("{axis} {size} is not in 1..={MAX_RESOLUTION}"),
-            ));
-        }
-    }
+    check_film_size(film.width, film.height).map_err(|m| fail("film", m))?;
     if let FilterDescription::Gaussian { stddev } = film.filter
         && !(stddev.is_finite() && stddev > 0.0)
     {
