@@ -1,9 +1,9 @@
-//! The EXR reader on arbitrary bytes.
+//! Fuzzes the OpenEXR reader: see crates/render/tests/fuzz_harness.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use render::image_io::{ImageFormat, decode_image};
+#[path = "../../crates/render/tests/fuzz_harness/mod.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = decode_image(ImageFormat::Exr, data);
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::exr_image(data);
 });

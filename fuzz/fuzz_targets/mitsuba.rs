@@ -1,14 +1,9 @@
-//! Mitsuba XML: parse and validate arbitrary text (mesh files do not exist).
+//! Fuzzes Mitsuba XML scenes: see crates/render/tests/fuzz_harness.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use std::path::Path;
+#[path = "../../crates/render/tests/fuzz_harness/mod.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok(text) = std::str::from_utf8(data)
-        && let Ok(mut scene) =
-            render::scene::mitsuba::load_str(text, Path::new("/nonexistent"), "fuzz.xml", &[])
-    {
-        let _ = render::scene::validate::validate_and_clean(&mut scene);
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::mitsuba_xml(data);
 });

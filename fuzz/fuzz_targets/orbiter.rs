@@ -1,11 +1,9 @@
-//! Orbiter camera files from arbitrary text.
+//! Fuzzes orbiter camera files: see crates/render/tests/fuzz_harness.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use std::path::Path;
+#[path = "../../crates/render/tests/fuzz_harness/mod.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok(text) = std::str::from_utf8(data) {
-        let _ = render::scene::orbiter::parse(text, Path::new("fuzz.txt"));
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::orbiter_camera(data);
 });

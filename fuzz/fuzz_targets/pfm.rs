@@ -1,9 +1,9 @@
-//! The PFM reader on arbitrary bytes.
+//! Fuzzes the PFM reader: see crates/render/tests/fuzz_harness.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use render::image_io::{ImageFormat, decode_image};
+#[path = "../../crates/render/tests/fuzz_harness/mod.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = decode_image(ImageFormat::Pfm, data);
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::pfm_image(data);
 });

@@ -1,9 +1,9 @@
-//! PLY: ASCII and binary meshes from arbitrary bytes.
+//! Fuzzes PLY meshes: see crates/render/tests/fuzz_harness.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use std::path::Path;
+#[path = "../../crates/render/tests/fuzz_harness/mod.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = render::scene::ply::parse(data, Path::new("fuzz.ply"));
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::ply_mesh(data);
 });
