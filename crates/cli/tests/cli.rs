@@ -939,3 +939,35 @@ fn interrupted_render_writes_the_completed_passes() {
         assert_eq!(stats["spp"], spp, "SIG{signal}: {stats}");
     }
 }
+
+/// The hazard scene (crates/render/tests/data/hazards): the two zero-area
+/// triangles are reported as skipped and the stats count no rejected sample.
+#[test]
+fn hazard_scene_reports_skipped_triangles_and_no_rejected_samples() {
+    let dir = scratch("hazards");
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../render/tests/data/hazards/scene.xml");
+    let scene = scene.to_str().expect("a UTF-8 path");
+    let args = [
+        "render",
+        scene,
+        "-D",
+        "res=16",
+        "--spp",
+        "2",
+        "-o",
+        "out.exr",
+        "--stats",
+        "stats.json",
+    ];
+    let output = run(&dir, &args);
+    assert_success(&output, "render the hazard scene");
+    assert!(
+        stderr(&output).contains("skipped 2 degenerate triangles"),
+        "{}",
+        stderr(&output)
+    );
+    let stats = read_json(&dir.join("stats.json"));
+    assert_eq!(stats["rejected_samples"], 0, "{stats}");
+    assert_finite(&read(&dir.join("out.exr")), "out.exr");
+}
