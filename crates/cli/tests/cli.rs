@@ -431,7 +431,24 @@ fn resource_limit_cases() -> Vec<BadInput> {
         "y".repeat(1000),
         "$x".repeat(20_000)
     );
+    let obj_scene = |file: &str| {
+        scene_xml(&format!(
+            r#"{LIGHT}<shape type="obj"><string name="filename" value="{file}"/></shape>"#
+        ))
+    };
     vec![
+        case(
+            "a mesh that is an endless device",
+            &[("zero.xml", obj_scene("/dev/zero"))],
+            &["info", "zero.xml"],
+            &["/dev/zero", "not a regular file"],
+        ),
+        case(
+            "a PLY mesh that is a directory",
+            &[("dir.xml", ply_scene("/"))],
+            &["info", "dir.xml"],
+            &["not a regular file"],
+        ),
         case(
             "PLY declaring 10^10 vertices",
             &[

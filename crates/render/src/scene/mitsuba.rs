@@ -103,14 +103,10 @@ fn too_large() -> String {
 
 /// Loads a Mitsuba 3 scene file with `-D name=value` overrides.
 pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<SceneDescription, LoadError> {
-    let unreadable = |e: std::io::Error| LoadError::file(path, format!("cannot read: {e}"));
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_FILE_BYTES as u64 + 1).read_to_end(&mut bytes))
-        .map_err(unreadable)?;
-    if bytes.len() > MAX_FILE_BYTES {
-        return Err(LoadError::file(path, too_large()));
-    }
+    super::input::open(path, MAX_FILE_BYTES as u64)?
+        .read_to_end(&mut bytes)
+        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
     let base_dir = path.parent().unwrap_or(Path::new(""));
     load_str(&text, base_dir, &path.display().to_string(), overrides)

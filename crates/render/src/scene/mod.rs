@@ -2,6 +2,7 @@
 
 pub mod description;
 pub mod error;
+pub mod input;
 
 pub mod cornell;
 pub mod mitsuba;

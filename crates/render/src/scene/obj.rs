@@ -27,7 +27,7 @@ use super::description::{
     TriangleMesh,
 };
 use super::error::LoadError;
-use super::mitsuba;
+use super::{input, mitsuba};
 
 /// One object or group of an OBJ file with one material.
 #[derive(Clone, Debug, PartialEq)]
@@ -211,12 +211,8 @@ fn mixed_normals(path: &Path) -> LoadError {
 
 /// Reads an OBJ file, with its MTL files if `with_materials`.
 fn read(path: &Path, with_materials: bool) -> Result<ObjFile, LoadError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
-    let read_file = |mtl: &Path| {
-        std::fs::read_to_string(mtl)
-            .map_err(|e| LoadError::file(mtl, format!("cannot read material library: {e}")))
-    };
+    let text = input::read_text(path, input::MAX_MESH_BYTES)?;
+    let read_file = |mtl: &Path| input::read_text(mtl, input::MAX_SMALL_FILE_BYTES);
     parse(&text, path, with_materials.then_some(&read_file))
 }
 

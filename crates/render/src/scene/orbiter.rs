@@ -46,8 +46,7 @@ const LINES: [(&str, usize, &str); 5] = [
 
 /// Reads an orbiter file.
 pub fn load(path: &Path) -> Result<OrbiterCamera, LoadError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
+    let text = super::input::read_text(path, super::input::MAX_SMALL_FILE_BYTES)?;
     parse(&text, path)
 }
 

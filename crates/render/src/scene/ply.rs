@@ -6,7 +6,6 @@
 //! elements are ignored. Degenerate triangles are kept for
 //! [`super::validate::validate_and_clean`] to count.
 
-use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
@@ -53,7 +52,7 @@ impl PropertyAccess for Element {
 
 /// Reads a PLY file as a triangle mesh in the file's coordinates.
 pub fn load(path: &Path) -> Result<TriangleMesh, LoadError> {
-    let file = File::open(path).map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
+    let file = super::input::open(path, super::input::MAX_MESH_BYTES)?;
     parse(BufReader::new(file), path)
 }
 

@@ -16,7 +16,8 @@ use super::error::LoadError;
 
 /// The largest film side, in pixels.
 pub const MAX_RESOLUTION: u32 = 65536;
-/// The most film pixels: 2^26 (8192 × 8192) pixels of film sums take 3.5 GiB.
+/// The most film pixels: 2^26 (8192 × 8192) pixels of film sums (104 bytes
+/// each) take 6.5 GiB.
 pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// A film of `width` × `height` pixels: each side in 1..=[`MAX_RESOLUTION`],
