@@ -147,6 +147,7 @@ impl Sampler {
             stream: SampleStream::new(seed, pixel, index),
             pixel_key: mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT)),
             index,
+            pair_second: None,
         }
     }
 }
@@ -176,6 +177,10 @@ pub struct PixelSample {
     /// `hash(seed, pixel)`: keys the permutations and Sobol seeds.
     pixel_key: u64,
     index: u32,
+    /// Sobol: the second value of the pair whose first value a 1D request
+    /// took — `(dimension, f32 bits)` — so that the pair costs one Sobol
+    /// evaluation, not two.
+    pair_second: Option<(u32, u32)>,
 }
 
 impl PixelSample {
@@ -195,14 +200,26 @@ impl PixelSample {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         let d = self.stream.dimension();
-        let jitter = self.stream.next_f32();
         match self.mode {
-            Mode::Independent => jitter,
+            Mode::Independent => self.stream.next_f32(),
             Mode::Stratified { spp, .. } => {
+                let jitter = self.stream.next_f32();
                 let stratum = permute(self.index, spp, self.key(d, SALT_1D));
                 ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
             }
-            Mode::Sobol => sobol_burley::sample(self.index, d & 1, self.key(d >> 1, 0)),
+            Mode::Sobol => {
+                // No independent number needed: skip its hash.
+                self.stream.set_dimension(d + 1);
+                match self.pair_second.take() {
+                    Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
+                    _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
+                    _ => {
+                        let [x, y] = self.sobol_pair(d);
+                        self.pair_second = Some((d + 1, y.to_bits()));
+                        x
+                    }
+                }
+            }
         }
     }
 
@@ -212,13 +229,13 @@ impl PixelSample {
     pub fn next_2d(&mut self) -> Vec2 {
         let d = self.stream.dimension().next_multiple_of(2);
         self.stream.set_dimension(d);
-        let jitter = self.stream.next_2d();
         match self.mode {
-            Mode::Independent => jitter,
+            Mode::Independent => self.stream.next_2d(),
             Mode::Stratified {
                 spp,
                 grid: (columns, rows),
             } => {
+                let jitter = self.stream.next_2d();
                 let cell = permute(self.index, spp, self.key(d, SALT_2D));
                 if cell >= columns * rows {
                     return jitter;
@@ -229,12 +246,19 @@ impl PixelSample {
                 Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
             }
             Mode::Sobol => {
-                // Sobol dimensions 0–1 (the 4D call is SIMD: one pass for both,
-                // equal to two `sample` calls).
-                let [x, y, _, _] = sobol_burley::sample_4d(self.index, 0, self.key(d >> 1, 0));
-                Vec2::new(x, y)
+                self.stream.set_dimension(d + 2);
+                Vec2::from(self.sobol_pair(d))
             }
         }
+    }
+
+    /// Sobol dimensions 0–1 under the key of the pair starting at the even
+    /// dimension `d` (the 4D call is SIMD: one pass for both, equal to two
+    /// `sample` calls).
+    #[inline]
+    fn sobol_pair(&self, d: u32) -> [f32; 2] {
+        let [x, y, _, _] = sobol_burley::sample_4d(self.index, 0, self.key(d >> 1, 0));
+        [x, y]
     }
 
     /// A 32-bit key of this pixel, `dimension` and `salt`.
@@ -302,6 +326,32 @@ mod tests {
         assert_eq!(a.next_1d(), b.next_f32());
         assert_eq!(a.next_1d(), b.next_f32());
         assert_eq!(a.next_2d(), b.next_2d());
+    }
+
+    #[test]
+    fn sobol_1d_requests_equal_the_2d_pair_in_any_order() {
+        let sampler = Sampler::new(SamplerKind::Sobol, 64);
+        for index in [0, 1, 5, 63] {
+            let fresh = || sampler.pixel_sample(9, 4, index);
+            let mut pair = fresh();
+            pair.set_dimension(6);
+            let expected = pair.next_2d();
+            let mut in_order = fresh();
+            in_order.set_dimension(6);
+            assert_eq!(Vec2::new(in_order.next_1d(), in_order.next_1d()), expected);
+            // The odd dimension alone, without the cached first half.
+            let mut odd = fresh();
+            odd.set_dimension(7);
+            assert_eq!(odd.next_1d(), expected.y);
+            // A cached half is not reused for another dimension.
+            let mut jump = fresh();
+            jump.set_dimension(6);
+            jump.next_1d();
+            jump.set_dimension(9);
+            let mut direct = fresh();
+            direct.set_dimension(9);
+            assert_eq!(jump.next_1d(), direct.next_1d());
+        }
     }
 
     #[test]
