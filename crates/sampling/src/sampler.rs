@@ -209,13 +209,13 @@ impl PixelSample {
             }
             Mode::Sobol => {
                 // No independent number needed: skip its hash.
-                self.stream.set_dimension(d + 1);
+                self.stream.set_dimension(d.wrapping_add(1));
                 match self.pair_second.take() {
                     Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
                     _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
                     _ => {
                         let [x, y] = self.sobol_pair(d);
-                        self.pair_second = Some((d + 1, y.to_bits()));
+                        self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
                         x
                     }
                 }
@@ -227,7 +227,9 @@ impl PixelSample {
     /// dimension is skipped first).
     #[inline]
     pub fn next_2d(&mut self) -> Vec2 {
-        let d = self.stream.dimension().next_multiple_of(2);
+        // The next even dimension (wrapping, like the stream, far past any path).
+        let d = self.stream.dimension();
+        let d = d.wrapping_add(d & 1);
         self.stream.set_dimension(d);
         match self.mode {
             Mode::Independent => self.stream.next_2d(),
@@ -246,7 +248,7 @@ impl PixelSample {
                 Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
             }
             Mode::Sobol => {
-                self.stream.set_dimension(d + 2);
+                self.stream.set_dimension(d.wrapping_add(2));
                 Vec2::from(self.sobol_pair(d))
             }
         }
