@@ -12,7 +12,8 @@ use render::render_state::{RenderState, StateHeader};
 /// The state in `path`; a missing, truncated, corrupted or foreign file is an
 /// error naming it.
 pub fn read_state(path: &Path) -> Result<RenderState> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = render::input::read_bytes(path, render::input::MAX_LARGE_FILE_BYTES)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     RenderState::from_bytes(&bytes)
         .with_context(|| format!("{}: not a usable state file", path.display()))
 }

@@ -1121,3 +1121,28 @@ fn hazard_scene_reports_skipped_triangles_and_no_rejected_samples() {
     assert_eq!(stats["rejected_samples"], 0, "{stats}");
     assert_finite(&read(&dir.join("out.exr")), "out.exr");
 }
+
+/// Images and render states that are endless devices are refused before any
+/// byte is read (a plain read of `/dev/zero` never ends).
+#[test]
+fn device_images_and_states_are_refused() {
+    let dir = scratch("devices");
+    for name in ["zero.exr", "zero.state"] {
+        let link = dir.join(name);
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink("/dev/zero", &link).expect("symlink");
+    }
+    for args in [
+        &["diff", "zero.exr", "zero.exr"][..],
+        &["merge", "zero.state", "-o", "out.exr"][..],
+    ] {
+        let output = run(&dir, args);
+        let err = stderr(&output);
+        assert!(!output.status.success(), "{args:?}: {err}");
+        assert!(
+            err.contains("zero.") && err.contains("not a regular file"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+}

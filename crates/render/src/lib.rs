@@ -10,6 +10,7 @@ pub mod film;
 pub mod geometry;
 pub mod hash;
 pub mod image_io;
+pub mod input;
 pub mod integrator;
 pub mod light;
 pub mod load;

@@ -16,11 +16,11 @@ mod png;
 mod rgb_image;
 
 use std::fmt;
-use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::atomic_file::write_atomically;
+use crate::input;
 
 pub use png::{linear_to_srgb, srgb_to_linear};
 pub use rgb_image::Image;
@@ -119,10 +119,11 @@ pub enum ImageError {
 /// Reads the image at `path`, in the format its extension names.
 pub fn read_image(path: &Path) -> Result<Image, ImageError> {
     let format = format_of(path)?;
-    let bytes = fs::read(path).map_err(|error| ImageError::Io {
-        path: path.to_owned(),
-        error,
-    })?;
+    let bytes =
+        input::read_bytes(path, input::MAX_LARGE_FILE_BYTES).map_err(|error| ImageError::Io {
+            path: path.to_owned(),
+            error,
+        })?;
     decode_image(format, &bytes).map_err(|reason| ImageError::Malformed {
         path: path.to_owned(),
         format,

@@ -45,7 +45,6 @@
 
 use std::cell::{Cell, RefCell};
 use std::collections::{HashMap, HashSet};
-use std::io::Read;
 use std::path::Path;
 
 use glam::{Mat3, Mat4, Vec3};
@@ -103,9 +102,7 @@ fn too_large() -> String {
 
 /// Loads a Mitsuba 3 scene file with `-D name=value` overrides.
 pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<SceneDescription, LoadError> {
-    let mut bytes = Vec::new();
-    super::input::open(path, MAX_FILE_BYTES as u64)?
-        .read_to_end(&mut bytes)
+    let bytes = crate::input::read_bytes(path, MAX_FILE_BYTES as u64)
         .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
     let base_dir = path.parent().unwrap_or(Path::new(""));

@@ -2,7 +2,6 @@
 
 pub mod description;
 pub mod error;
-pub mod input;
 
 pub mod cornell;
 pub mod mitsuba;

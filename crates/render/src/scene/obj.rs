@@ -27,7 +27,8 @@ use super::description::{
     TriangleMesh,
 };
 use super::error::LoadError;
-use super::{input, mitsuba};
+use super::mitsuba;
+use crate::input;
 
 /// One object or group of an OBJ file with one material.
 #[derive(Clone, Debug, PartialEq)]
@@ -211,8 +212,12 @@ fn mixed_normals(path: &Path) -> LoadError {
 
 /// Reads an OBJ file, with its MTL files if `with_materials`.
 fn read(path: &Path, with_materials: bool) -> Result<ObjFile, LoadError> {
-    let text = input::read_text(path, input::MAX_MESH_BYTES)?;
-    let read_file = |mtl: &Path| input::read_text(mtl, input::MAX_SMALL_FILE_BYTES);
+    let text = input::read_text(path, input::MAX_LARGE_FILE_BYTES)
+        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
+    let read_file = |mtl: &Path| {
+        input::read_text(mtl, input::MAX_SMALL_FILE_BYTES)
+            .map_err(|e| LoadError::file(mtl, format!("cannot read material library: {e}")))
+    };
     parse(&text, path, with_materials.then_some(&read_file))
 }
 

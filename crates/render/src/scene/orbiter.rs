@@ -46,7 +46,8 @@ const LINES: [(&str, usize, &str); 5] = [
 
 /// Reads an orbiter file.
 pub fn load(path: &Path) -> Result<OrbiterCamera, LoadError> {
-    let text = super::input::read_text(path, super::input::MAX_SMALL_FILE_BYTES)?;
+    let text = crate::input::read_text(path, crate::input::MAX_SMALL_FILE_BYTES)
+        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
     parse(&text, path)
 }
 

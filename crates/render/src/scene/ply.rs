@@ -52,7 +52,8 @@ impl PropertyAccess for Element {
 
 /// Reads a PLY file as a triangle mesh in the file's coordinates.
 pub fn load(path: &Path) -> Result<TriangleMesh, LoadError> {
-    let file = super::input::open(path, super::input::MAX_MESH_BYTES)?;
+    let file = crate::input::open(path, crate::input::MAX_LARGE_FILE_BYTES)
+        .map_err(|e| LoadError::file(path, format!("cannot read: {e}")))?;
     parse(BufReader::new(file), path)
 }
 
