@@ -17,7 +17,7 @@ use std::fmt;
 use std::ops::Range;
 
 use crate::film::{Film, FilmError};
-use crate::hash::{self, Fnv64};
+use crate::hash;
 use crate::integrator::Integrator;
 use crate::renderer::RenderSettings;
 use crate::scene::SceneDescription;
@@ -43,13 +43,7 @@ pub fn scene_fingerprint(scene: &SceneDescription) -> u64 {
         shapes,
         emitters,
     } = scene;
-    let mut hash = Fnv64::default();
-    // Writing to a hasher cannot fail.
-    let _ = fmt::write(
-        &mut hash,
-        format_args!("{camera:?}{film:?}{materials:?}{shapes:?}{emitters:?}"),
-    );
-    hash.finish()
+    hash::debug_hash(&(camera, film, materials, shapes, emitters))
 }
 
 /// The fingerprint of the settings that change the image for a given scene,

@@ -28,6 +28,8 @@
 //! outcome is deterministic. `cargo test --release -p mcrender-render --test
 //! direct_closed_forms -- --nocapture --test-threads 1` prints every estimate.
 
+mod common;
+
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 
@@ -37,9 +39,8 @@ use render::film::{Film, PixelStats};
 use render::integrator::{DirectSettings, Integrator, LightAllocation, Strategy};
 use render::light::LightSampling;
 use render::renderer::{RenderSettings, render};
-use render::scene::transform::look_at;
 use render::scene::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
+    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, MaterialModel, Rgb,
     SceneDescription, ShapeDescription, TriangleMesh,
 };
@@ -106,7 +107,7 @@ impl Builder {
         Self {
             shapes: vec![receiver],
             emitters: Vec::new(),
-            camera: camera(eye, p, 0.2),
+            camera: common::camera(eye, p, Vec3::ZERO, 0.2),
         }
     }
 
@@ -181,16 +182,6 @@ impl Builder {
             shapes: self.shapes,
             emitters: self.emitters,
         }
-    }
-}
-
-fn camera(eye: Vec3, target: Vec3, fov_degrees: f32) -> CameraDescription {
-    CameraDescription {
-        to_world: look_at(eye, target, Vec3::ZERO).expect("a valid look-at"),
-        fov_degrees,
-        fov_axis: FovAxis::X,
-        near_clip: 1e-4,
-        far_clip: 1e4,
     }
 }
 
@@ -784,7 +775,7 @@ fn furnace_shows_albedo_times_environment_at_every_pixel() {
     }];
     scene.emitters = vec![EmitterDescription::Constant { radiance }];
     let eye = Vec3::new(1.0, 2.0, 3.5).normalize() * 4.0;
-    scene.camera = camera(eye, Vec3::ZERO, 10.0);
+    scene.camera = common::camera(eye, Vec3::ZERO, Vec3::ZERO, 10.0);
     let expected = d(rgb(ALBEDO)) * d(radiance);
     let case = Case {
         name: "furnace, unit sphere",

@@ -78,9 +78,8 @@ use render::film::Film;
 use render::image_io::Image;
 use render::integrator::{DirectSettings, DirectionSampler, Integrator, PathSettings};
 use render::light::LightSampling;
-use render::scene::transform::look_at;
 use render::scene::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
+    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, Geometry,
     IntegratorDescription, MaterialDescription, MaterialModel, Rgb, SceneDescription,
     ShapeDescription,
 };
@@ -115,16 +114,6 @@ fn diffuse(name: &str, reflectance: Rgb) -> MaterialDescription {
         name: name.into(),
         model: MaterialModel::Diffuse { reflectance },
         two_sided: false,
-    }
-}
-
-fn camera(eye: Vec3, target: Vec3, fov_degrees: f32) -> CameraDescription {
-    CameraDescription {
-        to_world: look_at(eye, target, Vec3::Y).expect("a valid look-at"),
-        fov_degrees,
-        fov_axis: FovAxis::X,
-        near_clip: 1e-4,
-        far_clip: 1e4,
     }
 }
 
@@ -167,7 +156,7 @@ fn closed_furnace() -> SceneDescription {
     // Off centre and looking obliquely, 70°: pixels see points at many distances.
     let eye = Vec3::new(0.3, -0.2, 0.1);
     scene(
-        camera(eye, Vec3::new(-0.4, 0.5, 1.0), 70.0),
+        common::camera(eye, Vec3::new(-0.4, 0.5, 1.0), Vec3::Y, 70.0),
         diffuse("grey", Rgb::splat(CLOSED_ALBEDO)),
         sphere,
         vec![EmitterDescription::Constant {
@@ -190,7 +179,12 @@ fn convex_furnace() -> SceneDescription {
         flip_normals: false,
     };
     scene(
-        camera(Vec3::new(1.0, 2.0, 3.5).normalize() * 4.0, Vec3::ZERO, 10.0),
+        common::camera(
+            Vec3::new(1.0, 2.0, 3.5).normalize() * 4.0,
+            Vec3::ZERO,
+            Vec3::Y,
+            10.0,
+        ),
         diffuse("ball", Vec3::from_array(CONVEX_ALBEDO)),
         sphere,
         vec![EmitterDescription::Constant {

@@ -10,14 +10,17 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 
 use render::film::Film;
 use render::image_io::{Image, read_image};
 use render::integrator::Integrator;
 use render::load::load_scene;
 use render::renderer::{RenderSettings, render};
-use render::scene::{IntegratorDescription, IntegratorKind, SceneDescription};
+use render::scene::transform::look_at;
+use render::scene::{
+    CameraDescription, FovAxis, IntegratorDescription, IntegratorKind, SceneDescription,
+};
 use render::world::World;
 use sampling::{Sampler, SamplerKind};
 
@@ -263,5 +266,18 @@ impl std::fmt::Display for ZTest {
             self.rms_z,
             self.max_abs_z
         )
+    }
+}
+
+/// A camera at `eye` looking at `target` with `up` (`Vec3::ZERO`: any
+/// perpendicular), a horizontal field of view of `fov_degrees` and clip
+/// planes far outside the test scenes.
+pub fn camera(eye: Vec3, target: Vec3, up: Vec3, fov_degrees: f32) -> CameraDescription {
+    CameraDescription {
+        to_world: look_at(eye, target, up).expect("a valid look-at"),
+        fov_degrees,
+        fov_axis: FovAxis::X,
+        near_clip: 1e-4,
+        far_clip: 1e4,
     }
 }
