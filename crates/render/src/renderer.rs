@@ -17,12 +17,12 @@ use std::time::{Duration, Instant};
 
 use glam::Vec2;
 use rayon::prelude::*;
-use sampling::{PixelSample, Sampler};
+use sampling::Sampler;
 
 use crate::film::{Film, FilmTile, TileRect};
 use crate::geometry::Ray;
-use crate::integrator::{Integrator, dimensions};
-use crate::world::{SurfaceHit, World};
+use crate::integrator::{Batch, Integrator, dimensions};
+use crate::world::World;
 
 /// Tile edge in pixels: small enough to balance two cores on a 256² film,
 /// large enough that per-tile overhead vanishes.
@@ -155,65 +155,58 @@ pub fn render_into(
     }
 }
 
-/// A tile's pass: its film tile and its camera-ray batch (each pixel's
-/// sample, camera ray and first hit), kept across passes so that after the
-/// first pass a tile allocates nothing.
+/// A tile's pass: its film tile and its batch (each pixel's sample, camera
+/// ray, first hit and the integrator's queues), kept across passes so that
+/// after the first pass a tile allocates nothing.
 struct TileWork {
     film: FilmTile,
-    samples: Vec<PixelSample>,
-    rays: Vec<Ray>,
-    hits: Vec<Option<SurfaceHit>>,
+    batch: Batch,
 }
 
 impl TileWork {
     fn new(rect: TileRect) -> Self {
-        let pixels = rect.pixel_count();
         Self {
             film: FilmTile::new(rect),
-            samples: Vec::with_capacity(pixels),
-            rays: Vec::with_capacity(pixels),
-            hits: Vec::with_capacity(pixels),
+            batch: Batch::new(),
         }
     }
 }
 
 /// Sample `index` of every pixel of `rect`; returns the rays traced. The
-/// tile's camera rays are traced as one batch (coherent: packets for a packet
-/// backend), then each pixel's estimate goes on from its first hit.
+/// tile's pixels are one batch: camera rays traced together (coherent:
+/// packets for a packet backend), then the integrator's estimates, which trace
+/// their own rays in batches.
 fn render_tile(
     world: &World,
     integrator: &Integrator,
-    batch: &mut TileWork,
+    work: &mut TileWork,
     rect: TileRect,
     width: u32,
     settings: &RenderSettings,
     index: u32,
 ) -> u64 {
     let pixels = || (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)));
-    batch.samples.clear();
-    batch.rays.clear();
+    let batch = &mut work.batch;
+    batch.clear();
     for (x, y) in pixels() {
         let mut sample = settings
             .sampler
             .pixel_sample(settings.seed, y * width + x, index);
         let film_point = Vec2::new(x as f32, y as f32) + dimensions::film_jitter(&mut sample);
         let camera = world.camera.generate_ray(film_point);
-        batch.samples.push(sample);
-        batch.rays.push(Ray {
+        let ray = Ray {
             origin: camera.origin,
             direction: camera.direction,
             t_max: camera.t_max,
-        });
+        };
+        batch.push_pixel(sample, ray);
     }
-    batch.hits.resize(batch.rays.len(), None);
-    world.intersect_batch(&batch.rays, &mut batch.hits);
+    batch.trace_camera_rays(world);
+    integrator.estimate_batch(world, batch);
     let mut rays = 0u64;
-    let traced = batch.samples.iter_mut().zip(&batch.rays).zip(&batch.hits);
-    for ((x, y), ((sample, ray), first)) in pixels().zip(traced) {
-        let estimate =
-            integrator.radiance_from_hit(world, ray.origin, ray.direction, *first, sample);
-        rays += estimate.rays as u64;
-        batch.film.add_sample(x, y, estimate.radiance);
+    for ((x, y), estimate) in pixels().zip(batch.estimates()) {
+        rays += u64::from(estimate.rays);
+        work.film.add_sample(x, y, estimate.radiance);
     }
     rays
 }

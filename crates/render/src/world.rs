@@ -71,6 +71,17 @@ struct PrimitiveInfo {
     normals: Option<u32>,
 }
 
+/// How alike the rays of a batch are, which decides how a batch is traced:
+/// packets pay for coherent rays (a tile's camera rays, their shadow rays to a
+/// light) and cost for incoherent ones (bounce rays), which go one by one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coherence {
+    /// Nearby origins, similar directions.
+    Coherent,
+    /// Anything else.
+    Incoherent,
+}
+
 /// A ray–surface intersection, everything shading needs.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceHit {
@@ -275,14 +286,29 @@ impl World {
         Some(self.surface_hit(&ray, &hit))
     }
 
-    /// [`World::intersect`] of each ray of the coherent batch `rays` (the
-    /// camera rays of a tile) into the same place of `hits`, traced together
-    /// ([`Accel::closest_hits`]: Embree's packets).
+    /// [`World::intersect`] of each ray of `rays` into the same place of
+    /// `hits`: a coherent batch (a tile's camera rays) is traced together
+    /// ([`Accel::closest_hits`]: Embree's packets), an incoherent one ray by
+    /// ray.
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<SurfaceHit>]) {
+    pub fn intersect_batch(
+        &self,
+        rays: &[Ray],
+        hits: &mut [Option<SurfaceHit>],
+        coherence: Coherence,
+    ) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
+        if coherence == Coherence::Incoherent {
+            for (ray, hit) in rays.iter().zip(hits) {
+                *hit = self
+                    .accel
+                    .closest_hit(ray)
+                    .map(|h| self.surface_hit(ray, &h));
+            }
+            return;
+        }
         // Primitive hits of a chunk of rays, on the stack.
         const CHUNK: usize = 64;
         let mut found = [None; CHUNK];
@@ -344,13 +370,21 @@ impl World {
     /// `wi` for `distance` (infinite: to the environment).
     #[inline]
     pub fn unoccluded(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> bool {
+        !self.accel.occluded(&self.shadow_ray(hit, wi, distance))
+    }
+
+    /// The shadow ray of [`World::unoccluded`]: from just off `hit` along the
+    /// unit direction `wi`, ending short of the point `distance` away (or
+    /// unbounded when `distance` is infinite).
+    #[inline]
+    pub fn shadow_ray(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> Ray {
         let origin = self.spawn_origin(hit, wi);
         if !distance.is_finite() {
-            return !self.accel.occluded(&Ray {
+            return Ray {
                 origin,
                 direction: wi,
                 t_max: f32::INFINITY,
-            });
+            };
         }
         // Aim from the offset origin at the light point itself (a ray along
         // `wi` from the offset origin passes beside it, and at grazing
@@ -358,11 +392,29 @@ impl World {
         // the light's surface so that it does not occlude itself.
         let to = hit.position + wi * distance - origin;
         let length = to.length();
-        !self.accel.occluded(&Ray {
+        Ray {
             origin,
             direction: to / length,
             t_max: length * (1.0 - SHADOW_EPSILON),
-        })
+        }
+    }
+
+    /// Whether each ray of `rays` (shadow rays: [`World::shadow_ray`]) is
+    /// blocked, into the same place of `occluded`; a coherent batch is traced
+    /// together ([`Accel::occluded_batch`]), an incoherent one ray by ray.
+    ///
+    /// # Panics
+    /// If the slices differ in length.
+    pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool], coherence: Coherence) {
+        assert_eq!(rays.len(), occluded.len(), "one flag per ray");
+        match coherence {
+            Coherence::Coherent => self.accel.occluded_batch(rays, occluded),
+            Coherence::Incoherent => {
+                for (ray, flag) in rays.iter().zip(occluded) {
+                    *flag = self.accel.occluded(ray);
+                }
+            }
+        }
     }
 
     /// All lights; area lights first, in shape order.

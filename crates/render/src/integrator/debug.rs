@@ -2,19 +2,23 @@
 
 use glam::Vec3;
 
-use super::Estimate;
+use super::Batch;
 use crate::world::{SurfaceHit, World};
 
-/// The material albedo at the first hit (black on a miss).
-pub fn albedo(world: &World, first: Option<SurfaceHit>) -> Estimate {
-    let radiance = first.map_or(Vec3::ZERO, |hit| world.material(&hit).albedo());
-    Estimate { radiance, rays: 1 }
+/// The material albedo at each first hit (black on a miss).
+pub fn albedo(world: &World, batch: &mut Batch) {
+    at_first_hits(batch, |hit| world.material(hit).albedo());
 }
 
-/// The shading normal at the first hit, mapped from [−1, 1] to [0, 1].
-pub fn normals(first: Option<SurfaceHit>) -> Estimate {
-    let radiance = first.map_or(Vec3::ZERO, |hit| {
-        hit.shading_normal * 0.5 + Vec3::splat(0.5)
-    });
-    Estimate { radiance, rays: 1 }
+/// The shading normal at each first hit as `n · 0.5 + 0.5` (black on a miss).
+pub fn normals(batch: &mut Batch) {
+    at_first_hits(batch, |hit| hit.shading_normal * 0.5 + Vec3::splat(0.5));
+}
+
+/// Each pixel's estimate: `value` of its first hit, from its camera ray alone.
+fn at_first_hits(batch: &mut Batch, value: impl Fn(&SurfaceHit) -> Vec3) {
+    batch.reset_estimates(1);
+    for (estimate, hit) in batch.estimates.iter_mut().zip(&batch.first_hits) {
+        estimate.radiance = hit.as_ref().map_or(Vec3::ZERO, &value);
+    }
 }

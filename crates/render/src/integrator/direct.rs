@@ -26,12 +26,13 @@ use sampling::PixelSample;
 use sampling::mis::{Heuristic, Technique};
 use sampling::pdf::{Pdf, SolidAngle};
 
-use super::Estimate;
+use super::batch::{Batch, HitQueue, ShadowQueue};
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
+use crate::geometry::Ray;
 use crate::light::LightSampling;
 use crate::scene::Rgb;
-use crate::world::{LightPick, SurfaceHit, World};
+use crate::world::{Coherence, LightPick, SurfaceHit, World};
 
 /// The estimators of direct lighting (the CLI names them exactly so).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,52 +144,100 @@ impl Default for DirectSettings {
     }
 }
 
-/// The direct-lighting estimate along the camera ray `direction`, whose
-/// closest hit (traced by the caller) is `first`.
-pub fn radiance(
-    settings: &DirectSettings,
-    world: &World,
-    direction: Vec3,
-    first: Option<SurfaceHit>,
-    sample: &mut PixelSample,
-) -> Estimate {
-    let mut estimate = Estimate {
-        radiance: Rgb::ZERO,
-        rays: 1,
-    };
-    let Some(hit) = first else {
-        if !settings.hide_emitters {
-            estimate.radiance = world.environment_radiance(direction);
-        }
-        return estimate;
-    };
-    if !settings.hide_emitters {
-        estimate.radiance += world.emitted(&hit, -direction);
-    }
-    let vertex = Vertex {
-        settings,
-        world,
-        hit: &hit,
-        shading: Shading::new(world.material(&hit), &hit, -direction),
-        mis: settings.strategy == Strategy::Mis,
-    };
+/// The direct-lighting estimates of a batch of camera rays (traced by the
+/// caller): every pixel's light samples queue their shadow rays and direction
+/// samples their rays, each queue is traced as one batch, then the answers
+/// complete the estimates — the same sums in the same order as one pixel at a
+/// time.
+pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batch) {
+    // Each estimate counts its camera ray.
+    batch.reset_estimates(1);
+    let Batch {
+        pixels,
+        camera_rays,
+        first_hits,
+        estimates,
+        shadows,
+        directions,
+        light_sums,
+        direction_sums,
+        ..
+    } = batch;
+    let pixel_count = pixels.len();
+    shadows.clear();
+    directions.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
         Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
         _ => None,
     };
-    if let Some(sampling) = light_sampling {
-        estimate.radiance += vertex.light_estimate(sampling, sample, &mut estimate.rays);
-    }
-    let sampler = if vertex.mis {
+    let mis = settings.strategy == Strategy::Mis;
+    let direction_sampler = if mis {
         Some(DirectionSampler::Bsdf)
     } else {
         settings.strategy.direction_sampler()
     };
-    if let Some(sampler) = sampler {
-        estimate.radiance += vertex.direction_estimate(sampler, sample, &mut estimate.rays);
+    for (pixel, ((sample, ray), first)) in pixels
+        .iter_mut()
+        .zip(&*camera_rays)
+        .zip(&*first_hits)
+        .enumerate()
+    {
+        let estimate = &mut estimates[pixel];
+        let Some(hit) = first else {
+            if !settings.hide_emitters {
+                estimate.radiance = world.environment_radiance(ray.direction);
+            }
+            continue;
+        };
+        if !settings.hide_emitters {
+            estimate.radiance += world.emitted(hit, -ray.direction);
+        }
+        let vertex = Vertex {
+            settings,
+            world,
+            hit,
+            shading: Shading::new(world.material(hit), hit, -ray.direction),
+            mis,
+            pixel,
+        };
+        if let Some(sampling) = light_sampling {
+            vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
+        }
+        if let Some(sampler) = direction_sampler {
+            vertex.queue_direction_samples(sampler, sample, directions, &mut estimate.rays);
+        }
     }
-    estimate
+
+    shadows.trace(world, Coherence::Coherent);
+    light_sums.clear();
+    light_sums.resize(pixel_count, Rgb::ZERO);
+    for (pixel, contribution) in shadows.unoccluded() {
+        light_sums[pixel] += contribution;
+    }
+    directions.trace(world, Coherence::Incoherent);
+    direction_sums.clear();
+    direction_sums.resize(pixel_count, Rgb::ZERO);
+    for (query, ray, hit) in directions.results() {
+        if let Some(contribution) = query.contribution(settings, world, ray.direction, hit) {
+            direction_sums[query.pixel as usize] += contribution;
+        }
+    }
+
+    // Each half is the mean of its samples (none: it adds nothing).
+    let light_half =
+        light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty();
+    let direction_half = direction_sampler.is_some() && settings.bsdf_samples > 0;
+    for ((estimate, &light), &direction) in
+        estimates.iter_mut().zip(&*light_sums).zip(&*direction_sums)
+    {
+        if light_half {
+            estimate.radiance += light / settings.light_samples as f32;
+        }
+        if direction_half {
+            estimate.radiance += direction / settings.bsdf_samples as f32;
+        }
+    }
 }
 
 /// Everything the two halves of the estimator share at the shading point.
@@ -199,28 +248,32 @@ struct Vertex<'a> {
     shading: Shading<'a>,
     /// Whether the two halves are combined by MIS.
     mis: bool,
+    /// The pixel whose estimate this is.
+    pixel: usize,
 }
 
 impl Vertex<'_> {
-    /// The light-sampling half: N samples per light, or N picked lights.
-    fn light_estimate(
+    /// The light-sampling half: N samples per light, or N picked lights, each
+    /// queued as a shadow ray with its contribution to the sum of the half.
+    fn queue_light_samples(
         &self,
         sampling: LightSampling,
         sample: &mut PixelSample,
+        shadows: &mut ShadowQueue,
         rays: &mut u32,
-    ) -> Rgb {
+    ) {
         let &Self {
             settings,
             world,
             hit,
             ref shading,
             mis,
+            pixel,
         } = self;
         let n = settings.light_samples;
         if n == 0 || world.lights().is_empty() {
-            return Rgb::ZERO;
+            return;
         }
-        let mut sum = Rgb::ZERO;
         let lights = world.lights().len();
         let rounds = match settings.allocation {
             LightAllocation::PerLight => lights as u32 * n,
@@ -246,9 +299,6 @@ impl Vertex<'_> {
                 continue;
             }
             *rays += 1;
-            if !world.unoccluded(hit, sample.wi, sample.distance) {
-                continue;
-            }
             let light_pdf = Pdf::<SolidAngle>::new(sample.pdf.value() * pick);
             let weight = if mis && !sample.is_delta {
                 let bsdf_pdf = shading.material.pdf(shading.wo, wi_local);
@@ -265,31 +315,32 @@ impl Vertex<'_> {
             } else {
                 light_pdf.value()
             };
-            sum += f_cos * sample.radiance * (weight / divisor);
+            shadows.push(
+                world.shadow_ray(hit, sample.wi, sample.distance),
+                pixel,
+                f_cos * sample.radiance * (weight / divisor),
+            );
         }
-        sum / n as f32
     }
 
-    /// The direction-sampling half: N directions; a ray must hit an emitter.
-    fn direction_estimate(
+    /// The direction-sampling half: N directions, each queued as a ray that
+    /// must hit an emitter to count.
+    fn queue_direction_samples(
         &self,
         sampler: DirectionSampler,
         sample: &mut PixelSample,
+        directions: &mut HitQueue<DirectionQuery>,
         rays: &mut u32,
-    ) -> Rgb {
+    ) {
         let &Self {
             settings,
             world,
             hit,
             ref shading,
-            mis,
+            pixel,
+            ..
         } = self;
-        let n = settings.bsdf_samples;
-        if n == 0 {
-            return Rgb::ZERO;
-        }
-        let mut sum = Rgb::ZERO;
-        for k in 0..n {
+        for k in 0..settings.bsdf_samples {
             let (u_lobe, u) = dimensions::direction(sample, k);
             let Some((wi_local, pdf)) = sampler.sample(shading, u_lobe, u) else {
                 continue;
@@ -300,38 +351,70 @@ impl Vertex<'_> {
             }
             let wi = shading.frame.to_world(wi_local);
             *rays += 1;
-            let origin = world.spawn_origin(hit, wi);
-            let (emitted, light, point, normal) = match world.intersect(origin, wi, f32::INFINITY) {
-                Some(next) => match next.light {
-                    Some(light) => (
-                        world.emitted(&next, -wi),
-                        light,
-                        next.position,
-                        next.geometric_normal,
-                    ),
-                    None => continue,
-                },
-                None => match world.environment() {
-                    Some(env) => (world.environment_radiance(wi), env, Vec3::ZERO, Vec3::ZERO),
-                    None => continue,
-                },
+            let ray = Ray {
+                origin: world.spawn_origin(hit, wi),
+                direction: wi,
+                t_max: f32::INFINITY,
             };
-            if emitted == Rgb::ZERO {
-                continue;
-            }
-            let weight = if mis {
-                let light_pdf =
-                    light_technique_pdf(settings, world, light, hit.position, point, normal);
-                settings.heuristic.weight(
-                    Technique::new(n as f32, pdf),
-                    &[Technique::new(settings.light_samples as f32, light_pdf)],
-                )
-            } else {
-                1.0
+            let query = DirectionQuery {
+                pixel: pixel as u32,
+                position: hit.position,
+                f_cos,
+                pdf,
             };
-            sum += f_cos * emitted * (weight / pdf.value());
+            directions.push(ray, query);
         }
-        sum / n as f32
+    }
+}
+
+/// A direction sample waiting for its ray's hit.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct DirectionQuery {
+    pixel: u32,
+    /// The shading point.
+    position: Vec3,
+    /// fr |cos θ| of the direction, and its density.
+    f_cos: Rgb,
+    pdf: Pdf<SolidAngle>,
+}
+
+impl DirectionQuery {
+    /// The sample's contribution to the sum of the direction half, given the
+    /// closest hit along its unit direction `wi`; `None` unless it meets an
+    /// emitter.
+    fn contribution(
+        &self,
+        settings: &DirectSettings,
+        world: &World,
+        wi: Vec3,
+        next: Option<SurfaceHit>,
+    ) -> Option<Rgb> {
+        let (emitted, light, point, normal) = match next {
+            Some(next) => {
+                let light = next.light?;
+                let emitted = world.emitted(&next, -wi);
+                (emitted, light, next.position, next.geometric_normal)
+            }
+            None => {
+                let environment = world.environment()?;
+                let emitted = world.environment_radiance(wi);
+                (emitted, environment, Vec3::ZERO, Vec3::ZERO)
+            }
+        };
+        if emitted == Rgb::ZERO {
+            return None;
+        }
+        let weight = if settings.strategy == Strategy::Mis {
+            let light_pdf =
+                light_technique_pdf(settings, world, light, self.position, point, normal);
+            settings.heuristic.weight(
+                Technique::new(settings.bsdf_samples as f32, self.pdf),
+                &[Technique::new(settings.light_samples as f32, light_pdf)],
+            )
+        } else {
+            1.0
+        };
+        Some(self.f_cos * emitted * (weight / self.pdf.value()))
     }
 }
 

@@ -1,21 +1,20 @@
 //! Integrators: estimators of the radiance arriving at the camera along a ray.
 //! A closed set, dispatched by `match`.
 
+mod batch;
 mod debug;
 pub mod dimensions;
 mod direct;
 mod directions;
 mod path;
 
+pub use batch::Batch;
 pub use direct::{DirectSettings, LightAllocation, Strategy};
 pub use directions::DirectionSampler;
 pub use path::PathSettings;
 
-use glam::Vec3;
-use sampling::PixelSample;
-
 use crate::scene::{IntegratorDescription, IntegratorKind, Rgb};
-use crate::world::{SurfaceHit, World};
+use crate::world::World;
 
 /// A radiance estimate and the number of rays it traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -71,25 +70,17 @@ impl Integrator {
         })
     }
 
-    /// Estimate the radiance along the camera ray from `origin` along
-    /// `direction`, drawing random numbers from `sample`, given the ray's
-    /// closest hit `first` (the caller traces camera rays, in batches:
-    /// [`World::intersect_batch`]). The estimate counts the camera ray.
-    pub fn radiance_from_hit(
-        &self,
-        world: &World,
-        origin: Vec3,
-        direction: Vec3,
-        first: Option<SurfaceHit>,
-        sample: &mut PixelSample,
-    ) -> Estimate {
+    /// Estimate the radiance along each camera ray of `batch` (one sample of
+    /// every pixel of a tile, camera rays traced: [`Batch::trace_camera_rays`]),
+    /// into [`Batch::estimates`]. The rays an estimate waits on are traced in
+    /// batches, one per kind and path vertex. Each estimate counts its camera
+    /// ray.
+    pub fn estimate_batch(&self, world: &World, batch: &mut Batch) {
         match self {
-            Self::Direct(settings) => direct::radiance(settings, world, direction, first, sample),
-            Self::Path(settings) => {
-                path::radiance(settings, world, origin, direction, first, sample)
-            }
-            Self::Albedo => debug::albedo(world, first),
-            Self::Normals => debug::normals(first),
+            Self::Direct(settings) => direct::estimate_batch(settings, world, batch),
+            Self::Path(settings) => path::estimate_batch(settings, world, batch),
+            Self::Albedo => debug::albedo(world, batch),
+            Self::Normals => debug::normals(batch),
         }
     }
 }

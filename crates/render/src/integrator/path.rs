@@ -23,11 +23,13 @@ use sampling::mis::power_heuristic2;
 use sampling::pdf::{Pdf, SolidAngle};
 
 use super::Estimate;
+use super::batch::{Batch, HitQueue, ShadowQueue};
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
+use crate::geometry::Ray;
 use crate::light::LightSampling;
 use crate::scene::Rgb;
-use crate::world::{LightPick, SurfaceHit, World};
+use crate::world::{Coherence, LightPick, SurfaceHit, World};
 
 /// The parameters of the path tracer (Mitsuba's `path`, plus teaching knobs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,43 +66,127 @@ impl PathSettings {
     }
 }
 
-/// The path-traced radiance estimate along the camera ray from `origin`
-/// along `direction`, whose closest hit (traced by the caller) is `first`.
-pub fn radiance(
-    settings: &PathSettings,
-    world: &World,
-    mut origin: Vec3,
-    mut direction: Vec3,
-    first: Option<SurfaceHit>,
-    sample: &mut PixelSample,
-) -> Estimate {
+/// A path between two vertices: what its next vertex needs.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PathState {
+    throughput: Rgb,
+    /// The density of the bounce that produced the current ray; None for the
+    /// camera ray (emitters it sees get full weight).
+    bounce_pdf: Option<Pdf<SolidAngle>>,
+    /// Where the current ray starts (the previous vertex, not offset).
+    previous: Vec3,
+    /// Segments so far, the current one included.
+    segments: u32,
+}
+
+/// The path-traced estimates of a batch of camera rays (traced by the
+/// caller), vertex by vertex over the whole batch: each round shades the
+/// paths' current hits, queues their shadow rays (traced as one batch and
+/// added before the next round, so every path adds its terms in the order of
+/// one path at a time) and their bounce rays, traced as one batch for the
+/// next round.
+pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch) {
+    batch.reset_estimates(0);
     let max_depth = u32::try_from(settings.max_depth).unwrap_or(u32::MAX);
-    let mut estimate = Estimate::default();
     if max_depth == 0 {
-        return estimate;
+        return;
     }
-    let mut throughput = Rgb::ONE;
-    // The density of the bounce that produced `direction`; None for the camera
-    // ray (emitters it sees get full weight).
-    let mut bounce_pdf: Option<Pdf<SolidAngle>> = None;
-    let mut previous = origin;
-    let mut segments = 1u32;
-    let mut first = Some(first);
+    let Batch {
+        pixels,
+        camera_rays,
+        first_hits,
+        estimates,
+        shadows,
+        paths,
+        bounces,
+        next_bounces,
+        ..
+    } = batch;
+    paths.clear();
+    paths.extend(camera_rays.iter().map(|ray| PathState {
+        throughput: Rgb::ONE,
+        bounce_pdf: None,
+        previous: ray.origin,
+        segments: 1,
+    }));
+    let tracer = Tracer {
+        settings,
+        world,
+        max_depth,
+    };
+    shadows.clear();
+    next_bounces.clear();
+    let mut round = Round {
+        pixels,
+        paths,
+        estimates,
+        shadows,
+        next: next_bounces,
+    };
+    for (pixel, (ray, &hit)) in camera_rays.iter().zip(&*first_hits).enumerate() {
+        tracer.shade(&mut round, pixel, ray.direction, hit);
+    }
     loop {
+        round.shadows.trace(world, Coherence::Incoherent);
+        for (pixel, contribution) in round.shadows.unoccluded() {
+            round.estimates[pixel].radiance += contribution;
+        }
+        if round.next.is_empty() {
+            break;
+        }
+        std::mem::swap(bounces, round.next);
+        bounces.trace(world, Coherence::Incoherent);
+        round.shadows.clear();
+        round.next.clear();
+        for (pixel, ray, hit) in bounces.results() {
+            tracer.shade(&mut round, pixel as usize, ray.direction, hit);
+        }
+    }
+}
+
+/// The path tracer's settings, for shading vertices.
+struct Tracer<'a> {
+    settings: &'a PathSettings,
+    world: &'a World,
+    max_depth: u32,
+}
+
+/// What shading one round of vertices writes: every path's sample stream,
+/// state and estimate, the shadow rays, and the next round's bounce rays.
+struct Round<'a> {
+    pixels: &'a mut [PixelSample],
+    paths: &'a mut [PathState],
+    estimates: &'a mut [Estimate],
+    shadows: &'a mut ShadowQueue,
+    next: &'a mut HitQueue<u32>,
+}
+
+impl Tracer<'_> {
+    /// Shade the vertex where pixel `pixel`'s current ray (along `direction`)
+    /// meets `hit`: count emission, queue next-event estimation's shadow ray,
+    /// and queue the bounce ray unless the path ends here.
+    fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<SurfaceHit>) {
+        let &Self {
+            settings,
+            world,
+            max_depth,
+        } = self;
+        let sample = &mut round.pixels[pixel];
+        let path = &mut round.paths[pixel];
+        let estimate = &mut round.estimates[pixel];
         estimate.rays += 1;
-        let hit = first
-            .take()
-            .unwrap_or_else(|| world.intersect(origin, direction, f32::INFINITY));
-        let camera_ray = bounce_pdf.is_none();
+        let camera_ray = path.bounce_pdf.is_none();
         let counts = !(camera_ray && settings.hide_emitters);
         let Some(hit) = hit else {
             if let Some(env) = world.environment()
                 && counts
             {
-                let weight = emission_weight(settings, world, env, previous, None, bounce_pdf);
-                estimate.radiance += throughput * world.environment_radiance(direction) * weight;
+                let weight =
+                    emission_weight(settings, world, env, path.previous, None, path.bounce_pdf);
+                estimate.radiance +=
+                    path.throughput * world.environment_radiance(direction) * weight;
             }
-            break;
+            return;
         };
         if let Some(light) = hit.light
             && counts
@@ -108,93 +194,93 @@ pub fn radiance(
             let emitted = world.emitted(&hit, -direction);
             if emitted != Rgb::ZERO {
                 let surface = Some((hit.position, hit.geometric_normal));
-                let weight = emission_weight(settings, world, light, previous, surface, bounce_pdf);
-                estimate.radiance += throughput * emitted * weight;
+                let weight = emission_weight(
+                    settings,
+                    world,
+                    light,
+                    path.previous,
+                    surface,
+                    path.bounce_pdf,
+                );
+                estimate.radiance += path.throughput * emitted * weight;
             }
         }
-        if segments >= max_depth {
-            break;
+        if path.segments >= max_depth {
+            return;
         }
 
         let shading = Shading::new(world.material(&hit), &hit, -direction);
         // Vertex `segments − 1` draws from its dimension block.
-        let vertex = segments - 1;
+        let vertex = path.segments - 1;
         if settings.nee {
             let (u_pick, u_light) = dimensions::light(sample, vertex);
-            estimate.radiance += throughput
-                * next_event(
-                    settings,
-                    world,
-                    &hit,
-                    &shading,
-                    u_pick,
-                    u_light,
-                    &mut estimate.rays,
-                );
+            if let Some((ray, value)) = next_event(settings, world, &hit, &shading, u_pick, u_light)
+            {
+                estimate.rays += 1;
+                round.shadows.push(ray, pixel, path.throughput * value);
+            }
         }
 
         // Continue the path.
         let (u_lobe, u_dir) = dimensions::direction(sample, vertex);
         let Some((wi, pdf)) = settings.bounce.sample(&shading, u_lobe, u_dir) else {
-            break;
+            return;
         };
         let f_cos = shading.material.eval(shading.wo, wi) * wi.z.abs();
         if f_cos == Rgb::ZERO {
-            break;
+            return;
         }
-        throughput *= f_cos / pdf.value();
-        bounce_pdf = Some(pdf);
-        previous = hit.position;
-        direction = shading.frame.to_world(wi);
-        origin = world.spawn_origin(&hit, direction);
-        segments += 1;
+        path.throughput *= f_cos / pdf.value();
+        path.bounce_pdf = Some(pdf);
+        path.previous = hit.position;
+        let direction = shading.frame.to_world(wi);
+        let origin = world.spawn_origin(&hit, direction);
+        path.segments += 1;
 
-        if segments > settings.rr_depth {
+        if path.segments > settings.rr_depth {
             let u_roulette = dimensions::roulette(sample, vertex);
-            let survival = throughput.max_element().min(0.95);
+            let survival = path.throughput.max_element().min(0.95);
             if u_roulette >= survival {
-                break;
+                return;
             }
-            throughput /= survival;
+            path.throughput /= survival;
         }
+        let ray = Ray {
+            origin,
+            direction,
+            t_max: f32::INFINITY,
+        };
+        round.next.push(ray, pixel as u32);
     }
-    estimate
 }
 
-/// One light sample at `hit`, MIS-weighted against the bounce technique.
+/// One light sample at `hit`, MIS-weighted against the bounce technique: its
+/// shadow ray and what it adds if that is unblocked; `None` when it adds
+/// nothing whatever the visibility.
 fn next_event(
     settings: &PathSettings,
     world: &World,
-    hit: &crate::world::SurfaceHit,
+    hit: &SurfaceHit,
     shading: &Shading,
     u_pick: f32,
     u_light: glam::Vec2,
-    rays: &mut u32,
-) -> Rgb {
-    let Some((light, pick)) = world.pick_light_with(settings.light_pick, u_pick) else {
-        return Rgb::ZERO;
-    };
-    let Some(sample) = world.lights()[light].sample(hit.position, u_light, settings.light_sampling)
-    else {
-        return Rgb::ZERO;
-    };
+) -> Option<(Ray, Rgb)> {
+    let (light, pick) = world.pick_light_with(settings.light_pick, u_pick)?;
+    let sample = world.lights()[light].sample(hit.position, u_light, settings.light_sampling)?;
     if sample.radiance == Rgb::ZERO {
-        return Rgb::ZERO;
+        return None;
     }
     let (f_cos, wi) = shading.eval(sample.wi);
     if f_cos == Rgb::ZERO {
-        return Rgb::ZERO;
+        return None;
     }
-    *rays += 1;
-    if !world.unoccluded(hit, sample.wi, sample.distance) {
-        return Rgb::ZERO;
-    }
+    let ray = world.shadow_ray(hit, sample.wi, sample.distance);
     if sample.is_delta {
-        return f_cos * sample.radiance / pick.value();
+        return Some((ray, f_cos * sample.radiance / pick.value()));
     }
     let light_pdf = pick * sample.pdf;
     let weight = power_heuristic2(1.0, light_pdf, 1.0, settings.bounce.pdf(shading, wi));
-    f_cos * sample.radiance * (weight / light_pdf.value())
+    Some((ray, f_cos * sample.radiance * (weight / light_pdf.value())))
 }
 
 /// The MIS weight of emission found by a bounce ray from `previous` that hit

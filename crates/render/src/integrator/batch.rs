@@ -1,0 +1,172 @@
+//! The batch an integrator works on: one sample of every pixel of a tile
+//! (DESIGN §3.1, the wavefront structure). In: each pixel's sample stream,
+//! camera ray and first hit. Out: each pixel's estimate. In between, the
+//! integrators queue the rays their estimates wait on — shadow rays with the
+//! contribution each carries if unblocked, bounce rays with what their hits
+//! will need — and trace each queue with one batch call, so that a packet
+//! backend sees whole batches. Every buffer is kept across passes: after the
+//! first pass of a tile nothing allocates.
+
+use sampling::PixelSample;
+
+use super::Estimate;
+use super::direct::DirectionQuery;
+use super::path::PathState;
+use crate::geometry::Ray;
+use crate::scene::Rgb;
+use crate::world::{Coherence, SurfaceHit, World};
+
+/// One sample of every pixel of a tile, and the integrators' queues.
+#[derive(Default)]
+pub struct Batch {
+    /// Each pixel's random numbers, camera ray and first hit, in pixel order.
+    pub(super) pixels: Vec<PixelSample>,
+    pub(super) camera_rays: Vec<Ray>,
+    pub(super) first_hits: Vec<Option<SurfaceHit>>,
+    /// The estimates, one per pixel, filled by [`super::Integrator::estimate_batch`].
+    pub(super) estimates: Vec<Estimate>,
+    pub(super) shadows: ShadowQueue,
+    /// The direct integrator's direction-sample rays, and per pixel the sums
+    /// of its light and direction samples.
+    pub(super) directions: HitQueue<DirectionQuery>,
+    pub(super) light_sums: Vec<Rgb>,
+    pub(super) direction_sums: Vec<Rgb>,
+    /// The path tracer's paths, one per pixel, and the rays of those that go
+    /// on (payload: the pixel): those traced now, and those the shading of
+    /// their hits queues.
+    pub(super) paths: Vec<PathState>,
+    pub(super) bounces: HitQueue<u32>,
+    pub(super) next_bounces: HitQueue<u32>,
+}
+
+impl Batch {
+    /// An empty batch; its buffers grow to the tile's size on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Forget the previous pass's pixels.
+    pub fn clear(&mut self) {
+        self.pixels.clear();
+        self.camera_rays.clear();
+    }
+
+    /// Add a pixel: its sample stream (after the film jitter) and camera ray.
+    pub fn push_pixel(&mut self, sample: PixelSample, camera_ray: Ray) {
+        self.pixels.push(sample);
+        self.camera_rays.push(camera_ray);
+    }
+
+    /// Trace the camera rays, all at once (coherent).
+    pub fn trace_camera_rays(&mut self, world: &World) {
+        self.first_hits.resize(self.camera_rays.len(), None);
+        world.intersect_batch(&self.camera_rays, &mut self.first_hits, Coherence::Coherent);
+    }
+
+    /// The estimates, in the order the pixels were pushed.
+    pub fn estimates(&self) -> &[Estimate] {
+        &self.estimates
+    }
+
+    /// One estimate per pixel, each starting at zero radiance and `rays` rays.
+    pub(super) fn reset_estimates(&mut self, rays: u32) {
+        let start = Estimate {
+            radiance: Rgb::ZERO,
+            rays,
+        };
+        self.estimates.clear();
+        self.estimates.resize(self.pixels.len(), start);
+    }
+}
+
+/// Shadow rays, each with the pixel it belongs to and the contribution it
+/// carries when nothing blocks it (next-event estimation is linear in the
+/// visibility, so the rest of the estimate need not wait for the answer).
+#[derive(Default)]
+pub(super) struct ShadowQueue {
+    rays: Vec<Ray>,
+    owners: Vec<u32>,
+    contributions: Vec<Rgb>,
+    occluded: Vec<bool>,
+}
+
+impl ShadowQueue {
+    pub(super) fn clear(&mut self) {
+        self.rays.clear();
+        self.owners.clear();
+        self.contributions.clear();
+    }
+
+    /// Queue `ray`, which adds `contribution` to pixel `owner` if unblocked.
+    pub(super) fn push(&mut self, ray: Ray, owner: usize, contribution: Rgb) {
+        self.rays.push(ray);
+        self.owners.push(owner as u32);
+        self.contributions.push(contribution);
+    }
+
+    /// Trace the queued rays as one batch.
+    pub(super) fn trace(&mut self, world: &World, coherence: Coherence) {
+        self.occluded.resize(self.rays.len(), false);
+        world.occluded_batch(&self.rays, &mut self.occluded, coherence);
+    }
+
+    /// The owner and contribution of each unblocked ray, in queue order
+    /// (after [`ShadowQueue::trace`]).
+    pub(super) fn unoccluded(&self) -> impl Iterator<Item = (usize, Rgb)> + '_ {
+        self.owners
+            .iter()
+            .zip(&self.contributions)
+            .zip(&self.occluded)
+            .filter(|&(_, &occluded)| !occluded)
+            .map(|((&owner, &contribution), _)| (owner as usize, contribution))
+    }
+}
+
+/// Rays whose closest hits are wanted, each with what its hit will need.
+pub(super) struct HitQueue<T> {
+    rays: Vec<Ray>,
+    payloads: Vec<T>,
+    hits: Vec<Option<SurfaceHit>>,
+}
+
+impl<T> Default for HitQueue<T> {
+    fn default() -> Self {
+        Self {
+            rays: Vec::new(),
+            payloads: Vec::new(),
+            hits: Vec::new(),
+        }
+    }
+}
+
+impl<T: Copy> HitQueue<T> {
+    pub(super) fn clear(&mut self) {
+        self.rays.clear();
+        self.payloads.clear();
+    }
+
+    pub(super) fn is_empty(&self) -> bool {
+        self.rays.is_empty()
+    }
+
+    pub(super) fn push(&mut self, ray: Ray, payload: T) {
+        self.rays.push(ray);
+        self.payloads.push(payload);
+    }
+
+    /// Trace the queued rays as one batch.
+    pub(super) fn trace(&mut self, world: &World, coherence: Coherence) {
+        self.hits.resize(self.rays.len(), None);
+        world.intersect_batch(&self.rays, &mut self.hits, coherence);
+    }
+
+    /// Each ray's payload, direction and closest hit, in queue order (after
+    /// [`HitQueue::trace`]).
+    pub(super) fn results(&self) -> impl Iterator<Item = (T, &Ray, Option<SurfaceHit>)> + '_ {
+        self.payloads
+            .iter()
+            .zip(&self.rays)
+            .zip(&self.hits)
+            .map(|((&payload, ray), &hit)| (payload, ray, hit))
+    }
+}
