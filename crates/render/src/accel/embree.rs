@@ -38,7 +38,7 @@ use embree::sys::{
 use glam::Vec3;
 
 use super::AccelError;
-use crate::geometry::{Bounds3, Hit, Primitive, Ray};
+use crate::geometry::{Bounds3, Hit, PreparedRay, Primitive, PrimitiveHit, Ray};
 
 /// Relative widening of the primitives' boxes (see `bounds`).
 const BOX_PAD: f32 = 1.0 / 1_048_576.0;
@@ -80,15 +80,25 @@ impl Drop for EmbreeScene {
 }
 
 /// The intersection context our callbacks receive: Embree's, first (Embree
-/// passes a pointer to it), followed by the primitives the query traces.
+/// passes a pointer to it), followed by the primitives the query traces and
+/// its rays prepared for our tests once, not once per primitive met. A
+/// callback finds a lane's prepared ray by the ray's `id`, its lane in the
+/// packet (0 for a single ray), which Embree carries to the callbacks
+/// whichever way it traverses.
 #[repr(C)]
 struct Context<'a> {
     rtc: RTCIntersectContext,
     primitives: &'a [Primitive],
+    prepared: &'a [PreparedRay],
 }
 
 impl<'a> Context<'a> {
-    fn new(flags: RTCIntersectContextFlags, primitives: &'a [Primitive]) -> Self {
+    /// The context of a query of the rays `prepared` (one, or a packet's).
+    fn new(
+        flags: RTCIntersectContextFlags,
+        primitives: &'a [Primitive],
+        prepared: &'a [PreparedRay],
+    ) -> Self {
         Self {
             // `rtcInitIntersectContext`: no filter, not inside an instance.
             rtc: RTCIntersectContext {
@@ -97,7 +107,30 @@ impl<'a> Context<'a> {
                 instID: [INVALID_ID],
             },
             primitives,
+            prepared,
         }
+    }
+
+    /// Our test of `primitive` on lane `lane` of the `n`-wide ray at `words`.
+    ///
+    /// # Safety
+    /// `words` must point at an `RTCRayN` of `n` lanes of this context's query.
+    #[inline(always)]
+    unsafe fn intersect_lane(
+        &self,
+        primitive: &Primitive,
+        words: *const f32,
+        n: usize,
+        lane: usize,
+    ) -> Option<PrimitiveHit> {
+        // SAFETY: forwarded to the caller; both words lie within the ray part.
+        let (id, t_max) = unsafe {
+            (
+                *words.add(field::ID * n + lane).cast::<u32>(),
+                *words.add(field::TFAR * n + lane),
+            )
+        };
+        primitive.intersect_prepared(&self.prepared[id as usize], t_max)
     }
 
     fn as_rtc(&mut self) -> *mut RTCIntersectContext {
@@ -167,7 +200,8 @@ impl EmbreeScene {
                 instID: [INVALID_ID],
             },
         };
-        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives);
+        let prepared = [PreparedRay::new(ray)];
+        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives, &prepared);
         // SAFETY: a committed scene, our context, a valid ray.
         unsafe { rtcIntersect1(self.scene, context.as_rtc(), &mut ray_hit) };
         (ray_hit.hit.geomID != INVALID_ID).then_some(Hit {
@@ -182,7 +216,8 @@ impl EmbreeScene {
     #[inline]
     pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         let mut rtc = rtc_ray(ray);
-        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives);
+        let prepared = [PreparedRay::new(ray)];
+        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives, &prepared);
         // SAFETY: a committed scene, our context, a valid ray.
         unsafe { rtcOccluded1(self.scene, context.as_rtc(), &mut rtc) };
         // An occluded ray has `tfar = −∞`.
@@ -196,8 +231,10 @@ impl EmbreeScene {
         rays: &[Ray],
         hits: &mut [Option<Hit>],
     ) {
-        let mut context = Context::new(RTCIntersectContextFlags::COHERENT, primitives);
         for (rays, hits) in rays.chunks(PACKET).zip(hits.chunks_mut(PACKET)) {
+            let prepared = prepare16(rays);
+            let mut context =
+                Context::new(RTCIntersectContextFlags::COHERENT, primitives, &prepared);
             let (packet, valid) = rtc_ray16(rays);
             let mut ray_hit = RTCRayHit16 {
                 ray: packet,
@@ -233,8 +270,10 @@ impl EmbreeScene {
         rays: &[Ray],
         occluded: &mut [bool],
     ) {
-        let mut context = Context::new(RTCIntersectContextFlags::COHERENT, primitives);
         for (rays, flags) in rays.chunks(PACKET).zip(occluded.chunks_mut(PACKET)) {
+            let prepared = prepare16(rays);
+            let mut context =
+                Context::new(RTCIntersectContextFlags::COHERENT, primitives, &prepared);
             let (mut packet, valid) = rtc_ray16(rays);
             // SAFETY: as in `closest_hits`.
             unsafe { rtcOccluded16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut packet) };
@@ -249,39 +288,13 @@ impl EmbreeScene {
 /// structure-of-arrays rays (`RTCRayN`, `RTCRayHitN`): field `f` of lane `l`
 /// is word `f·N + l`.
 mod field {
-    pub(super) const ORG_X: usize = 0;
-    pub(super) const DIR_X: usize = 4;
     pub(super) const TFAR: usize = 8;
+    pub(super) const ID: usize = 10;
     pub(super) const U: usize = 15;
     pub(super) const V: usize = 16;
     pub(super) const PRIM_ID: usize = 17;
     pub(super) const GEOM_ID: usize = 18;
     pub(super) const INST_ID: usize = 19;
-}
-
-/// Lane `lane` of an N-wide ray at `words`, as our ray ending at its `tfar`.
-///
-/// # Safety
-/// `words` must point at an `RTCRayN` (or `RTCRayHitN`) of `n` lanes.
-#[inline(always)]
-unsafe fn lane_ray(words: *const f32, n: usize, lane: usize) -> Ray {
-    // SAFETY: forwarded to the caller; every offset lies within the ray part.
-    unsafe {
-        let at = |f: usize, axis: usize| *words.add((f + axis) * n + lane);
-        Ray {
-            origin: Vec3::new(
-                at(field::ORG_X, 0),
-                at(field::ORG_X, 1),
-                at(field::ORG_X, 2),
-            ),
-            direction: Vec3::new(
-                at(field::DIR_X, 0),
-                at(field::DIR_X, 1),
-                at(field::DIR_X, 2),
-            ),
-            t_max: at(field::TFAR, 0),
-        }
-    }
 }
 
 /// Embree's bounds callback: the box of primitive `primID`.
@@ -338,8 +351,7 @@ unsafe extern "C" fn intersect(args: *const RTCIntersectFunctionNArguments) {
             if *args.valid.add(lane) == 0 {
                 continue;
             }
-            let ray = lane_ray(words, n, lane);
-            if let Some(hit) = primitive.intersect(&ray) {
+            if let Some(hit) = context.intersect_lane(primitive, words, n, lane) {
                 let set = |f: usize, value: f32| *words.add(f * n + lane) = value;
                 let set_id = |f: usize, value: u32| *words.add(f * n + lane).cast::<u32>() = value;
                 set(field::TFAR, hit.t);
@@ -368,7 +380,7 @@ unsafe extern "C" fn occluded(args: *const RTCOccludedFunctionNArguments) {
         let words = args.ray.cast::<f32>();
         for lane in 0..n {
             if *args.valid.add(lane) != 0
-                && primitive.intersect(&lane_ray(words, n, lane)).is_some()
+                && context.intersect_lane(primitive, words, n, lane).is_some()
             {
                 *words.add(field::TFAR * n + lane) = f32::NEG_INFINITY;
             }
@@ -425,6 +437,13 @@ fn rtc_ray16(rays: &[Ray]) -> (RTCRay16, Valid) {
         valid.0[lane] = -1;
     }
     (packet, valid)
+}
+
+/// Up to 16 rays prepared for our tests (unused lanes: the first ray again).
+#[inline]
+fn prepare16(rays: &[Ray]) -> [PreparedRay; PACKET] {
+    let first = PreparedRay::new(&rays[0]);
+    std::array::from_fn(|lane| rays.get(lane).map_or(first, PreparedRay::new))
 }
 
 /// The error for an Embree error code.
