@@ -6,7 +6,7 @@ use glam::Vec3;
 use sampling::distribution::DiscreteDistribution;
 use sampling::pdf::{Discrete, Pdf};
 
-use crate::accel::{Accel, AccelKind};
+use crate::accel::{Accel, AccelError, AccelKind};
 use crate::camera::Camera;
 use crate::geometry::{self, Primitive, Ray};
 use crate::light::{Light, LightShape};
@@ -97,9 +97,37 @@ pub struct SurfaceHit {
     material: u32,
 }
 
+/// A BVH over the emitting primitives, and the index in the scene's list of
+/// each of them.
+struct Emitters {
+    accel: Accel,
+    primitives: Vec<u32>,
+}
+
+impl Emitters {
+    /// The emitters among `primitives` (those whose `info` names a light);
+    /// `None` without any.
+    fn build(primitives: &[Primitive], info: &[PrimitiveInfo]) -> Result<Option<Self>, AccelError> {
+        let indices: Vec<u32> = (0..primitives.len() as u32)
+            .filter(|&i| info[i as usize].light.is_some())
+            .collect();
+        if indices.is_empty() {
+            return Ok(None);
+        }
+        let emitting = indices.iter().map(|&i| primitives[i as usize]).collect();
+        Ok(Some(Self {
+            // Small, and traced one ray at a time: the pure-Rust BVH.
+            accel: Accel::build(emitting, AccelKind::Bvh8)?,
+            primitives: indices,
+        }))
+    }
+}
+
 /// The scene prepared for rendering.
 pub struct World {
     accel: Accel,
+    /// The emitting primitives alone, for rays that can only count emission.
+    emitters: Option<Emitters>,
     info: Vec<PrimitiveInfo>,
     vertex_normals: Vec<Vec3>,
     materials: Vec<Material>,
@@ -259,11 +287,14 @@ impl World {
         });
         let [uniform, power, area] = light_picks;
         let light_picks = [uniform?, power?, area?];
-        let accel = Accel::build(primitives, accel).map_err(|e| {
+        let accel_error = |e: AccelError| {
             LoadError::element(&scene.source, "acceleration structure", e.to_string())
-        })?;
+        };
+        let emitters = Emitters::build(&primitives, &info).map_err(accel_error)?;
+        let accel = Accel::build(primitives, accel).map_err(accel_error)?;
         Ok(Self {
             accel,
+            emitters,
             info,
             vertex_normals,
             materials,
@@ -319,6 +350,22 @@ impl World {
                 *hit = found.as_ref().map(|h| self.surface_hit(ray, h));
             }
         }
+    }
+
+    /// The nearest emitting surface along `ray` (in `0 < t < ray.t_max`)
+    /// and its distance, ignoring every other surface: what a ray that can
+    /// only count emission needs. It does count iff nothing lies in front:
+    /// `ray` shortened to that distance is unoccluded — then the surface is
+    /// the ray's closest hit, the same [`SurfaceHit`] bit for bit. Cheaper
+    /// than a closest hit wherever lights are a small part of the scene.
+    pub fn emitter_hit(&self, ray: &Ray) -> Option<(SurfaceHit, f32)> {
+        let emitters = self.emitters.as_ref()?;
+        let hit = emitters.accel.closest_hit(ray)?;
+        let hit = geometry::Hit {
+            primitive: emitters.primitives[hit.primitive as usize],
+            ..hit
+        };
+        Some((self.surface_hit(ray, &hit), hit.t))
     }
 
     /// What shading needs of `hit`, a hit of `ray`.

@@ -10,7 +10,6 @@
 use sampling::PixelSample;
 
 use super::Estimate;
-use super::direct::DirectionQuery;
 use super::path::PathState;
 use crate::geometry::Ray;
 use crate::scene::Rgb;
@@ -26,9 +25,10 @@ pub struct Batch {
     /// The estimates, one per pixel, filled by [`super::Integrator::estimate_batch`].
     pub(super) estimates: Vec<Estimate>,
     pub(super) shadows: ShadowQueue,
-    /// The direct integrator's direction-sample rays, and per pixel the sums
-    /// of its light and direction samples.
-    pub(super) directions: HitQueue<DirectionQuery>,
+    /// The direct integrator's direction samples that met an emitter (or
+    /// nothing, under an environment), waiting for their visibility up to it;
+    /// and per pixel the sums of its light and direction samples.
+    pub(super) emissions: ShadowQueue,
     pub(super) light_sums: Vec<Rgb>,
     pub(super) direction_sums: Vec<Rgb>,
     /// The path tracer's paths, one per pixel, and the rays of those that go
@@ -79,29 +79,33 @@ impl Batch {
     }
 }
 
-/// Shadow rays, each with the pixel it belongs to and the contribution it
-/// carries when nothing blocks it (next-event estimation is linear in the
-/// visibility, so the rest of the estimate need not wait for the answer).
-#[derive(Default)]
-pub(super) struct ShadowQueue {
+/// Rays whose only question is whether something blocks them, each with
+/// what its answer completes.
+pub(super) struct VisibilityQueue<T> {
     rays: Vec<Ray>,
-    owners: Vec<u32>,
-    contributions: Vec<Rgb>,
+    payloads: Vec<T>,
     occluded: Vec<bool>,
 }
 
-impl ShadowQueue {
+impl<T> Default for VisibilityQueue<T> {
+    fn default() -> Self {
+        Self {
+            rays: Vec::new(),
+            payloads: Vec::new(),
+            occluded: Vec::new(),
+        }
+    }
+}
+
+impl<T: Copy> VisibilityQueue<T> {
     pub(super) fn clear(&mut self) {
         self.rays.clear();
-        self.owners.clear();
-        self.contributions.clear();
+        self.payloads.clear();
     }
 
-    /// Queue `ray`, which adds `contribution` to pixel `owner` if unblocked.
-    pub(super) fn push(&mut self, ray: Ray, owner: usize, contribution: Rgb) {
+    pub(super) fn push(&mut self, ray: Ray, payload: T) {
         self.rays.push(ray);
-        self.owners.push(owner as u32);
-        self.contributions.push(contribution);
+        self.payloads.push(payload);
     }
 
     /// Trace the queued rays as one batch.
@@ -110,15 +114,33 @@ impl ShadowQueue {
         world.occluded_batch(&self.rays, &mut self.occluded, coherence);
     }
 
-    /// The owner and contribution of each unblocked ray, in queue order
-    /// (after [`ShadowQueue::trace`]).
-    pub(super) fn unoccluded(&self) -> impl Iterator<Item = (usize, Rgb)> + '_ {
-        self.owners
+    /// The payload of each unblocked ray, in queue order (after
+    /// [`VisibilityQueue::trace`]).
+    pub(super) fn unoccluded(&self) -> impl Iterator<Item = T> + '_ {
+        self.payloads
             .iter()
-            .zip(&self.contributions)
             .zip(&self.occluded)
             .filter(|&(_, &occluded)| !occluded)
-            .map(|((&owner, &contribution), _)| (owner as usize, contribution))
+            .map(|(&payload, _)| payload)
+    }
+}
+
+/// Shadow rays, each with the pixel it belongs to and the contribution it
+/// adds there when nothing blocks it (next-event estimation is linear in the
+/// visibility, so the rest of the estimate need not wait for the answer).
+pub(super) type ShadowQueue = VisibilityQueue<(u32, Rgb)>;
+
+impl ShadowQueue {
+    /// Queue `ray`, which adds `contribution` to pixel `pixel` if unblocked.
+    pub(super) fn push_shadow(&mut self, ray: Ray, pixel: usize, contribution: Rgb) {
+        self.push(ray, (pixel as u32, contribution));
+    }
+
+    /// Add the contribution of every unblocked ray to its pixel's `sums`.
+    pub(super) fn add_unoccluded(&self, sums: &mut [Rgb]) {
+        for (pixel, contribution) in self.unoccluded() {
+            sums[pixel as usize] += contribution;
+        }
     }
 }
 

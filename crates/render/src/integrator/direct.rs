@@ -26,7 +26,7 @@ use sampling::PixelSample;
 use sampling::mis::{Heuristic, Technique};
 use sampling::pdf::{Pdf, SolidAngle};
 
-use super::batch::{Batch, HitQueue, ShadowQueue};
+use super::batch::{Batch, ShadowQueue};
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use crate::geometry::Ray;
@@ -158,14 +158,14 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
         first_hits,
         estimates,
         shadows,
-        directions,
+        emissions,
         light_sums,
         direction_sums,
         ..
     } = batch;
     let pixel_count = pixels.len();
     shadows.clear();
-    directions.clear();
+    emissions.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
         Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
@@ -205,24 +205,18 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
         }
         if let Some(sampler) = direction_sampler {
-            vertex.queue_direction_samples(sampler, sample, directions, &mut estimate.rays);
+            vertex.queue_direction_samples(sampler, sample, emissions, &mut estimate.rays);
         }
     }
 
     shadows.trace(world, Coherence::Coherent);
     light_sums.clear();
     light_sums.resize(pixel_count, Rgb::ZERO);
-    for (pixel, contribution) in shadows.unoccluded() {
-        light_sums[pixel] += contribution;
-    }
-    directions.trace(world, Coherence::Incoherent);
+    shadows.add_unoccluded(light_sums);
+    emissions.trace(world, Coherence::Incoherent);
     direction_sums.clear();
     direction_sums.resize(pixel_count, Rgb::ZERO);
-    for (query, ray, hit) in directions.results() {
-        if let Some(contribution) = query.contribution(settings, world, ray.direction, hit) {
-            direction_sums[query.pixel as usize] += contribution;
-        }
-    }
+    emissions.add_unoccluded(direction_sums);
 
     // Each half is the mean of its samples (none: it adds nothing).
     let light_half =
@@ -315,7 +309,7 @@ impl Vertex<'_> {
             } else {
                 light_pdf.value()
             };
-            shadows.push(
+            shadows.push_shadow(
                 world.shadow_ray(hit, sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
@@ -323,13 +317,16 @@ impl Vertex<'_> {
         }
     }
 
-    /// The direction-sampling half: N directions, each queued as a ray that
-    /// must hit an emitter to count.
+    /// The direction-sampling half: N directions; one counts only where its
+    /// ray's closest hit is an emitter (or nothing, under an environment), so
+    /// each is tested against the emitters alone ([`World::emitter_hit`]) and,
+    /// where it meets one, queued with its contribution for a visibility test
+    /// up to that point — the closest hit without tracing the whole scene.
     fn queue_direction_samples(
         &self,
         sampler: DirectionSampler,
         sample: &mut PixelSample,
-        directions: &mut HitQueue<DirectionQuery>,
+        emissions: &mut ShadowQueue,
         rays: &mut u32,
     ) {
         let &Self {
@@ -356,65 +353,45 @@ impl Vertex<'_> {
                 direction: wi,
                 t_max: f32::INFINITY,
             };
-            let query = DirectionQuery {
-                pixel: pixel as u32,
-                position: hit.position,
-                f_cos,
-                pdf,
+            let (emitted, light, point, normal, distance) = match world.emitter_hit(&ray) {
+                Some((next, distance)) => {
+                    let Some(light) = next.light else { continue };
+                    let emitted = world.emitted(&next, -wi);
+                    (
+                        emitted,
+                        light,
+                        next.position,
+                        next.geometric_normal,
+                        distance,
+                    )
+                }
+                None => {
+                    let Some(environment) = world.environment() else {
+                        continue;
+                    };
+                    let emitted = world.environment_radiance(wi);
+                    (emitted, environment, Vec3::ZERO, Vec3::ZERO, f32::INFINITY)
+                }
             };
-            directions.push(ray, query);
-        }
-    }
-}
-
-/// A direction sample waiting for its ray's hit.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct DirectionQuery {
-    pixel: u32,
-    /// The shading point.
-    position: Vec3,
-    /// fr |cos θ| of the direction, and its density.
-    f_cos: Rgb,
-    pdf: Pdf<SolidAngle>,
-}
-
-impl DirectionQuery {
-    /// The sample's contribution to the sum of the direction half, given the
-    /// closest hit along its unit direction `wi`; `None` unless it meets an
-    /// emitter.
-    fn contribution(
-        &self,
-        settings: &DirectSettings,
-        world: &World,
-        wi: Vec3,
-        next: Option<SurfaceHit>,
-    ) -> Option<Rgb> {
-        let (emitted, light, point, normal) = match next {
-            Some(next) => {
-                let light = next.light?;
-                let emitted = world.emitted(&next, -wi);
-                (emitted, light, next.position, next.geometric_normal)
+            if emitted == Rgb::ZERO {
+                continue;
             }
-            None => {
-                let environment = world.environment()?;
-                let emitted = world.environment_radiance(wi);
-                (emitted, environment, Vec3::ZERO, Vec3::ZERO)
-            }
-        };
-        if emitted == Rgb::ZERO {
-            return None;
+            let weight = if self.mis {
+                let light_pdf =
+                    light_technique_pdf(settings, world, light, hit.position, point, normal);
+                settings.heuristic.weight(
+                    Technique::new(settings.bsdf_samples as f32, pdf),
+                    &[Technique::new(settings.light_samples as f32, light_pdf)],
+                )
+            } else {
+                1.0
+            };
+            let visibility = Ray {
+                t_max: distance,
+                ..ray
+            };
+            emissions.push_shadow(visibility, pixel, f_cos * emitted * (weight / pdf.value()));
         }
-        let weight = if settings.strategy == Strategy::Mis {
-            let light_pdf =
-                light_technique_pdf(settings, world, light, self.position, point, normal);
-            settings.heuristic.weight(
-                Technique::new(settings.bsdf_samples as f32, self.pdf),
-                &[Technique::new(settings.light_samples as f32, light_pdf)],
-            )
-        } else {
-            1.0
-        };
-        Some(self.f_cos * emitted * (weight / self.pdf.value()))
     }
 }
 

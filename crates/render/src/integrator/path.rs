@@ -129,7 +129,7 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
     loop {
         round.shadows.trace(world, Coherence::Incoherent);
         for (pixel, contribution) in round.shadows.unoccluded() {
-            round.estimates[pixel].radiance += contribution;
+            round.estimates[pixel as usize].radiance += contribution;
         }
         if round.next.is_empty() {
             break;
@@ -217,7 +217,9 @@ impl Tracer<'_> {
             if let Some((ray, value)) = next_event(settings, world, &hit, &shading, u_pick, u_light)
             {
                 estimate.rays += 1;
-                round.shadows.push(ray, pixel, path.throughput * value);
+                round
+                    .shadows
+                    .push_shadow(ray, pixel, path.throughput * value);
             }
         }
 
@@ -250,7 +252,47 @@ impl Tracer<'_> {
             direction,
             t_max: f32::INFINITY,
         };
-        round.next.push(ray, pixel as u32);
+        if path.segments < max_depth {
+            round.next.push(ray, pixel as u32);
+            return;
+        }
+        // The last segment: its end can only add emission, so the emitters
+        // alone are tested, and what one adds is queued with a visibility
+        // test up to it (the closest hit without tracing the whole scene).
+        estimate.rays += 1;
+        let (emitted, light, surface, distance) = match world.emitter_hit(&ray) {
+            Some((next, distance)) => {
+                let Some(light) = next.light else { return };
+                let emitted = world.emitted(&next, -direction);
+                let surface = Some((next.position, next.geometric_normal));
+                (emitted, light, surface, distance)
+            }
+            None => {
+                let Some(environment) = world.environment() else {
+                    return;
+                };
+                let emitted = world.environment_radiance(direction);
+                (emitted, environment, None, f32::INFINITY)
+            }
+        };
+        if emitted == Rgb::ZERO {
+            return;
+        }
+        let weight = emission_weight(
+            settings,
+            world,
+            light,
+            path.previous,
+            surface,
+            path.bounce_pdf,
+        );
+        let visibility = Ray {
+            t_max: distance,
+            ..ray
+        };
+        round
+            .shadows
+            .push_shadow(visibility, pixel, path.throughput * emitted * weight);
     }
 }
 
