@@ -81,11 +81,21 @@ impl DiscreteDistribution {
     /// `u < P_{i+1}`. `u` outside `[0, 1)` is clamped into it (NaN counts as 0).
     pub fn sample(&self, u: f32) -> DiscreteSample {
         // Not `clamp`, which would keep a NaN.
-        let u = f64::from(if u >= 0.0 {
+        let u = if u >= 0.0 {
             u.min(ONE_MINUS_EPSILON)
         } else {
             0.0
-        });
+        };
+        // One entry (a scene with one light): the search below would find
+        // index 0 with P_0 = 0, P_1 = 1, so the remainder is u itself.
+        if let [p] = self.probabilities[..] {
+            return DiscreteSample {
+                index: 0,
+                probability: Pdf::new(p),
+                remainder: u,
+            };
+        }
+        let u = f64::from(u);
         // `cdf[1..]` is sorted, so the number of steps P_{i+1} ≤ u is that first i;
         // it is below n because P_n = 1 > u.
         let index = self.cdf[1..].partition_point(|&c| c <= u);
@@ -190,6 +200,23 @@ mod tests {
         }
         for u in [0.5f32.next_down(), 0.5f32.next_up()] {
             assert!(z.probability(z.sample(u).index).is_positive());
+        }
+    }
+
+    #[test]
+    fn one_entry_returns_the_uniform_as_remainder() {
+        let d = distribution(&[2.5]);
+        for (u, remainder) in [
+            (0.0, 0.0),
+            (0.3, 0.3),
+            (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON),
+            (1.0, ONE_MINUS_EPSILON),
+            (-1.0, 0.0),
+            (f32::NAN, 0.0),
+        ] {
+            let s = d.sample(u);
+            assert_eq!((s.index, s.probability.value()), (0, 1.0), "u = {u}");
+            assert_eq!(s.remainder, remainder, "u = {u}");
         }
     }
 
