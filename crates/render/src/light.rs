@@ -9,7 +9,7 @@
 use glam::{Vec2, Vec3};
 use sampling::Frame;
 use sampling::pdf::{Area, Pdf, SolidAngle, area_to_solid_angle};
-use sampling::warp::{self, SphericalRectangle, SphericalTriangle};
+use sampling::warp::{self, Rectangle, SphericalTriangle};
 
 use crate::scene::Rgb;
 
@@ -34,22 +34,6 @@ pub enum LightSampling {
 /// Approximate solid angle (sr) above which [`LightSampling::Auto`] samples
 /// a polygon light by solid angle.
 pub const SOLID_ANGLE_THRESHOLD: f32 = 0.1;
-
-impl LightSampling {
-    /// The technique actually used for `shape` seen from `p`: `Auto` resolved.
-    #[inline]
-    fn resolve(self, shape: &LightShape, p: Vec3) -> Self {
-        match self {
-            Self::Auto => match *shape {
-                LightShape::Sphere { .. } => Self::SolidAngle,
-                LightShape::Disk { .. } => Self::Area,
-                _ if shape.approximate_solid_angle(p) > SOLID_ANGLE_THRESHOLD => Self::SolidAngle,
-                _ => Self::Area,
-            },
-            other => other,
-        }
-    }
-}
 
 /// The surface of an area light, world space, front face along `normal`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,17 +75,13 @@ pub enum LightShape {
 }
 
 /// The closed set of lights.
+// Area lights carry their precomputed sampling setup inline: a box would cost
+// an indirection per light sample to save memory on a few point lights.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     /// A one-sided area emitter of uniform radiance.
-    Area {
-        /// Its surface.
-        shape: LightShape,
-        /// Emitted radiance (front face only).
-        radiance: Rgb,
-        /// Whether the surface's front is flipped (Mitsuba's `flip_normals`).
-        flipped: bool,
-    },
+    Area(AreaLight),
     /// An isotropic point light (a delta light: only light sampling sees it).
     Point {
         /// Position.
@@ -114,6 +94,30 @@ pub enum Light {
         /// Radiance.
         radiance: Rgb,
     },
+}
+
+/// A one-sided area emitter of uniform radiance, with what sampling it from
+/// any shading point shares computed once: the uniform area density, the
+/// flat shapes' unit normal, and for [`LightSampling::Auto`] the centroid and
+/// the area-weighted normal of polygons.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaLight {
+    shape: LightShape,
+    radiance: Rgb,
+    flipped: bool,
+    /// `1 / area`.
+    inverse_area: f32,
+    /// The unit front normal of the unflipped shape (zero for spheres, whose
+    /// normal depends on the point).
+    normal: Vec3,
+    /// Centroid and `area · n̂` of a polygon (zero for spheres and disks):
+    /// [`AreaLight::approximate_solid_angle`].
+    centroid: Vec3,
+    area_normal: Vec3,
+    /// A rectangle's solid-angle setup that does not depend on the shading
+    /// point (`None` for other shapes and for parallelograms that are not
+    /// rectangles, which are sampled by area).
+    rectangle: Option<Rectangle>,
 }
 
 /// A sampled light point as seen from the shading point.
@@ -147,36 +151,23 @@ impl LightShape {
         }
     }
 
-    /// The solid angle of a polygon seen from `p`, approximated by its area
-    /// projected at its centroid, `A |cos θq| / d²` (capped at 2π).
-    fn approximate_solid_angle(&self, p: Vec3) -> f32 {
-        let (centroid, normal) = match *self {
-            Self::Triangle { p0, e1, e2 } => (p0 + (e1 + e2) / 3.0, e1.cross(e2)),
-            Self::Rectangle {
-                corner,
-                edge_u,
-                edge_v,
-            } => (corner + (edge_u + edge_v) * 0.5, edge_u.cross(edge_v)),
-            Self::Sphere { .. } | Self::Disk { .. } => return 0.0,
-        };
-        let to = centroid - p;
-        let d2 = to.length_squared();
-        // |n̂ · tô| · area = |normal · to| / (2 or 1) / d ... with normal = 2A n̂
-        // for triangles and A n̂ for rectangles.
-        let scale = if matches!(self, Self::Triangle { .. }) {
-            0.5
-        } else {
-            1.0
-        };
-        (scale * normal.dot(to).abs() / (d2 * d2.sqrt())).min(std::f32::consts::TAU)
+    /// The unit front normal of a flat shape (zero for a sphere).
+    fn flat_normal(&self) -> Vec3 {
+        match *self {
+            Self::Triangle { e1, e2, .. } => e1.cross(e2).normalize(),
+            Self::Rectangle { edge_u, edge_v, .. } => edge_u.cross(edge_v).normalize(),
+            Self::Disk { axis_u, axis_v, .. } => axis_u.cross(axis_v).normalize(),
+            Self::Sphere { .. } => Vec3::ZERO,
+        }
     }
 
-    /// A uniform point on the surface and its outward (front) unit normal.
-    fn sample_area(&self, u: Vec2) -> (Vec3, Vec3) {
+    /// A uniform point on the surface and its outward (front) unit normal,
+    /// given the shape's [`LightShape::flat_normal`].
+    fn sample_area(&self, u: Vec2, flat_normal: Vec3) -> (Vec3, Vec3) {
         match *self {
             Self::Triangle { p0, e1, e2 } => {
                 let [_, b1, b2] = warp::sample_uniform_triangle(u);
-                (p0 + e1 * b1 + e2 * b2, e1.cross(e2).normalize())
+                (p0 + e1 * b1 + e2 * b2, flat_normal)
             }
             Self::Rectangle {
                 corner,
@@ -184,7 +175,7 @@ impl LightShape {
                 edge_v,
             } => (
                 warp::sample_parallelogram(u, corner, edge_u, edge_v),
-                edge_u.cross(edge_v).normalize(),
+                flat_normal,
             ),
             Self::Sphere { center, radius } => {
                 let q = warp::sample_sphere_surface(u, center, radius);
@@ -196,12 +187,138 @@ impl LightShape {
                 axis_v,
             } => {
                 let d = warp::sample_concentric_disk(u);
-                (
-                    center + axis_u * d.x + axis_v * d.y,
-                    axis_u.cross(axis_v).normalize(),
-                )
+                (center + axis_u * d.x + axis_v * d.y, flat_normal)
             }
         }
+    }
+}
+
+impl AreaLight {
+    /// The light `shape` emitting `radiance` from its front face (the back
+    /// face if `flipped`, Mitsuba's `flip_normals`).
+    pub fn new(shape: LightShape, radiance: Rgb, flipped: bool) -> Self {
+        // A triangle's e1 × e2 is twice its area along n̂, a rectangle's once.
+        let (centroid, area_normal) = match shape {
+            LightShape::Triangle { p0, e1, e2 } => (p0 + (e1 + e2) / 3.0, 0.5 * e1.cross(e2)),
+            LightShape::Rectangle {
+                corner,
+                edge_u,
+                edge_v,
+            } => (corner + (edge_u + edge_v) * 0.5, edge_u.cross(edge_v)),
+            LightShape::Sphere { .. } | LightShape::Disk { .. } => (Vec3::ZERO, Vec3::ZERO),
+        };
+        let rectangle = match shape {
+            LightShape::Rectangle {
+                corner,
+                edge_u,
+                edge_v,
+            } => Rectangle::new(corner, edge_u, edge_v),
+            _ => None,
+        };
+        Self {
+            shape,
+            radiance,
+            flipped,
+            inverse_area: 1.0 / shape.area(),
+            normal: shape.flat_normal(),
+            centroid,
+            area_normal,
+            rectangle,
+        }
+    }
+
+    /// Its surface.
+    pub fn shape(&self) -> &LightShape {
+        &self.shape
+    }
+
+    /// Emitted radiance (front face only).
+    pub fn radiance(&self) -> Rgb {
+        self.radiance
+    }
+
+    /// Whether the surface's front is flipped.
+    pub fn flipped(&self) -> bool {
+        self.flipped
+    }
+
+    /// The solid angle of a polygon seen from `p`, approximated by its area
+    /// projected at its centroid, `A |cos θq| / d²` (capped at 2π); zero for
+    /// spheres and disks.
+    fn approximate_solid_angle(&self, p: Vec3) -> f32 {
+        let to = self.centroid - p;
+        let d2 = to.length_squared();
+        (self.area_normal.dot(to).abs() / (d2 * d2.sqrt())).min(std::f32::consts::TAU)
+    }
+
+    /// The technique actually used from `p` for `strategy`: `Auto` resolved.
+    #[inline]
+    fn resolve(&self, strategy: LightSampling, p: Vec3) -> LightSampling {
+        match strategy {
+            LightSampling::Auto => match self.shape {
+                LightShape::Sphere { .. } => LightSampling::SolidAngle,
+                LightShape::Disk { .. } => LightSampling::Area,
+                _ if self.approximate_solid_angle(p) > SOLID_ANGLE_THRESHOLD => {
+                    LightSampling::SolidAngle
+                }
+                _ => LightSampling::Area,
+            },
+            other => other,
+        }
+    }
+
+    /// [`Light::sample`] for an area light.
+    #[inline]
+    fn sample(&self, p: Vec3, u: Vec2, strategy: LightSampling) -> Option<LightSample> {
+        let (point, normal, pdf) = match self.resolve(strategy, p) {
+            LightSampling::SolidAngle => sample_solid_angle(self, p, u)?,
+            LightSampling::Area | LightSampling::Auto => {
+                let (q, n) = self.shape.sample_area(u, self.normal);
+                (q, n, None)
+            }
+        };
+        let to = point - p;
+        let d2 = to.length_squared();
+        if d2 == 0.0 {
+            return None;
+        }
+        let distance = d2.sqrt();
+        let wi = to / distance;
+        let normal = if self.flipped { -normal } else { normal };
+        let cos_q = -normal.dot(wi);
+        let pdf = pdf
+            .unwrap_or_else(|| area_to_solid_angle(Pdf::<Area>::new(self.inverse_area), d2, cos_q));
+        if !pdf.is_positive() {
+            return None;
+        }
+        // One-sided: only the front face emits.
+        let radiance = if cos_q > 0.0 {
+            self.radiance
+        } else {
+            Rgb::ZERO
+        };
+        Some(LightSample {
+            wi,
+            point,
+            distance,
+            radiance,
+            pdf,
+            is_delta: false,
+        })
+    }
+
+    /// [`Light::pdf`] for an area light.
+    #[inline]
+    fn pdf(&self, p: Vec3, q: Vec3, normal: Vec3, strategy: LightSampling) -> Pdf<SolidAngle> {
+        if self.resolve(strategy, p) == LightSampling::SolidAngle
+            && let Some(pdf) = solid_angle_pdf(self, p)
+        {
+            return pdf;
+        }
+        let to = q - p;
+        let d2 = to.length_squared();
+        let cos_q = normal.dot(to) / d2.sqrt();
+        area_to_solid_angle(Pdf::new(self.inverse_area), d2, cos_q)
     }
 }
 
@@ -236,44 +353,7 @@ impl Light {
                 pdf: warp::uniform_sphere_pdf(),
                 is_delta: false,
             }),
-            Self::Area {
-                shape,
-                radiance,
-                flipped,
-            } => {
-                let (point, normal, pdf) = match strategy.resolve(&shape, p) {
-                    LightSampling::SolidAngle => sample_solid_angle(&shape, p, u)?,
-                    LightSampling::Area | LightSampling::Auto => {
-                        let (q, n) = shape.sample_area(u);
-                        (q, n, None)
-                    }
-                };
-                let to = point - p;
-                let d2 = to.length_squared();
-                if d2 == 0.0 {
-                    return None;
-                }
-                let distance = d2.sqrt();
-                let wi = to / distance;
-                let normal = if flipped { -normal } else { normal };
-                let cos_q = -normal.dot(wi);
-                let pdf = pdf.unwrap_or_else(|| {
-                    area_to_solid_angle(Pdf::<Area>::new(1.0 / shape.area()), d2, cos_q)
-                });
-                if !pdf.is_positive() {
-                    return None;
-                }
-                // One-sided: only the front face emits.
-                let radiance = if cos_q > 0.0 { radiance } else { Rgb::ZERO };
-                Some(LightSample {
-                    wi,
-                    point,
-                    distance,
-                    radiance,
-                    pdf,
-                    is_delta: false,
-                })
-            }
+            Self::Area(light) => light.sample(p, u, strategy),
         }
     }
 
@@ -283,17 +363,7 @@ impl Light {
         match *self {
             Self::Point { .. } => Pdf::ZERO,
             Self::Constant { .. } => warp::uniform_sphere_pdf(),
-            Self::Area { shape, .. } => {
-                if strategy.resolve(&shape, p) == LightSampling::SolidAngle
-                    && let Some(pdf) = solid_angle_pdf(&shape, p)
-                {
-                    return pdf;
-                }
-                let to = q - p;
-                let d2 = to.length_squared();
-                let cos_q = normal.dot(to) / d2.sqrt();
-                area_to_solid_angle(Pdf::new(1.0 / shape.area()), d2, cos_q)
-            }
+            Self::Area(light) => light.pdf(p, q, normal, strategy),
         }
     }
 
@@ -302,7 +372,7 @@ impl Light {
     /// radiance arriving from `−w`.
     pub fn emitted(&self, normal: Vec3, w: Vec3) -> Rgb {
         match *self {
-            Self::Area { radiance, .. } if normal.dot(w) > 0.0 => radiance,
+            Self::Area(light) if normal.dot(w) > 0.0 => light.radiance,
             Self::Constant { radiance } => radiance,
             _ => Rgb::ZERO,
         }
@@ -314,9 +384,7 @@ impl Light {
     pub fn power(&self) -> Rgb {
         use std::f32::consts::PI;
         match *self {
-            Self::Area {
-                shape, radiance, ..
-            } => radiance * (PI * shape.area()),
+            Self::Area(light) => light.radiance * (PI * light.shape.area()),
             Self::Point { intensity, .. } => intensity * (4.0 * PI),
             Self::Constant { radiance } => radiance * (4.0 * PI * PI),
         }
@@ -325,7 +393,7 @@ impl Light {
     /// Surface area of an area light; `None` for point and environment lights.
     pub fn area(&self) -> Option<f32> {
         match self {
-            Self::Area { shape, .. } => Some(shape.area()),
+            Self::Area(light) => Some(light.shape.area()),
             Self::Point { .. } | Self::Constant { .. } => None,
         }
     }
@@ -342,15 +410,15 @@ impl Light {
 /// should fall back to area sampling (the inner `Option`).
 #[allow(clippy::type_complexity)]
 fn sample_solid_angle(
-    shape: &LightShape,
+    light: &AreaLight,
     p: Vec3,
     u: Vec2,
 ) -> Option<(Vec3, Vec3, Option<Pdf<SolidAngle>>)> {
     let fallback = || {
-        let (q, n) = shape.sample_area(u);
+        let (q, n) = light.shape.sample_area(u, light.normal);
         Some((q, n, None))
     };
-    match *shape {
+    match light.shape {
         LightShape::Sphere { center, radius } => {
             let Some(cone) = SphereCone::new(center, radius, p) else {
                 return fallback();
@@ -369,19 +437,11 @@ fn sample_solid_angle(
             if t.is_nan() || t <= 0.0 || t.is_infinite() {
                 return None;
             }
-            Some((p + w * t, n.normalize(), Some(triangle.pdf())))
+            Some((p + w * t, light.normal, Some(triangle.pdf())))
         }
-        LightShape::Rectangle {
-            corner,
-            edge_u,
-            edge_v,
-        } => match SphericalRectangle::new(p, corner, edge_u, edge_v) {
-            Some(rect) if rect.pdf().is_positive() => Some((
-                rect.sample(u),
-                edge_u.cross(edge_v).normalize(),
-                Some(rect.pdf()),
-            )),
-            _ => fallback(),
+        LightShape::Rectangle { .. } => match light.rectangle.and_then(|r| r.seen_from(p)) {
+            Some(rect) => Some((rect.sample(u), light.normal, Some(rect.pdf()))),
+            None => fallback(),
         },
         LightShape::Disk { .. } => fallback(),
     }
@@ -389,20 +449,17 @@ fn sample_solid_angle(
 
 /// The solid-angle density of [`sample_solid_angle`] from `p`, or `None` where
 /// it falls back to area sampling.
-fn solid_angle_pdf(shape: &LightShape, p: Vec3) -> Option<Pdf<SolidAngle>> {
-    match *shape {
+fn solid_angle_pdf(light: &AreaLight, p: Vec3) -> Option<Pdf<SolidAngle>> {
+    match light.shape {
         LightShape::Sphere { center, radius } => {
             SphereCone::new(center, radius, p).map(|c| c.pdf())
         }
         LightShape::Triangle { p0, e1, e2 } => {
             SphericalTriangle::new(p, [p0, p0 + e1, p0 + e2]).map(|t| t.pdf())
         }
-        LightShape::Rectangle {
-            corner,
-            edge_u,
-            edge_v,
-        } => SphericalRectangle::new(p, corner, edge_u, edge_v)
-            .map(|r| r.pdf())
+        LightShape::Rectangle { .. } => light
+            .rectangle
+            .map(|r| r.pdf_from(p))
             .filter(|pdf| pdf.is_positive()),
         LightShape::Disk { .. } => None,
     }

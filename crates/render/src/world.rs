@@ -9,7 +9,7 @@ use sampling::pdf::{Discrete, Pdf};
 use crate::accel::{Accel, AccelKind};
 use crate::camera::Camera;
 use crate::geometry::{self, Primitive, Ray};
-use crate::light::{Light, LightShape};
+use crate::light::{AreaLight, Light, LightShape};
 use crate::material::Material;
 use crate::scene::{EmitterDescription, Geometry, LoadError, Rgb, SceneDescription};
 
@@ -125,11 +125,11 @@ impl World {
             let mut add =
                 |primitive: Primitive, normals: Option<u32>, light: Option<LightShape>| {
                     let light = light.zip(shape.emission).map(|(light_shape, radiance)| {
-                        lights.push(Light::Area {
-                            shape: light_shape,
+                        lights.push(Light::Area(AreaLight::new(
+                            light_shape,
                             radiance,
-                            flipped: shape.flip_normals,
-                        });
+                            shape.flip_normals,
+                        )));
                         (lights.len() - 1) as u32
                     });
                     primitives.push(primitive);
@@ -182,15 +182,15 @@ impl World {
                         None,
                     );
                     if let Some(radiance) = shape.emission {
-                        lights.push(Light::Area {
-                            shape: LightShape::Rectangle {
+                        lights.push(Light::Area(AreaLight::new(
+                            LightShape::Rectangle {
                                 corner,
                                 edge_u,
                                 edge_v,
                             },
                             radiance,
-                            flipped: shape.flip_normals,
-                        });
+                            shape.flip_normals,
+                        )));
                         let index = (lights.len() - 1) as u32;
                         let n = info.len();
                         info[n - 2].light = Some(index);

@@ -30,7 +30,7 @@ pub use sphere::{
     invert_sphere_surface, invert_uniform_sphere, sample_sphere_surface, sample_uniform_sphere,
     sphere_surface_pdf, uniform_sphere_pdf,
 };
-pub use spherical_rectangle::SphericalRectangle;
+pub use spherical_rectangle::{Rectangle, SphericalRectangle};
 pub use spherical_triangle::{
     MIN_SPHERICAL_TRIANGLE_SOLID_ANGLE, SphericalTriangle, invert_spherical_triangle,
     sample_spherical_triangle, spherical_triangle_pdf, spherical_triangle_solid_angle,

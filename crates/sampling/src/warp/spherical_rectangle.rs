@@ -21,6 +21,22 @@
 //! by `Ω(x) = u1 Ω` in closed form (the paper's `cu`, `xu`); `u2` then fixes `y` on the
 //! segment at `x`, uniform in `h = y / √(d² + y²)`, `d = √(x² + z0²)`.
 //!
+//! # Fewer inverse trigonometric functions
+//!
+//! The paper's setup takes four `acos` (here `atan2`) for `k` and `Ω`; only
+//! one is needed. `Ω` is the sum of the two triangles' solid angles by Van
+//! Oosterom and Strackee, `Ω/2 = arg(D1 + iN) + arg(D2 + iN)` with the common
+//! `N = |z0| w h` (the triple product of either half), so
+//! `Ω = 2 atan2(N (D1 + D2), D1 D2 − N²)`: one `atan2`, whose imaginary part
+//! has no cancellation for small rectangles (the difference `au(x1) − au(x0)`
+//! of angles near π does). The sampler needs `k` only through
+//! `sin(u1 Ω + k)` and `cos(u1 Ω + k)`, so it keeps `e^{ik}`, the product of
+//! the two corner angles' complex numbers
+//! `(x0 y0 + i |z0| r(x0, y0)) (−x0 y1 + i |z0| r(x0, y1))` over its modulus
+//! `(x0² + z0²) √(y0² + z0²) √(y1² + z0²)`, and turns `sin_cos(u1 Ω)` by it.
+//! What does not depend on the point (the unit edges, their normal, the
+//! extent) is a [`Rectangle`], built once per light.
+//!
 //! # Numeric guards
 //!
 //! - Everything runs in f64: the solve subtracts `k` from angles near π, which
@@ -43,6 +59,137 @@ use crate::pdf::{Pdf, SolidAngle};
 /// treating such a near-rectangle as a rectangle stays below ~1e-4.
 const MAX_EDGE_COSINE: f64 = 1e-4;
 
+/// A rectangle `corner + [0, 1] ex + [0, 1] ey` prepared for solid-angle
+/// sampling from any point: its unit edges, their normal and its extent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rectangle {
+    corner: Vec3,
+    ex: Vec3,
+    ey: Vec3,
+    /// Unit `ex`, `ey` and `x × y`.
+    x: DVec3,
+    y: DVec3,
+    z: DVec3,
+    width: f64,
+    height: f64,
+}
+
+/// A rectangle seen from a point: its extent `[x0, x1] × [y0, y1]` and plane
+/// offset `z0 < 0` in the frame of the point.
+#[derive(Clone, Copy, Debug)]
+struct Extent {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    z0: f64,
+}
+
+impl Rectangle {
+    /// `ex`, `ey` need not be unit but must be perpendicular. `None` when the
+    /// edges are zero, infinite or not perpendicular (`|cos| > 1e-4`).
+    pub fn new(corner: Vec3, ex: Vec3, ey: Vec3) -> Option<Self> {
+        let (edge_x, edge_y) = (ex.as_dvec3(), ey.as_dvec3());
+        let (width, height) = (edge_x.length(), edge_y.length());
+        if !(width > 0.0 && height > 0.0 && width.is_finite() && height.is_finite()) {
+            return None;
+        }
+        let (x, y) = (edge_x / width, edge_y / height);
+        if x.dot(y).abs() > MAX_EDGE_COSINE {
+            return None;
+        }
+        Some(Self {
+            corner,
+            ex,
+            ey,
+            x,
+            y,
+            z: x.cross(y),
+            width,
+            height,
+        })
+    }
+
+    /// The extent seen from `p`; `None` when `p` lies in the plane.
+    #[inline]
+    fn extent(&self, p: Vec3) -> Option<Extent> {
+        let d = (self.corner - p).as_dvec3();
+        // As in Ureña et al. 2013: the frame's z turned away from the rectangle.
+        let z0 = -d.dot(self.z).abs();
+        if z0 == 0.0 {
+            return None;
+        }
+        let (x0, y0) = (d.dot(self.x), d.dot(self.y));
+        Some(Extent {
+            x0,
+            x1: x0 + self.width,
+            y0,
+            y1: y0 + self.height,
+            z0,
+        })
+    }
+
+    /// The solid angle the rectangle subtends at the point of `e`, and the
+    /// distances `r(x0, y0)`, `r(x0, y1)` to the corners at `x0`: the two
+    /// triangles `(x0, y0) (x1, y0) (x1, y1)` and `(x0, y0) (x1, y1) (x0, y1)`
+    /// by Van Oosterom–Strackee (module documentation), one `atan2`.
+    #[inline]
+    fn solid_angle(&self, e: &Extent) -> (f64, f64, f64) {
+        let Extent { x0, x1, y0, y1, z0 } = *e;
+        let zz = z0 * z0;
+        let r = |x: f64, y: f64| (x * x + y * y + zz).sqrt();
+        let (ra, rb, rc, rd) = (r(x0, y0), r(x1, y0), r(x1, y1), r(x0, y1));
+        // Dot products of the corner directions a..d, in the frame of the point.
+        let ab = x0 * x1 + y0 * y0 + zz;
+        let ac = x0 * x1 + y0 * y1 + zz;
+        let bc = x1 * x1 + y0 * y1 + zz;
+        let ad = x0 * x0 + y0 * y1 + zz;
+        let cd = x0 * x1 + y1 * y1 + zz;
+        let d1 = ra * rb * rc + ab * rc + ac * rb + bc * ra;
+        let d2 = ra * rc * rd + ac * rd + ad * rc + cd * ra;
+        let n = -z0 * self.width * self.height;
+        let omega = 2.0 * (n * (d1 + d2)).atan2(d1 * d2 - n * n);
+        (omega, ra, rd)
+    }
+
+    /// The spherical rectangle seen from `p`; `None` when `p` lies in the
+    /// rectangle's plane or the solid angle is too small to give a finite
+    /// f32 density.
+    pub fn seen_from(&self, p: Vec3) -> Option<SphericalRectangle> {
+        let e = self.extent(p)?;
+        let (solid_angle, ra, rd) = self.solid_angle(&e);
+        let Extent { x0, y0, y1, z0, .. } = e;
+        let (l0, l1) = (hypot(y0, z0), hypot(y1, z0));
+        // e^{ik} = (x0 y0 + i|z0| ra)(−x0 y1 + i|z0| rd) / modulus.
+        let modulus = (x0 * x0 + z0 * z0) * l0 * l1;
+        let cos_k = (-x0 * x0 * y0 * y1 - z0 * z0 * ra * rd) / modulus;
+        let sin_k = -z0 * x0 * (y0 * rd - y1 * ra) / modulus;
+        let rectangle = SphericalRectangle {
+            corner: self.corner,
+            ex: self.ex,
+            ey: self.ey,
+            x0,
+            x1: e.x1,
+            y0,
+            y1,
+            z0,
+            b0: -y0 / l0,
+            b1: y1 / l1,
+            cos_k,
+            sin_k,
+            solid_angle,
+        };
+        rectangle.pdf().is_positive().then_some(rectangle)
+    }
+
+    /// [`SphericalRectangle::pdf`] of the rectangle seen from `p` without the
+    /// rest of its setup; zero where [`Rectangle::seen_from`] is `None`.
+    pub fn pdf_from(&self, p: Vec3) -> Pdf<SolidAngle> {
+        self.extent(p)
+            .map_or(Pdf::ZERO, |e| uniform_pdf(self.solid_angle(&e).0 as f32))
+    }
+}
+
 /// The spherical rectangle that a rectangle subtends at a point, precomputed
 /// for sampling it uniformly by solid angle (Ureña, Fajardo, King 2013).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,8 +209,9 @@ pub struct SphericalRectangle {
     /// point and the edges `y = y0` and `y = y1`.
     b0: f64,
     b1: f64,
-    /// `au(x0)`.
-    k: f64,
+    /// `cos k`, `sin k` of `k = au(x0)`.
+    cos_k: f64,
+    sin_k: f64,
     solid_angle: f64,
 }
 
@@ -72,42 +220,10 @@ impl SphericalRectangle {
     /// need not be unit but must be perpendicular. `None` when `p` lies in the
     /// rectangle's plane, when the edges are zero, infinite or not
     /// perpendicular (`|cos| > 1e-4`), or when the solid angle is too small to
-    /// give a finite f32 density.
+    /// give a finite f32 density. [`Rectangle::seen_from`] without the setup
+    /// that does not depend on `p`.
     pub fn new(p: Vec3, corner: Vec3, ex: Vec3, ey: Vec3) -> Option<Self> {
-        let (edge_x, edge_y) = (ex.as_dvec3(), ey.as_dvec3());
-        let (width, height) = (edge_x.length(), edge_y.length());
-        if !(width > 0.0 && height > 0.0 && width.is_finite() && height.is_finite()) {
-            return None;
-        }
-        let (x, y) = (edge_x / width, edge_y / height);
-        if x.dot(y).abs() > MAX_EDGE_COSINE {
-            return None;
-        }
-        let d = (corner - p).as_dvec3();
-        // As in Ureña et al. 2013: the frame's z turned away from the rectangle.
-        let z0 = -d.dot(x.cross(y)).abs();
-        if z0 == 0.0 {
-            return None;
-        }
-        let (x0, y0) = (d.dot(x), d.dot(y));
-        let (x1, y1) = (x0 + width, y0 + height);
-        let mut rectangle = Self {
-            corner,
-            ex,
-            ey,
-            x0,
-            x1,
-            y0,
-            y1,
-            z0,
-            b0: -y0 / hypot(y0, z0),
-            b1: y1 / hypot(y1, z0),
-            k: 0.0,
-            solid_angle: 0.0,
-        };
-        rectangle.k = rectangle.corner_angles(x0);
-        rectangle.solid_angle = rectangle.corner_angles(x1) - rectangle.k;
-        rectangle.pdf().is_positive().then_some(rectangle)
+        Rectangle::new(corner, ex, ey)?.seen_from(p)
     }
 
     /// The solid angle `Ω` (sr).
@@ -127,8 +243,10 @@ impl SphericalRectangle {
     pub fn sample(&self, u: Vec2) -> Vec3 {
         let (x0, x1, y0, y1, z0) = (self.x0, self.x1, self.y0, self.y1, self.z0);
         // x: the sub-rectangle [x0, xu] × [y0, y1] subtends u1 Ω (Ureña et al. 2013).
-        let au = u.x as f64 * self.solid_angle + self.k;
-        let (sin_au, cos_au) = au.sin_cos();
+        // au = u1 Ω + k, by turning u1 Ω by e^{ik}.
+        let (sin_t, cos_t) = (u.x as f64 * self.solid_angle).sin_cos();
+        let sin_au = sin_t * self.cos_k + cos_t * self.sin_k;
+        let cos_au = cos_t * self.cos_k - sin_t * self.sin_k;
         let cu = (-sin_au / hypot(self.b0 * cos_au - self.b1, self.b0 * sin_au)).clamp(-1.0, 1.0);
         let xu = (-cu * z0 / (1.0 - cu * cu).sqrt()).clamp(x0, x1);
         // y: h = y / √(d² + y²) uniform between its values at y0 and y1 (ibid.).
@@ -144,14 +262,14 @@ impl SphericalRectangle {
     }
 
     /// The `u` whose [`Self::sample`] is `point` (projected onto the rectangle
-    /// and clamped to it): `u1 = (au(x) − k)/Ω` and `u2` the fraction of
+    /// and clamped to it): `u1 = (au(x) − au(x0))/Ω` and `u2` the fraction of
     /// `h = y / √(d² + y²)` between its values at `y0` and `y1`.
     pub fn invert(&self, point: Vec3) -> Vec2 {
         let f =
             invert_parallelogram(point, self.corner, self.ex, self.ey).clamp(Vec2::ZERO, Vec2::ONE);
         let x = self.x0 + f.x as f64 * (self.x1 - self.x0);
         let y = self.y0 + f.y as f64 * (self.y1 - self.y0);
-        let u1 = (self.corner_angles(x) - self.k) / self.solid_angle;
+        let u1 = (self.corner_angles(x) - self.corner_angles(self.x0)) / self.solid_angle;
         let d = hypot(x, self.z0);
         let h = |y: f64| y / hypot(d, y);
         let u2 = (h(y) - h(self.y0)) / (h(self.y1) - h(self.y0));
@@ -238,6 +356,30 @@ mod tests {
                 "Ω = {omega}, triangles {halves}"
             );
         }
+    }
+
+    #[test]
+    fn the_pdf_alone_equals_the_full_setups() {
+        for (p, s, ex, ey) in CONFIGS {
+            let rectangle = Rectangle::new(s, ex, ey).unwrap();
+            let full = rectangle.seen_from(p).unwrap().pdf();
+            assert_eq!(rectangle.pdf_from(p), full);
+        }
+        let rectangle = Rectangle::new(Vec3::ZERO, Vec3::X, Vec3::Y).unwrap();
+        assert_eq!(rectangle.pdf_from(Vec3::new(0.3, 0.4, 0.0)), Pdf::ZERO);
+    }
+
+    #[test]
+    fn tiny_rectangles_keep_their_solid_angle() {
+        // 10⁻³ square seen from 10³ along its axis: Ω = A/d² (1 − O(10⁻¹²)).
+        // Ω as au(x1) − au(x0), angles near π/2 each, would be off by ~10⁻⁴.
+        let (side, distance) = (1e-3f32, 1e3f32);
+        let p = Vec3::new(0.5 * side, 0.5 * side, distance);
+        let omega = SphericalRectangle::new(p, Vec3::ZERO, side * Vec3::X, side * Vec3::Y)
+            .unwrap()
+            .solid_angle() as f64;
+        let expected = (side as f64 / distance as f64).powi(2);
+        assert!((omega / expected - 1.0).abs() < 1e-6, "Ω = {omega}");
     }
 
     #[test]
