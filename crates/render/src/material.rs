@@ -69,6 +69,7 @@ impl Material {
     }
 
     /// The BSDF value fr(wo, wi) (without the cosine).
+    #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
         let Some((wo, wi)) = self.oriented(wo, wi) else {
             return Rgb::ZERO;
@@ -90,6 +91,7 @@ impl Material {
     }
 
     /// The density with which [`Material::sample`] returns `wi` given `wo`.
+    #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> Pdf<SolidAngle> {
         let Some((wo, wi)) = self.oriented(wo, wi) else {
             return Pdf::ZERO;
@@ -106,6 +108,20 @@ impl Material {
 
     /// Sample an incident direction: pick a lobe with `u_lobe`, then warp `u`.
     pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        let (wi, pdf) = self.sample_direction(wo, u_lobe, u)?;
+        let weight = self.eval(wo, wi) * (wi.z.abs() / pdf.value());
+        Some(BsdfSample { wi, pdf, weight })
+    }
+
+    /// [`Material::sample`]'s direction and density, without the weight (for
+    /// callers that evaluate the BSDF themselves).
+    #[inline]
+    pub fn sample_direction(
+        &self,
+        wo: Vec3,
+        u_lobe: f32,
+        u: Vec2,
+    ) -> Option<(Vec3, Pdf<SolidAngle>)> {
         if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided) {
             return None;
         }
@@ -118,11 +134,7 @@ impl Material {
         };
         let wi = if wo.z > 0.0 { front_wi } else { flip(front_wi) };
         let pdf = self.pdf(wo, wi);
-        if !pdf.is_positive() {
-            return None;
-        }
-        let weight = self.eval(wo, wi) * (wi.z.abs() / pdf.value());
-        Some(BsdfSample { wi, pdf, weight })
+        pdf.is_positive().then_some((wi, pdf))
     }
 
     /// The directional-hemispherical reflectance of the diffuse part plus the

@@ -62,10 +62,7 @@ impl DirectionSampler {
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>)> {
         let w = match self {
-            Self::Bsdf => {
-                let sample = shading.material.sample(shading.wo, u_lobe, u)?;
-                return Some((sample.wi, sample.pdf));
-            }
+            Self::Bsdf => return shading.material.sample_direction(shading.wo, u_lobe, u),
             Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
             Self::ThetaPhi => warp::sample_theta_phi(u),
             Self::Cosine => warp::sample_cosine_hemisphere(u),
