@@ -79,6 +79,7 @@ impl DiscreteDistribution {
 
     /// Draws an index from the uniform `u ∈ [0, 1)`: the first `i` with
     /// `u < P_{i+1}`. `u` outside `[0, 1)` is clamped into it (NaN counts as 0).
+    #[inline]
     pub fn sample(&self, u: f32) -> DiscreteSample {
         // Not `clamp`, which would keep a NaN.
         let u = if u >= 0.0 {
@@ -111,6 +112,7 @@ impl DiscreteDistribution {
 
     /// The probability `p_index` of drawing `index`; zero for an index out of
     /// range.
+    #[inline]
     pub fn probability(&self, index: usize) -> Pdf<Discrete> {
         Pdf::new(self.probabilities.get(index).copied().unwrap_or(0.0))
     }
