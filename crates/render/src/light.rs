@@ -353,7 +353,7 @@ impl Light {
                 pdf: warp::uniform_sphere_pdf(),
                 is_delta: false,
             }),
-            Self::Area(light) => light.sample(p, u, strategy),
+            Self::Area(ref light) => light.sample(p, u, strategy),
         }
     }
 
@@ -363,7 +363,7 @@ impl Light {
         match *self {
             Self::Point { .. } => Pdf::ZERO,
             Self::Constant { .. } => warp::uniform_sphere_pdf(),
-            Self::Area(light) => light.pdf(p, q, normal, strategy),
+            Self::Area(ref light) => light.pdf(p, q, normal, strategy),
         }
     }
 
@@ -372,7 +372,7 @@ impl Light {
     /// radiance arriving from `−w`.
     pub fn emitted(&self, normal: Vec3, w: Vec3) -> Rgb {
         match *self {
-            Self::Area(light) if normal.dot(w) > 0.0 => light.radiance,
+            Self::Area(ref light) if normal.dot(w) > 0.0 => light.radiance,
             Self::Constant { radiance } => radiance,
             _ => Rgb::ZERO,
         }
@@ -384,7 +384,7 @@ impl Light {
     pub fn power(&self) -> Rgb {
         use std::f32::consts::PI;
         match *self {
-            Self::Area(light) => light.radiance * (PI * light.shape.area()),
+            Self::Area(ref light) => light.radiance * (PI * light.shape.area()),
             Self::Point { intensity, .. } => intensity * (4.0 * PI),
             Self::Constant { radiance } => radiance * (4.0 * PI * PI),
         }
@@ -439,7 +439,8 @@ fn sample_solid_angle(
             }
             Some((p + w * t, light.normal, Some(triangle.pdf())))
         }
-        LightShape::Rectangle { .. } => match light.rectangle.and_then(|r| r.seen_from(p)) {
+        LightShape::Rectangle { .. } => match light.rectangle.as_ref().and_then(|r| r.seen_from(p))
+        {
             Some(rect) => Some((rect.sample(u), light.normal, Some(rect.pdf()))),
             None => fallback(),
         },
@@ -459,6 +460,7 @@ fn solid_angle_pdf(light: &AreaLight, p: Vec3) -> Option<Pdf<SolidAngle>> {
         }
         LightShape::Rectangle { .. } => light
             .rectangle
+            .as_ref()
             .map(|r| r.pdf_from(p))
             .filter(|pdf| pdf.is_positive()),
         LightShape::Disk { .. } => None,
