@@ -155,6 +155,7 @@ impl Rectangle {
     /// The spherical rectangle seen from `p`; `None` when `p` lies in the
     /// rectangle's plane or the solid angle is too small to give a finite
     /// f32 density.
+    #[inline]
     pub fn seen_from(&self, p: Vec3) -> Option<SphericalRectangle> {
         let e = self.extent(p)?;
         let (solid_angle, ra, rd) = self.solid_angle(&e);
@@ -184,6 +185,7 @@ impl Rectangle {
 
     /// [`SphericalRectangle::pdf`] of the rectangle seen from `p` without the
     /// rest of its setup; zero where [`Rectangle::seen_from`] is `None`.
+    #[inline]
     pub fn pdf_from(&self, p: Vec3) -> Pdf<SolidAngle> {
         self.extent(p)
             .map_or(Pdf::ZERO, |e| uniform_pdf(self.solid_angle(&e).0 as f32))
@@ -240,6 +242,7 @@ impl SphericalRectangle {
 
     /// The point of the rectangle whose direction from `p` is uniform by solid
     /// angle, for `u` uniform on the square.
+    #[inline]
     pub fn sample(&self, u: Vec2) -> Vec3 {
         let (x0, x1, y0, y1, z0) = (self.x0, self.x1, self.y0, self.y1, self.z0);
         // x: the sub-rectangle [x0, xu] × [y0, y1] subtends u1 Ω (Ureña et al. 2013).
