@@ -10,6 +10,7 @@ pub mod sphere;
 pub mod spherical_rectangle;
 pub mod spherical_triangle;
 pub mod triangle;
+mod trig;
 
 pub use cone::{invert_uniform_cone, sample_uniform_cone, uniform_cone_pdf};
 pub use disk::{concentric_disk_pdf, invert_concentric_disk, sample_concentric_disk};

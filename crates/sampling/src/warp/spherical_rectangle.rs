@@ -35,7 +35,9 @@
 //! `(x0 y0 + i |z0| r(x0, y0)) (−x0 y1 + i |z0| r(x0, y1))` over its modulus
 //! `(x0² + z0²) √(y0² + z0²) √(y1² + z0²)`, and turns `sin_cos(u1 Ω)` by it.
 //! What does not depend on the point (the unit edges, their normal, the
-//! extent) is a [`Rectangle`], built once per light.
+//! extent) is a [`Rectangle`], built once per light. The one `atan2` and the
+//! sampler's `sin_cos` are fdlibm's kernels with the reductions these
+//! arguments need (`warp::trig`), not libm's general functions.
 //!
 //! # Numeric guards
 //!
@@ -52,6 +54,7 @@
 use glam::{DVec3, Vec2, Vec3};
 
 use super::parallelogram::{invert_parallelogram, sample_parallelogram, uniform_pdf};
+use super::trig;
 use crate::pdf::{Pdf, SolidAngle};
 
 /// The largest `|cos|` between `ex` and `ey` accepted as perpendicular:
@@ -148,7 +151,7 @@ impl Rectangle {
         let d1 = ra * rb * rc + ab * rc + ac * rb + bc * ra;
         let d2 = ra * rc * rd + ac * rd + ad * rc + cd * ra;
         let n = -z0 * self.width * self.height;
-        let omega = 2.0 * (n * (d1 + d2)).atan2(d1 * d2 - n * n);
+        let omega = 2.0 * trig::atan2(n * (d1 + d2), d1 * d2 - n * n);
         (omega, ra, rd)
     }
 
@@ -247,7 +250,7 @@ impl SphericalRectangle {
         let (x0, x1, y0, y1, z0) = (self.x0, self.x1, self.y0, self.y1, self.z0);
         // x: the sub-rectangle [x0, xu] × [y0, y1] subtends u1 Ω (Ureña et al. 2013).
         // au = u1 Ω + k, by turning u1 Ω by e^{ik}.
-        let (sin_t, cos_t) = (u.x as f64 * self.solid_angle).sin_cos();
+        let (sin_t, cos_t) = trig::sin_cos(u.x as f64 * self.solid_angle);
         let sin_au = sin_t * self.cos_k + cos_t * self.sin_k;
         let cos_au = cos_t * self.cos_k - sin_t * self.sin_k;
         let cu = (-sin_au / hypot(self.b0 * cos_au - self.b1, self.b0 * sin_au)).clamp(-1.0, 1.0);
