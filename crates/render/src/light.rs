@@ -110,8 +110,8 @@ pub struct AreaLight {
     /// The unit front normal of the unflipped shape (zero for spheres, whose
     /// normal depends on the point).
     normal: Vec3,
-    /// Centroid and `area · n̂` of a polygon (zero for spheres and disks):
-    /// [`AreaLight::approximate_solid_angle`].
+    /// Centroid and `area · n̂` of a polygon (unused zeros for spheres and
+    /// disks): [`AreaLight::approximate_solid_angle`].
     centroid: Vec3,
     area_normal: Vec3,
     /// A rectangle's solid-angle setup that does not depend on the shading
@@ -243,8 +243,8 @@ impl AreaLight {
     }
 
     /// The solid angle of a polygon seen from `p`, approximated by its area
-    /// projected at its centroid, `A |cos θq| / d²` (capped at 2π); zero for
-    /// spheres and disks.
+    /// projected at its centroid, `A |cos θq| / d²` (capped at 2π); polygons
+    /// only (`resolve` settles spheres and disks without it).
     fn approximate_solid_angle(&self, p: Vec3) -> f32 {
         let to = self.centroid - p;
         let d2 = to.length_squared();
