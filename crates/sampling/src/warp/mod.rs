@@ -10,6 +10,7 @@ pub mod sphere;
 pub mod spherical_rectangle;
 pub mod spherical_triangle;
 pub mod triangle;
+mod trig;
 
 pub use cone::{invert_uniform_cone, sample_uniform_cone, uniform_cone_pdf};
 pub use disk::{concentric_disk_pdf, invert_concentric_disk, sample_concentric_disk};
@@ -30,7 +31,7 @@ pub use sphere::{
     invert_sphere_surface, invert_uniform_sphere, sample_sphere_surface, sample_uniform_sphere,
     sphere_surface_pdf, uniform_sphere_pdf,
 };
-pub use spherical_rectangle::SphericalRectangle;
+pub use spherical_rectangle::{Rectangle, SphericalRectangle};
 pub use spherical_triangle::{
     MIN_SPHERICAL_TRIANGLE_SOLID_ANGLE, SphericalTriangle, invert_spherical_triangle,
     sample_spherical_triangle, spherical_triangle_pdf, spherical_triangle_solid_angle,
