@@ -30,6 +30,8 @@
 //! which can only drop constraints from the min/max reductions (see
 //! `intersect_node`): the test stays conservative.
 
+use std::mem::MaybeUninit;
+
 use glam::Vec4;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -676,10 +678,14 @@ fn concat_groups(groups: [Vec4; GROUPS]) -> [f32; ARITY] {
 }
 
 /// The traversal stack: child references with their entry distances, `N` on
-/// the stack, more (rarely) on the heap.
+/// the stack, more (rarely) on the heap. The inline entries start
+/// uninitialised: a ray pops only what it pushed, so zeroing them (a `memset`
+/// per ray, 5 % of a closest-hit query on small trees) buys nothing.
 struct Stack<const N: usize> {
-    inline: [(u32, f32); N],
+    /// Entries `0..min(len, N)` are initialised.
+    inline: [MaybeUninit<(u32, f32)>; N],
     len: usize,
+    /// Entries `N..len`.
     spill: Vec<(u32, f32)>,
 }
 
@@ -687,7 +693,7 @@ impl<const N: usize> Stack<N> {
     #[inline(always)]
     fn new() -> Self {
         Self {
-            inline: [(0, 0.0); N],
+            inline: [const { MaybeUninit::uninit() }; N],
             len: 0,
             spill: Vec::new(),
         }
@@ -696,7 +702,7 @@ impl<const N: usize> Stack<N> {
     #[inline(always)]
     fn push(&mut self, entry: (u32, f32)) {
         if self.len < N {
-            self.inline[self.len] = entry;
+            self.inline[self.len].write(entry);
         } else {
             self.spill.push(entry);
         }
@@ -710,7 +716,9 @@ impl<const N: usize> Stack<N> {
         }
         self.len -= 1;
         if self.len < N {
-            Some(self.inline[self.len])
+            // SAFETY: entry `len < N` was written by the push that raised
+            // `len` past it, and nothing has popped it since.
+            Some(unsafe { self.inline[self.len].assume_init() })
         } else {
             self.spill.pop()
         }
