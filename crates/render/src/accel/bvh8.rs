@@ -437,8 +437,20 @@ impl Bvh8 {
                         continue;
                     }
                     // Several children: visit the nearest entry first, and
-                    // stack the others farthest first.
+                    // stack the others farthest first; of equal entries, the
+                    // later child first.
                     let t: [f32; ARITY] = concat_groups(t_near);
+                    if rest & (rest - 1) == 0 {
+                        // Two, the common case: no sort.
+                        let (a, b) = (
+                            mask.trailing_zeros() as usize,
+                            rest.trailing_zeros() as usize,
+                        );
+                        let (near, far) = if t[a] < t[b] { (a, b) } else { (b, a) };
+                        stack.push((node.children[far], t[far]));
+                        next = node.children[near];
+                        continue;
+                    }
                     let (mut refs, mut ts) = ([0u32; ARITY], [0f32; ARITY]);
                     let mut count = 0;
                     let mut m = mask;
