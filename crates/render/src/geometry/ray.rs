@@ -71,8 +71,13 @@ impl PreparedRay {
         if a.z > max {
             kz = 2;
         }
-        const NEXT: [usize; 3] = [1, 2, 0];
-        let (mut kx, mut ky) = (NEXT[kz], NEXT[NEXT[kz]]);
+        // The next two axes, as constants the indexing below knows are in
+        // bounds.
+        let (mut kx, mut ky) = match kz {
+            0 => (1, 2),
+            1 => (2, 0),
+            _ => (0, 1),
+        };
         if d[kz] < 0.0 {
             (kx, ky) = (ky, kx);
         }
