@@ -406,6 +406,36 @@ impl Bvh8 {
         }
     }
 
+    /// [`Bvh8::closest_hit`] of each ray of `rays` into the same place of
+    /// `hits` (as long): one stack and one entry into the traversal code for
+    /// the batch.
+    pub(super) fn closest_hits(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+    ) {
+        if self.stack_size <= 16 {
+            self.closest_hits_with(primitives, rays, hits, &mut Stack::<16>::new());
+        } else {
+            self.closest_hits_with(primitives, rays, hits, &mut Stack::<32>::new());
+        }
+    }
+
+    // Out of line: one call per batch, which profiles then show.
+    #[inline(never)]
+    fn closest_hits_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+        stack: &mut Stack<N>,
+    ) {
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.closest_hit_with(primitives, ray, stack);
+        }
+    }
+
     #[inline(always)]
     fn closest_hit_with<const N: usize>(
         &self,
@@ -497,6 +527,35 @@ impl Bvh8 {
         }
     }
 
+    /// [`Bvh8::occluded`] of each ray of `rays` into the same place of
+    /// `occluded` (as long), as [`Bvh8::closest_hits`].
+    pub(super) fn occluded_batch(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        occluded: &mut [bool],
+    ) {
+        if self.stack_size <= 16 {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<16>::new());
+        } else {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<32>::new());
+        }
+    }
+
+    // Out of line: one call per batch, which profiles then show.
+    #[inline(never)]
+    fn occluded_batch_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        occluded: &mut [bool],
+        stack: &mut Stack<N>,
+    ) {
+        for (ray, flag) in rays.iter().zip(occluded) {
+            *flag = self.occluded_with(primitives, ray, stack);
+        }
+    }
+
     #[inline(always)]
     fn occluded_with<const N: usize>(
         &self,
@@ -507,6 +566,8 @@ impl Bvh8 {
         let Some(root) = self.root else {
             return false;
         };
+        // A batch's previous ray may have stopped at a hit with entries left.
+        stack.clear();
         let prepared = PreparedRay::new(ray);
         let rows = rows(&prepared);
         let node_ray = NodeRay::new(ray);
@@ -719,6 +780,12 @@ impl<const N: usize> Stack<N> {
             self.spill.push(entry);
         }
         self.len += 1;
+    }
+
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.spill.clear();
     }
 
     #[inline(always)]

@@ -8,7 +8,8 @@
 //!
 //! - `bvh8` (`bvh8.rs`, always built): an 8-wide BVH collapsed from a PLOC
 //!   binary BVH built by `obvhs`, with a conservative box test and
-//!   four-triangle SIMD leaves. Batches are traced ray by ray.
+//!   four-triangle SIMD leaves. Batches are traced ray by ray, with one
+//!   traversal stack and set-up per batch.
 //! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 for the
 //!   triangles, traced in 16-ray packets for batches and one ray at a time
 //!   otherwise, with a `bvh8` over the analytic primitives (spheres, disks),
@@ -183,11 +184,7 @@ impl Accel {
     pub fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
         match &self.backend {
-            Backend::Bvh8(bvh) => {
-                for (ray, hit) in rays.iter().zip(hits) {
-                    *hit = bvh.closest_hit(&self.primitives, ray);
-                }
-            }
+            Backend::Bvh8(bvh) => bvh.closest_hits(&self.primitives, rays, hits),
             #[cfg(feature = "embree")]
             Backend::Embree(scene) => scene.closest_hits(&self.primitives, rays, hits),
         }
@@ -201,11 +198,7 @@ impl Accel {
     pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool]) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
         match &self.backend {
-            Backend::Bvh8(bvh) => {
-                for (ray, flag) in rays.iter().zip(occluded) {
-                    *flag = bvh.occluded(&self.primitives, ray);
-                }
-            }
+            Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded),
             #[cfg(feature = "embree")]
             Backend::Embree(scene) => scene.occluded_batch(&self.primitives, rays, occluded),
         }
