@@ -17,8 +17,13 @@
 //!
 //! Traversal is one ray at a time and latency-bound (a node test or a leaf
 //! test waits for the previous one): closest-hit visits hit children nearest
-//! entry first and skips stacked ones whose entry lies beyond the current hit;
-//! occlusion stops at the first hit.
+//! entry first (of equal entries, the later child first) and skips stacked
+//! ones whose entry lies beyond the current hit; occlusion stops at the first
+//! hit. A batch traces its rays one after another with one stack, which is
+//! never zeroed (a ray pops only what it pushed). On the 36-triangle Cornell
+//! box most of a query is fixed cost (the ray's constants, about 180
+//! instructions, against about 85 per node and 100–220 per leaf visited), and
+//! that is what docs/performance.md tracks.
 //!
 //! Robustness of the box test (Ize 2013, "Robust BVH Ray Traversal";
 //! pbrt-v4 §6.8.8): the slab distances `(plane − o)·(1/d)` are each within γ₃
