@@ -824,4 +824,23 @@ mod tests {
         }
         assert_eq!(stack.pop(), None);
     }
+
+    #[test]
+    fn a_cleared_stack_is_empty_and_reusable() {
+        let mut stack = Stack::<4>::new();
+        for i in 0..10 {
+            stack.push((i, 0.0));
+        }
+        stack.clear();
+        for _ in 0..10 {
+            assert_eq!(stack.pop(), None);
+        }
+        for i in 0..6 {
+            stack.push((100 + i, 1.0));
+        }
+        for i in (0..6).rev() {
+            assert_eq!(stack.pop(), Some((100 + i, 1.0)));
+        }
+        assert_eq!(stack.pop(), None);
+    }
 }
