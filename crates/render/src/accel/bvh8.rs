@@ -17,8 +17,13 @@
 //!
 //! Traversal is one ray at a time and latency-bound (a node test or a leaf
 //! test waits for the previous one): closest-hit visits hit children nearest
-//! entry first and skips stacked ones whose entry lies beyond the current hit;
-//! occlusion stops at the first hit.
+//! entry first (of equal entries, the later child first) and skips stacked
+//! ones whose entry lies beyond the current hit; occlusion stops at the first
+//! hit. A batch traces its rays one after another with one stack, which is
+//! never zeroed (a ray pops only what it pushed). On the 36-triangle Cornell
+//! box most of a query is fixed cost (the ray's constants, about 180
+//! instructions, against about 85 per node and 100–220 per leaf visited), and
+//! that is what docs/performance.md tracks.
 //!
 //! Robustness of the box test (Ize 2013, "Robust BVH Ray Traversal";
 //! pbrt-v4 §6.8.8): the slab distances `(plane − o)·(1/d)` are each within γ₃
@@ -29,6 +34,8 @@
 //! travelling exactly in the plane of a box face a NaN slab distance (0·∞),
 //! which can only drop constraints from the min/max reductions (see
 //! `intersect_node`): the test stays conservative.
+
+use std::mem::MaybeUninit;
 
 use glam::Vec4;
 use obvhs::aabb::Aabb;
@@ -404,6 +411,36 @@ impl Bvh8 {
         }
     }
 
+    /// [`Bvh8::closest_hit`] of each ray of `rays` into the same place of
+    /// `hits` (as long): one stack and one entry into the traversal code for
+    /// the batch.
+    pub(super) fn closest_hits(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+    ) {
+        if self.stack_size <= 16 {
+            self.closest_hits_with(primitives, rays, hits, &mut Stack::<16>::new());
+        } else {
+            self.closest_hits_with(primitives, rays, hits, &mut Stack::<32>::new());
+        }
+    }
+
+    // Out of line: one call per batch, which profiles then show.
+    #[inline(never)]
+    fn closest_hits_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+        stack: &mut Stack<N>,
+    ) {
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.closest_hit_with(primitives, ray, stack);
+        }
+    }
+
     #[inline(always)]
     fn closest_hit_with<const N: usize>(
         &self,
@@ -435,8 +472,20 @@ impl Bvh8 {
                         continue;
                     }
                     // Several children: visit the nearest entry first, and
-                    // stack the others farthest first.
+                    // stack the others farthest first; of equal entries, the
+                    // later child first.
                     let t: [f32; ARITY] = concat_groups(t_near);
+                    if rest & (rest - 1) == 0 {
+                        // Two, the common case: no sort.
+                        let (a, b) = (
+                            mask.trailing_zeros() as usize,
+                            rest.trailing_zeros() as usize,
+                        );
+                        let (near, far) = if t[a] < t[b] { (a, b) } else { (b, a) };
+                        stack.push((node.children[far], t[far]));
+                        next = node.children[near];
+                        continue;
+                    }
                     let (mut refs, mut ts) = ([0u32; ARITY], [0f32; ARITY]);
                     let mut count = 0;
                     let mut m = mask;
@@ -483,6 +532,35 @@ impl Bvh8 {
         }
     }
 
+    /// [`Bvh8::occluded`] of each ray of `rays` into the same place of
+    /// `occluded` (as long), as [`Bvh8::closest_hits`].
+    pub(super) fn occluded_batch(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        occluded: &mut [bool],
+    ) {
+        if self.stack_size <= 16 {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<16>::new());
+        } else {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<32>::new());
+        }
+    }
+
+    // Out of line: one call per batch, which profiles then show.
+    #[inline(never)]
+    fn occluded_batch_with<const N: usize>(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        occluded: &mut [bool],
+        stack: &mut Stack<N>,
+    ) {
+        for (ray, flag) in rays.iter().zip(occluded) {
+            *flag = self.occluded_with(primitives, ray, stack);
+        }
+    }
+
     #[inline(always)]
     fn occluded_with<const N: usize>(
         &self,
@@ -493,6 +571,8 @@ impl Bvh8 {
         let Some(root) = self.root else {
             return false;
         };
+        // A batch's previous ray may have stopped at a hit with entries left.
+        stack.clear();
         let prepared = PreparedRay::new(ray);
         let rows = rows(&prepared);
         let node_ray = NodeRay::new(ray);
@@ -676,10 +756,14 @@ fn concat_groups(groups: [Vec4; GROUPS]) -> [f32; ARITY] {
 }
 
 /// The traversal stack: child references with their entry distances, `N` on
-/// the stack, more (rarely) on the heap.
+/// the stack, more (rarely) on the heap. The inline entries start
+/// uninitialised: a ray pops only what it pushed, so zeroing them (a `memset`
+/// per ray, 5 % of a closest-hit query on small trees) buys nothing.
 struct Stack<const N: usize> {
-    inline: [(u32, f32); N],
+    /// Entries `0..min(len, N)` are initialised.
+    inline: [MaybeUninit<(u32, f32)>; N],
     len: usize,
+    /// Entries `N..len`.
     spill: Vec<(u32, f32)>,
 }
 
@@ -687,7 +771,7 @@ impl<const N: usize> Stack<N> {
     #[inline(always)]
     fn new() -> Self {
         Self {
-            inline: [(0, 0.0); N],
+            inline: [const { MaybeUninit::uninit() }; N],
             len: 0,
             spill: Vec::new(),
         }
@@ -696,11 +780,17 @@ impl<const N: usize> Stack<N> {
     #[inline(always)]
     fn push(&mut self, entry: (u32, f32)) {
         if self.len < N {
-            self.inline[self.len] = entry;
+            self.inline[self.len].write(entry);
         } else {
             self.spill.push(entry);
         }
         self.len += 1;
+    }
+
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.spill.clear();
     }
 
     #[inline(always)]
@@ -710,7 +800,9 @@ impl<const N: usize> Stack<N> {
         }
         self.len -= 1;
         if self.len < N {
-            Some(self.inline[self.len])
+            // SAFETY: entry `len < N` was written by the push that raised
+            // `len` past it, and nothing has popped it since.
+            Some(unsafe { self.inline[self.len].assume_init() })
         } else {
             self.spill.pop()
         }
@@ -729,6 +821,25 @@ mod tests {
         }
         for i in (0..100).rev() {
             assert_eq!(stack.pop(), Some((i, i as f32)));
+        }
+        assert_eq!(stack.pop(), None);
+    }
+
+    #[test]
+    fn a_cleared_stack_is_empty_and_reusable() {
+        let mut stack = Stack::<4>::new();
+        for i in 0..10 {
+            stack.push((i, 0.0));
+        }
+        stack.clear();
+        for _ in 0..10 {
+            assert_eq!(stack.pop(), None);
+        }
+        for i in 0..6 {
+            stack.push((100 + i, 1.0));
+        }
+        for i in (0..6).rev() {
+            assert_eq!(stack.pop(), Some((100 + i, 1.0)));
         }
         assert_eq!(stack.pop(), None);
     }
