@@ -49,13 +49,63 @@ pub const SUM_SHIFT: i32 = 64;
 /// Σx² holds round(x² · 2^SQUARE_SHIFT).
 pub const SQUARE_SHIFT: i32 = 40;
 
-/// (round(x · 2^SUM_SHIFT), round(x² · 2^SQUARE_SHIFT)) for a finite |x| ≤
-/// [`MAX_SAMPLE`], rounding half away from zero (as `f64::round`), in integer
-/// arithmetic: x = ±m · 2^e from the f32's bits (m < 2^24), so x · 2^S is m
-/// shifted by e + S, and x² · 2^S is m² (< 2^48) shifted by 2e + S. (An
-/// f64→i128 cast does the same but is a slow library call.)
-fn fixed_point(x: f32) -> (i128, i128) {
-    let bits = x.to_bits();
+/// The f32 bits of [`MAX_SAMPLE`]: a component is accepted iff its bits with
+/// the sign cleared are at most these (NaN's and ±∞'s are above).
+const MAX_SAMPLE_BITS: u32 = 0x4b80_0000;
+/// The f32 bits of the fast path of [`fixed_point`]: positive x in
+/// [2^-29, 2^23) (biased exponents 98 to 149), where x · 2^64 is an integer
+/// below 2^87 (one 64 × 64 → 128-bit product of m and a power of two) and
+/// x² · 2^40 one more product, rounded by its low word.
+const FAST_BITS: std::ops::Range<u32> = 98 << 23..150 << 23;
+/// 2^i: the fast path multiplies by table entries rather than shifting
+/// (one `mul` gives both words of a 128-bit shift; a shift by a known power
+/// of two would be compiled back into two shifts and selects).
+const POWERS_OF_TWO: [u64; 64] = {
+    let mut powers = [1u64; 64];
+    let mut i = 1;
+    while i < 64 {
+        powers[i] = powers[i - 1] << 1;
+        i += 1;
+    }
+    powers
+};
+
+/// (round(x · 2^SUM_SHIFT), round(x² · 2^SQUARE_SHIFT)) for the f32 bits
+/// `bits` of a finite |x| ≤ [`MAX_SAMPLE`], rounding half away from zero (as
+/// `f64::round`), in integer arithmetic: x = ±m · 2^e from the bits
+/// (m < 2^24), so x · 2^S is ±m shifted by e + S, and x² · 2^S is m²
+/// (< 2^48) shifted by 2e + S. (An f64→i128 cast does the same but is a slow
+/// library call.)
+#[inline(always)]
+fn fixed_point(bits: u32) -> (i128, i128) {
+    if !FAST_BITS.contains(&bits) {
+        return if bits << 1 == 0 {
+            (0, 0)
+        } else {
+            fixed_point_general(bits)
+        };
+    }
+    let (biased, m) = (bits >> 23, u64::from(bits & 0x7f_ffff | 0x80_0000));
+    // e = biased − 150: x · 2^64 = m · 2^(biased − 86), biased − 86 in 12..=63.
+    let sum = u128::from(m) * u128::from(POWERS_OF_TWO[(biased - 86) as usize]);
+    // x² · 2^40 = m² · 2^(2·biased − 260): for biased ≥ 130 the product with
+    // 2^(2·biased − 260) ≤ 2^38; below, the product p = m² · 2^(64 − k) with
+    // k = 260 − 2·biased in 2..=64, and round(m² / 2^k) = ⌊(p + 2^63) / 2^64⌋
+    // = high word + top bit of the low word (half up).
+    let product = u128::from(m * m) * u128::from(POWERS_OF_TWO[((2 * biased - 196) & 63) as usize]);
+    let square = if biased >= 130 {
+        product
+    } else {
+        (product >> 64) + u128::from((product as u64) >> 63)
+    };
+    (sum as i128, square as i128)
+}
+
+/// [`fixed_point`] outside its fast path: negative values, subnormals,
+/// |x| < 2^-29 (which round) and |x| ≥ 2^23.
+#[cold]
+#[inline(never)]
+fn fixed_point_general(bits: u32) -> (i128, i128) {
     let (biased, fraction) = ((bits >> 23) & 0xff, u64::from(bits & 0x7f_ffff));
     // Subnormals have no hidden bit and the exponent of the smallest normal.
     let (m, e) = if biased == 0 {
@@ -63,22 +113,22 @@ fn fixed_point(x: f32) -> (i128, i128) {
     } else {
         (fraction | 0x80_0000, biased as i32 - 150)
     };
-    let sign = if bits >> 31 == 1 { -1 } else { 1 };
+    let sum = shift_rounded(m, e + SUM_SHIFT) as i128;
     (
-        sign * shift_rounded(m, e + SUM_SHIFT),
-        shift_rounded(m * m, 2 * e + SQUARE_SHIFT),
+        if bits >> 31 == 1 { -sum } else { sum },
+        shift_rounded(m * m, 2 * e + SQUARE_SHIFT) as i128,
     )
 }
 
 /// round(m · 2^s) for m < 2^48, half up; the callers' ranges keep m · 2^s ≤ 2^88.
-fn shift_rounded(m: u64, s: i32) -> i128 {
+fn shift_rounded(m: u64, s: i32) -> u128 {
     match s {
-        0.. => i128::from(m) << s,
+        0.. => u128::from(m) << s,
         // m · 2^s < 2^48 · 2^-49 = 1/2: rounds to 0.
         ..-48 => 0,
         _ => {
             let k = -s;
-            ((m + (1 << (k - 1))) >> k) as i128
+            u128::from((m + (1 << (k - 1))) >> k)
         }
     }
 }
@@ -100,10 +150,12 @@ pub struct PixelStats {
 }
 
 impl PixelStats {
-    /// Adds a sample whose components all lie within ±[`MAX_SAMPLE`].
-    fn add(&mut self, rgb: Vec3) {
-        for (c, x) in rgb.to_array().into_iter().enumerate() {
-            let (x, square) = fixed_point(x);
+    /// Adds a sample given as its components' f32 bits (each component
+    /// within ±[`MAX_SAMPLE`]).
+    #[inline(always)]
+    fn add(&mut self, bits: [u32; 3]) {
+        for (c, bits) in bits.into_iter().enumerate() {
+            let (x, square) = fixed_point(bits);
             self.sum[c] = self.sum[c].wrapping_add(x);
             self.sum_sq[c] = self.sum_sq[c].wrapping_add(square);
         }
@@ -224,18 +276,17 @@ impl FilmTile {
     /// # Panics
     /// If `(x, y)` lies outside the tile.
     pub fn add_sample(&mut self, x: u32, y: u32, rgb: Vec3) -> bool {
-        assert!(
-            self.rect.contains(x, y),
-            "sample at ({x}, {y}) outside tile {:?}",
-            self.rect
-        );
-        // NaN fails the comparison too.
-        if !rgb.abs().cmple(Vec3::splat(MAX_SAMPLE)).all() {
+        if !self.rect.contains(x, y) {
+            outside_tile(x, y, self.rect);
+        }
+        let bits = rgb.to_array().map(f32::to_bits);
+        // With the sign cleared, NaN and ±∞ have larger bits than any finite value.
+        if bits.map(|b| b & 0x7fff_ffff).into_iter().max() > Some(MAX_SAMPLE_BITS) {
             self.rejected += 1;
             return false;
         }
         let (lx, ly) = ((x - self.rect.x0) as usize, (y - self.rect.y0) as usize);
-        self.pixels[ly * self.rect.width() as usize + lx].add(rgb);
+        self.pixels[ly * self.rect.width() as usize + lx].add(bits);
         true
     }
 
@@ -243,6 +294,14 @@ impl FilmTile {
     pub fn rejected_samples(&self) -> u64 {
         self.rejected
     }
+}
+
+/// The panic of [`FilmTile::add_sample`] for a point outside the tile (out
+/// of line: the hot path builds no message).
+#[cold]
+#[inline(never)]
+fn outside_tile(x: u32, y: u32, rect: TileRect) -> ! {
+    panic!("sample at ({x}, {y}) outside tile {rect:?}")
 }
 
 /// The raw state of a film: plain data for checkpoints and inspection.
@@ -553,6 +612,19 @@ mod tests {
         (fixed(x, SUM_SHIFT), fixed(x * x, SQUARE_SHIFT))
     }
 
+    /// Σx and Σx² of each channel of a one-pixel tile after one sample `rgb`.
+    fn sums_of(rgb: Vec3) -> [(i128, i128); 3] {
+        let mut tile = FilmTile::new(TileRect {
+            x0: 0,
+            y0: 0,
+            x1: 1,
+            y1: 1,
+        });
+        assert!(tile.add_sample(0, 0, rgb), "{rgb} rejected");
+        let p = tile.pixels[0];
+        [0, 1, 2].map(|c| (p.sum[c], p.sum_sq[c]))
+    }
+
     #[test]
     fn integer_fixed_point_equals_the_f64_definition() {
         let mut values = vec![
@@ -571,7 +643,15 @@ mod tests {
             0.1,
             -12345.678,
         ];
-        // Every exponent of the range, with pseudo-random mantissas and signs.
+        // The edges of exact Σx (2^-41), of the fast path (2^-29, 2^23), of
+        // its two cases of Σx² (2^3) and the limit, and the value below each.
+        for e in [-41, -29, 3, 23, 24] {
+            let x = 2f32.powi(e);
+            values.extend([x, x.next_down(), -x, -x.next_down()]);
+        }
+        // Every exponent of the range: pseudo-random mantissas and signs, and
+        // ± the mantissas 2^23 + 2^j and 2^24 − 2^j, whose Σx terms are exact
+        // halves (rounded away from zero) where x = m · 2^e has e = −65 − j.
         let mut state = 0x2545_f491_4f6c_dd1du64;
         for biased in 0..=151u32 {
             for _ in 0..64 {
@@ -583,14 +663,32 @@ mod tests {
                     sign | biased << 23 | (state as u32 & 0x7f_ffff),
                 ));
             }
+            for j in 0..23 {
+                for mantissa in [1 << j, 0x7f_ffff ^ ((1 << j) - 1)] {
+                    let x = f32::from_bits(biased << 23 | mantissa);
+                    values.extend([x, -x]);
+                }
+            }
         }
-        for x in values.into_iter().filter(|x| x.abs() <= MAX_SAMPLE) {
-            assert_eq!(
-                fixed_point(x),
-                reference(x),
-                "x = {x:e} ({:#010x})",
-                x.to_bits()
+        let values: Vec<f32> = values
+            .into_iter()
+            .filter(|x| x.abs() <= MAX_SAMPLE)
+            .collect();
+        // Each value in every channel, beside other values.
+        for (i, &x) in values.iter().enumerate() {
+            let (y, z) = (
+                values[(i + 1) % values.len()],
+                values[(i + 7) % values.len()],
             );
+            let sums = sums_of(Vec3::new(x, y, z));
+            for (c, v) in [x, y, z].into_iter().enumerate() {
+                assert_eq!(
+                    sums[c],
+                    reference(v),
+                    "channel {c}: x = {v:e} ({:#010x})",
+                    v.to_bits()
+                );
+            }
         }
     }
 }
