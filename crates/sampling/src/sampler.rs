@@ -145,7 +145,13 @@ impl Sampler {
         PixelSample {
             mode,
             stream: SampleStream::new(seed, pixel, index),
-            pixel_key: mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT)),
+            // Only the permutations and Sobol seeds use the key: skip its hashes.
+            pixel_key: match mode {
+                Mode::Independent => 0,
+                Mode::Stratified { .. } | Mode::Sobol => {
+                    mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT))
+                }
+            },
             index,
             pair_second: None,
         }
@@ -174,7 +180,8 @@ pub struct PixelSample {
     mode: Mode,
     /// The independent numbers (the jitter inside strata, and the fallback).
     stream: SampleStream,
-    /// `hash(seed, pixel)`: keys the permutations and Sobol seeds.
+    /// `hash(seed, pixel)`: keys the permutations and Sobol seeds (0, unused,
+    /// for independent numbers).
     pixel_key: u64,
     index: u32,
     /// Sobol: the second value of the pair whose first value a 1D request
@@ -199,26 +206,36 @@ impl PixelSample {
     /// The next uniform number in `[0, 1)` (one dimension).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let d = self.stream.dimension();
+        // Independent numbers inline; the other kinds out of line.
         match self.mode {
             Mode::Independent => self.stream.next_f32(),
-            Mode::Stratified { spp, .. } => {
-                let jitter = self.stream.next_f32();
-                let stratum = permute(self.index, spp, self.key(d, SALT_1D));
-                ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
-            }
-            Mode::Sobol => {
-                // No independent number needed: skip its hash.
-                self.stream.set_dimension(d.wrapping_add(1));
-                match self.pair_second.take() {
-                    Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
-                    _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
-                    _ => {
-                        let [x, y] = self.sobol_pair(d);
-                        self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
-                        x
-                    }
-                }
+            Mode::Stratified { spp, .. } => self.stratified_1d(spp),
+            Mode::Sobol => self.sobol_1d(),
+        }
+    }
+
+    /// [`Self::next_1d`] in stratum `π_d(index)` of `spp`.
+    #[inline(never)]
+    fn stratified_1d(&mut self, spp: u32) -> f32 {
+        let d = self.stream.dimension();
+        let jitter = self.stream.next_f32();
+        let stratum = permute(self.index, spp, self.key(d, SALT_1D));
+        ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
+    }
+
+    /// [`Self::next_1d`] of the Sobol pair holding the dimension.
+    #[inline(never)]
+    fn sobol_1d(&mut self) -> f32 {
+        let d = self.stream.dimension();
+        // No independent number needed: skip its hash.
+        self.stream.set_dimension(d.wrapping_add(1));
+        match self.pair_second.take() {
+            Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
+            _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
+            _ => {
+                let [x, y] = self.sobol_pair(d);
+                self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
+                x
             }
         }
     }
@@ -233,25 +250,31 @@ impl PixelSample {
         self.stream.set_dimension(d);
         match self.mode {
             Mode::Independent => self.stream.next_2d(),
-            Mode::Stratified {
-                spp,
-                grid: (columns, rows),
-            } => {
-                let jitter = self.stream.next_2d();
-                let cell = permute(self.index, spp, self.key(d, SALT_2D));
-                if cell >= columns * rows {
-                    return jitter;
-                }
-                let (x, y) = (cell % columns, cell / columns);
-                let u = (x as f32 + jitter.x) / columns as f32;
-                let v = (y as f32 + jitter.y) / rows as f32;
-                Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
-            }
-            Mode::Sobol => {
-                self.stream.set_dimension(d.wrapping_add(2));
-                Vec2::from(self.sobol_pair(d))
-            }
+            Mode::Stratified { spp, grid } => self.stratified_2d(d, spp, grid),
+            Mode::Sobol => self.sobol_2d(d),
         }
+    }
+
+    /// [`Self::next_2d`]: the Sobol pair at the even dimension `d`.
+    #[inline(never)]
+    fn sobol_2d(&mut self, d: u32) -> Vec2 {
+        self.stream.set_dimension(d.wrapping_add(2));
+        Vec2::from(self.sobol_pair(d))
+    }
+
+    /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
+    /// the `columns × rows` grid, or independent past the grid's cells.
+    #[inline(never)]
+    fn stratified_2d(&mut self, d: u32, spp: u32, (columns, rows): (u32, u32)) -> Vec2 {
+        let jitter = self.stream.next_2d();
+        let cell = permute(self.index, spp, self.key(d, SALT_2D));
+        if cell >= columns * rows {
+            return jitter;
+        }
+        let (x, y) = (cell % columns, cell / columns);
+        let u = (x as f32 + jitter.x) / columns as f32;
+        let v = (y as f32 + jitter.y) / rows as f32;
+        Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
     }
 
     /// Sobol dimensions 0–1 under the key of the pair starting at the even
