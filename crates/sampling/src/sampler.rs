@@ -231,7 +231,7 @@ impl PixelSample {
         self.stream.set_dimension(d.wrapping_add(1));
         match self.pair_second.take() {
             Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
-            _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
+            _ if d & 1 == 1 => self.sobol_pair(d)[1],
             _ => {
                 let [x, y] = self.sobol_pair(d);
                 self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
@@ -277,13 +277,10 @@ impl PixelSample {
         Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
     }
 
-    /// Sobol dimensions 0–1 under the key of the pair starting at the even
-    /// dimension `d` (the 4D call is SIMD: one pass for both, equal to two
-    /// `sample` calls).
+    /// Sobol dimensions 0–1 under the key of the pair holding dimension `d`.
     #[inline]
     fn sobol_pair(&self, d: u32) -> [f32; 2] {
-        let [x, y, _, _] = sobol_burley::sample_4d(self.index, 0, self.key(d >> 1, 0));
-        [x, y]
+        sobol_pair(self.index, self.key(d >> 1, 0))
     }
 
     /// A 32-bit key of this pixel, `dimension` and `salt`.
@@ -292,6 +289,37 @@ impl PixelSample {
         let k = self.pixel_key ^ salt ^ (dimension as u64 + 1).wrapping_mul(GOLDEN_GAMMA);
         (mix64(k) >> 32) as u32
     }
+}
+
+/// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
+/// index-shuffled under `seed`: exactly `sobol_burley::sample_4d(index, 0,
+/// seed)[..2]`, in a quarter of its work. sobol_burley computes in
+/// bit-reversed space; there dimension 0 (the van der Corput sequence) is the
+/// shuffled index's top 16 bits reversed into the low 16, and dimension 1,
+/// the Pascal matrix mod 2, maps those to bits q = the parity of the set bits
+/// p with q ⊆ p (Lucas: C(p, q) is odd iff q ⊆ p), the superset-sum
+/// transform: four shift-xor steps instead of a loop over direction vectors.
+/// The scrambles are sobol_burley's own functions with `sample_4d`'s seeds.
+#[inline]
+fn sobol_pair(index: u32, seed: u32) -> [f32; 2] {
+    use sobol_burley::parts::{hash, owen_scramble_rev, u32_to_f32_norm};
+    debug_assert!(index < SOBOL_SAMPLES);
+    let shuffled = owen_scramble_rev(index.reverse_bits(), hash(seed ^ 0x79c6_8e4a));
+    let x = shuffled.reverse_bits() & 0xffff;
+    let mut y = x;
+    y ^= (y >> 1) & 0x5555;
+    y ^= (y >> 2) & 0x3333;
+    y ^= (y >> 4) & 0x0f0f;
+    y ^= (y >> 8) & 0x00ff;
+    let scramble = seed.wrapping_mul(0x9c8f_2d3b);
+    let x = owen_scramble_rev(x, hash(scramble ^ 0x912f_69ba));
+    let y = owen_scramble_rev(y, hash(scramble ^ 0x174f_18ab));
+    // Both reversed back by one 64-bit reversal: (y, x) → (rev x, rev y).
+    let reversed = (u64::from(y) << 32 | u64::from(x)).reverse_bits();
+    [
+        u32_to_f32_norm((reversed >> 32) as u32),
+        u32_to_f32_norm(reversed as u32),
+    ]
 }
 
 /// A pseudo-random permutation of `0..n` chosen by `seed`, applied to `i < n`
@@ -376,6 +404,16 @@ mod tests {
             let mut direct = fresh();
             direct.set_dimension(9);
             assert_eq!(jump.next_1d(), direct.next_1d());
+        }
+    }
+
+    #[test]
+    fn sobol_pair_equals_sobol_burley() {
+        for seed in [0, 1, 0x79c6_8e4a, 0xdead_beef, u32::MAX] {
+            for index in 0..SOBOL_SAMPLES {
+                let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
+                assert_eq!(sobol_pair(index, seed), [x, y], "index {index} seed {seed}");
+            }
         }
     }
 
