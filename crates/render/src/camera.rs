@@ -27,9 +27,11 @@ pub struct CameraRay {
 pub struct Camera {
     to_world: Mat4,
     origin: Vec3,
-    /// tan of half the field of view along x and y.
-    tan_half: Vec2,
-    inv_resolution: Vec2,
+    /// (2/W, 2/H): film point → [0, 2]² (the doubling is exact, so this
+    /// equals scaling by 1/W, 1/H and then by 2).
+    film_to_ndc: Vec2,
+    /// −tan of half the field of view along x and y (negating is exact).
+    minus_tan_half: Vec2,
     near_clip: f32,
     far_clip: f32,
 }
@@ -42,8 +44,8 @@ impl Camera {
         Self {
             to_world: description.to_world,
             origin: description.to_world.transform_point3(Vec3::ZERO),
-            tan_half,
-            inv_resolution: Vec2::new(1.0 / w, 1.0 / h),
+            film_to_ndc: Vec2::new(1.0 / w, 1.0 / h) * 2.0,
+            minus_tan_half: -tan_half,
             near_clip: description.near_clip,
             far_clip: description.far_clip,
         }
@@ -57,8 +59,8 @@ impl Camera {
     /// The ray through film point `film` (pixels, y down from the top).
     #[inline]
     pub fn generate_ray(&self, film: Vec2) -> CameraRay {
-        let ndc = film * self.inv_resolution * 2.0 - Vec2::ONE;
-        let local = Vec3::new(-ndc.x * self.tan_half.x, -ndc.y * self.tan_half.y, 1.0).normalize();
+        let ndc = film * self.film_to_ndc - Vec2::ONE;
+        let local = (ndc * self.minus_tan_half).extend(1.0).normalize();
         let direction = self.to_world.transform_vector3(local).normalize();
         // Distances along the ray to the planes z = near and z = far in camera space.
         let near_t = self.near_clip / local.z;
@@ -145,6 +147,40 @@ mod tests {
         let centre = camera.generate_ray(Vec2::new(128.0, 128.0));
         assert!((centre.origin - Vec3::new(0.0, 0.0, 3.9 - 0.001)).length() < 1e-6);
         assert!((centre.t_max - (100.0 - 0.001)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn rays_equal_the_plain_formula_bit_for_bit() {
+        // The formula with nothing precomputed but 1/W, 1/H and tan(fov/2).
+        let description = CameraDescription {
+            to_world: Mat4::from_rotation_translation(
+                glam::Quat::from_axis_angle(Vec3::new(1.0, 2.0, 3.0).normalize(), 0.7),
+                Vec3::new(1.0, -2.0, 3.0),
+            ),
+            fov_degrees: 45.0,
+            fov_axis: FovAxis::X,
+            near_clip: 0.01,
+            far_clip: 1000.0,
+        };
+        let (w, h) = (64.0, 48.0);
+        let camera = Camera::new(&description, 64, 48);
+        let tan_half = tan_half_fov(45.0, FovAxis::X, w, h);
+        let mut state = 1u32;
+        for _ in 0..10_000 {
+            state = state.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+            let film = Vec2::new(
+                (state >> 16) as f32 / 1024.0,
+                (state & 0xffff) as f32 / 1365.0,
+            );
+            let ndc = film * Vec2::new(1.0 / w, 1.0 / h) * 2.0 - Vec2::ONE;
+            let local = Vec3::new(-ndc.x * tan_half.x, -ndc.y * tan_half.y, 1.0).normalize();
+            let direction = description.to_world.transform_vector3(local).normalize();
+            let (near_t, far_t) = (0.01 / local.z, 1000.0 / local.z);
+            let ray = camera.generate_ray(film);
+            assert_eq!(ray.direction, direction, "{film}");
+            assert_eq!(ray.origin, camera.position() + direction * near_t, "{film}");
+            assert_eq!(ray.t_max, far_t - near_t, "{film}");
+        }
     }
 
     #[test]
