@@ -328,12 +328,7 @@ fn sobol_pair(index: u32, seed: u32) -> [f32; 2] {
 pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
     debug_assert!(i < n);
     let p = seed;
-    let mut w = n - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
+    let w = enclosing_mask(n);
     loop {
         i ^= p;
         i = i.wrapping_mul(0xe170_893d);
@@ -358,6 +353,15 @@ pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
         }
     }
     ((i as u64 + p as u64) % n as u64) as u32
+}
+
+/// 2^k − 1 for the smallest power of two 2^k ≥ `n` (0 for n ≤ 1): the bits
+/// of n − 1 smeared down, by one leading-zero count.
+fn enclosing_mask(n: u32) -> u32 {
+    match n {
+        0 | 1 => 0,
+        _ => u32::MAX >> (n - 1).leading_zeros(),
+    }
 }
 
 #[cfg(test)]
@@ -426,6 +430,21 @@ mod tests {
         assert_eq!(grid(12), (4, 3));
         assert_eq!(grid(7), (2, 2));
         assert_eq!(grid(22), (4, 4));
+    }
+
+    #[test]
+    fn enclosing_masks_smear_the_bits_of_n_minus_1() {
+        let smeared = |n: u32| {
+            let mut w = n.saturating_sub(1);
+            for shift in [1, 2, 4, 8, 16] {
+                w |= w >> shift;
+            }
+            w
+        };
+        let ns = (0..=4096).chain((12..32).flat_map(|k| [(1 << k) - 1, 1 << k, (1 << k) + 1]));
+        for n in ns.chain([u32::MAX - 1, u32::MAX]) {
+            assert_eq!(enclosing_mask(n), smeared(n), "n = {n}");
+        }
     }
 
     #[test]
