@@ -139,7 +139,9 @@ impl Sampler {
                 spp: self.spp,
                 grid: self.grid,
             },
-            SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol,
+            SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol {
+                reversed_index: index.reverse_bits(),
+            },
             _ => Mode::Independent,
         };
         PixelSample {
@@ -148,7 +150,7 @@ impl Sampler {
             // Only the permutations and Sobol seeds use the key: skip its hashes.
             pixel_key: match mode {
                 Mode::Independent => 0,
-                Mode::Stratified { .. } | Mode::Sobol => {
+                Mode::Stratified { .. } | Mode::Sobol { .. } => {
                     mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT))
                 }
             },
@@ -170,8 +172,15 @@ fn grid(n: u32) -> (u32, u32) {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
     Independent,
-    Stratified { spp: u32, grid: (u32, u32) },
-    Sobol,
+    Stratified {
+        spp: u32,
+        grid: (u32, u32),
+    },
+    /// The sample index with its bits reversed (once per sample: every pair
+    /// starts from it).
+    Sobol {
+        reversed_index: u32,
+    },
 }
 
 /// The numbers of one pixel sample: the type every integrator draws from.
@@ -210,7 +219,7 @@ impl PixelSample {
         match self.mode {
             Mode::Independent => self.stream.next_f32(),
             Mode::Stratified { spp, .. } => self.stratified_1d(spp),
-            Mode::Sobol => self.sobol_1d(),
+            Mode::Sobol { reversed_index } => self.sobol_1d(reversed_index),
         }
     }
 
@@ -225,15 +234,15 @@ impl PixelSample {
 
     /// [`Self::next_1d`] of the Sobol pair holding the dimension.
     #[inline(never)]
-    fn sobol_1d(&mut self) -> f32 {
+    fn sobol_1d(&mut self, reversed_index: u32) -> f32 {
         let d = self.stream.dimension();
         // No independent number needed: skip its hash.
         self.stream.set_dimension(d.wrapping_add(1));
         match self.pair_second.take() {
             Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
-            _ if d & 1 == 1 => self.sobol_pair(d)[1],
+            _ if d & 1 == 1 => self.sobol_pair(reversed_index, d)[1],
             _ => {
-                let [x, y] = self.sobol_pair(d);
+                let [x, y] = self.sobol_pair(reversed_index, d);
                 self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
                 x
             }
@@ -251,15 +260,15 @@ impl PixelSample {
         match self.mode {
             Mode::Independent => self.stream.next_2d(),
             Mode::Stratified { spp, grid } => self.stratified_2d(d, spp, grid),
-            Mode::Sobol => self.sobol_2d(d),
+            Mode::Sobol { reversed_index } => self.sobol_2d(reversed_index, d),
         }
     }
 
     /// [`Self::next_2d`]: the Sobol pair at the even dimension `d`.
     #[inline(never)]
-    fn sobol_2d(&mut self, d: u32) -> Vec2 {
+    fn sobol_2d(&mut self, reversed_index: u32, d: u32) -> Vec2 {
         self.stream.set_dimension(d.wrapping_add(2));
-        Vec2::from(self.sobol_pair(d))
+        Vec2::from(self.sobol_pair(reversed_index, d))
     }
 
     /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
@@ -279,8 +288,8 @@ impl PixelSample {
 
     /// Sobol dimensions 0–1 under the key of the pair holding dimension `d`.
     #[inline]
-    fn sobol_pair(&self, d: u32) -> [f32; 2] {
-        sobol_pair(self.index, self.key(d >> 1, 0))
+    fn sobol_pair(&self, reversed_index: u32, d: u32) -> [f32; 2] {
+        sobol_pair(reversed_index, self.key(d >> 1, 0))
     }
 
     /// A 32-bit key of this pixel, `dimension` and `salt`.
@@ -292,8 +301,9 @@ impl PixelSample {
 }
 
 /// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
-/// index-shuffled under `seed`: exactly `sobol_burley::sample_4d(index, 0,
-/// seed)[..2]`, in a quarter of its work. sobol_burley computes in
+/// index-shuffled under `seed`, given `reversed_index` = `index` with its
+/// bits reversed: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
+/// a quarter of its work. sobol_burley computes in
 /// bit-reversed space; there dimension 0 (the van der Corput sequence) is the
 /// shuffled index's top 16 bits reversed into the low 16, and dimension 1,
 /// the Pascal matrix mod 2, maps those to bits q = the parity of the set bits
@@ -301,10 +311,10 @@ impl PixelSample {
 /// transform: four shift-xor steps instead of a loop over direction vectors.
 /// The scrambles are sobol_burley's own functions with `sample_4d`'s seeds.
 #[inline]
-fn sobol_pair(index: u32, seed: u32) -> [f32; 2] {
+fn sobol_pair(reversed_index: u32, seed: u32) -> [f32; 2] {
     use sobol_burley::parts::{hash, owen_scramble_rev, u32_to_f32_norm};
-    debug_assert!(index < SOBOL_SAMPLES);
-    let shuffled = owen_scramble_rev(index.reverse_bits(), hash(seed ^ 0x79c6_8e4a));
+    debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
+    let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
     let x = shuffled.reverse_bits() & 0xffff;
     let mut y = x;
     y ^= (y >> 1) & 0x5555;
@@ -416,7 +426,11 @@ mod tests {
         for seed in [0, 1, 0x79c6_8e4a, 0xdead_beef, u32::MAX] {
             for index in 0..SOBOL_SAMPLES {
                 let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
-                assert_eq!(sobol_pair(index, seed), [x, y], "index {index} seed {seed}");
+                assert_eq!(
+                    sobol_pair(index.reverse_bits(), seed),
+                    [x, y],
+                    "index {index} seed {seed}"
+                );
             }
         }
     }
