@@ -281,12 +281,19 @@ impl FilmTile {
         }
         let bits = rgb.to_array().map(f32::to_bits);
         // With the sign cleared, NaN and ±∞ have larger bits than any finite value.
-        if bits.map(|b| b & 0x7fff_ffff).into_iter().max() > Some(MAX_SAMPLE_BITS) {
+        let largest = bits.map(|b| b & 0x7fff_ffff).into_iter().max().unwrap_or(0);
+        if largest > MAX_SAMPLE_BITS {
             self.rejected += 1;
             return false;
         }
         let (lx, ly) = ((x - self.rect.x0) as usize, (y - self.rect.y0) as usize);
-        self.pixels[ly * self.rect.width() as usize + lx].add(bits);
+        let pixel = &mut self.pixels[ly * self.rect.width() as usize + lx];
+        if largest == 0 {
+            // A black sample (often a shadowed one) adds only to the count.
+            pixel.count = pixel.count.wrapping_add(1);
+        } else {
+            pixel.add(bits);
+        }
         true
     }
 
@@ -623,6 +630,26 @@ mod tests {
         assert!(tile.add_sample(0, 0, rgb), "{rgb} rejected");
         let p = tile.pixels[0];
         [0, 1, 2].map(|c| (p.sum[c], p.sum_sq[c]))
+    }
+
+    #[test]
+    fn black_samples_count_and_add_nothing() {
+        let mut tile = FilmTile::new(TileRect {
+            x0: 0,
+            y0: 0,
+            x1: 1,
+            y1: 1,
+        });
+        for rgb in [Vec3::ZERO, -Vec3::ZERO, Vec3::new(0.0, -0.0, 0.0)] {
+            assert!(tile.add_sample(0, 0, rgb));
+        }
+        assert_eq!(
+            tile.pixels[0],
+            PixelStats {
+                count: 3,
+                ..PixelStats::default()
+            }
+        );
     }
 
     #[test]
