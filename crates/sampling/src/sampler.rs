@@ -139,13 +139,21 @@ impl Sampler {
                 spp: self.spp,
                 grid: self.grid,
             },
-            SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol,
+            SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol {
+                reversed_index: index.reverse_bits(),
+            },
             _ => Mode::Independent,
         };
         PixelSample {
             mode,
             stream: SampleStream::new(seed, pixel, index),
-            pixel_key: mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT)),
+            // Only the permutations and Sobol seeds use the key: skip its hashes.
+            pixel_key: match mode {
+                Mode::Independent => 0,
+                Mode::Stratified { .. } | Mode::Sobol { .. } => {
+                    mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT))
+                }
+            },
             index,
             pair_second: None,
         }
@@ -164,8 +172,15 @@ fn grid(n: u32) -> (u32, u32) {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
     Independent,
-    Stratified { spp: u32, grid: (u32, u32) },
-    Sobol,
+    Stratified {
+        spp: u32,
+        grid: (u32, u32),
+    },
+    /// The sample index with its bits reversed (once per sample: every pair
+    /// starts from it).
+    Sobol {
+        reversed_index: u32,
+    },
 }
 
 /// The numbers of one pixel sample: the type every integrator draws from.
@@ -174,7 +189,8 @@ pub struct PixelSample {
     mode: Mode,
     /// The independent numbers (the jitter inside strata, and the fallback).
     stream: SampleStream,
-    /// `hash(seed, pixel)`: keys the permutations and Sobol seeds.
+    /// `hash(seed, pixel)`: keys the permutations and Sobol seeds (0, unused,
+    /// for independent numbers).
     pixel_key: u64,
     index: u32,
     /// Sobol: the second value of the pair whose first value a 1D request
@@ -199,26 +215,36 @@ impl PixelSample {
     /// The next uniform number in `[0, 1)` (one dimension).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let d = self.stream.dimension();
+        // Independent numbers inline; the other kinds out of line.
         match self.mode {
             Mode::Independent => self.stream.next_f32(),
-            Mode::Stratified { spp, .. } => {
-                let jitter = self.stream.next_f32();
-                let stratum = permute(self.index, spp, self.key(d, SALT_1D));
-                ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
-            }
-            Mode::Sobol => {
-                // No independent number needed: skip its hash.
-                self.stream.set_dimension(d.wrapping_add(1));
-                match self.pair_second.take() {
-                    Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
-                    _ if d & 1 == 1 => sobol_burley::sample(self.index, 1, self.key(d >> 1, 0)),
-                    _ => {
-                        let [x, y] = self.sobol_pair(d);
-                        self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
-                        x
-                    }
-                }
+            Mode::Stratified { spp, .. } => self.stratified_1d(spp),
+            Mode::Sobol { reversed_index } => self.sobol_1d(reversed_index),
+        }
+    }
+
+    /// [`Self::next_1d`] in stratum `π_d(index)` of `spp`.
+    #[inline(never)]
+    fn stratified_1d(&mut self, spp: u32) -> f32 {
+        let d = self.stream.dimension();
+        let jitter = self.stream.next_f32();
+        let stratum = permute(self.index, spp, self.key(d, SALT_1D));
+        ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
+    }
+
+    /// [`Self::next_1d`] of the Sobol pair holding the dimension.
+    #[inline(never)]
+    fn sobol_1d(&mut self, reversed_index: u32) -> f32 {
+        let d = self.stream.dimension();
+        // No independent number needed: skip its hash.
+        self.stream.set_dimension(d.wrapping_add(1));
+        match self.pair_second.take() {
+            Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
+            _ if d & 1 == 1 => self.sobol_pair(reversed_index, d)[1],
+            _ => {
+                let [x, y] = self.sobol_pair(reversed_index, d);
+                self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
+                x
             }
         }
     }
@@ -233,34 +259,37 @@ impl PixelSample {
         self.stream.set_dimension(d);
         match self.mode {
             Mode::Independent => self.stream.next_2d(),
-            Mode::Stratified {
-                spp,
-                grid: (columns, rows),
-            } => {
-                let jitter = self.stream.next_2d();
-                let cell = permute(self.index, spp, self.key(d, SALT_2D));
-                if cell >= columns * rows {
-                    return jitter;
-                }
-                let (x, y) = (cell % columns, cell / columns);
-                let u = (x as f32 + jitter.x) / columns as f32;
-                let v = (y as f32 + jitter.y) / rows as f32;
-                Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
-            }
-            Mode::Sobol => {
-                self.stream.set_dimension(d.wrapping_add(2));
-                Vec2::from(self.sobol_pair(d))
-            }
+            Mode::Stratified { spp, grid } => self.stratified_2d(d, spp, grid),
+            Mode::Sobol { reversed_index } => self.sobol_2d(reversed_index, d),
         }
     }
 
-    /// Sobol dimensions 0–1 under the key of the pair starting at the even
-    /// dimension `d` (the 4D call is SIMD: one pass for both, equal to two
-    /// `sample` calls).
+    /// [`Self::next_2d`]: the Sobol pair at the even dimension `d`.
+    #[inline(never)]
+    fn sobol_2d(&mut self, reversed_index: u32, d: u32) -> Vec2 {
+        self.stream.set_dimension(d.wrapping_add(2));
+        Vec2::from(self.sobol_pair(reversed_index, d))
+    }
+
+    /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
+    /// the `columns × rows` grid, or independent past the grid's cells.
+    #[inline(never)]
+    fn stratified_2d(&mut self, d: u32, spp: u32, (columns, rows): (u32, u32)) -> Vec2 {
+        let jitter = self.stream.next_2d();
+        let cell = permute(self.index, spp, self.key(d, SALT_2D));
+        if cell >= columns * rows {
+            return jitter;
+        }
+        let (x, y) = (cell % columns, cell / columns);
+        let u = (x as f32 + jitter.x) / columns as f32;
+        let v = (y as f32 + jitter.y) / rows as f32;
+        Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
+    }
+
+    /// Sobol dimensions 0–1 under the key of the pair holding dimension `d`.
     #[inline]
-    fn sobol_pair(&self, d: u32) -> [f32; 2] {
-        let [x, y, _, _] = sobol_burley::sample_4d(self.index, 0, self.key(d >> 1, 0));
-        [x, y]
+    fn sobol_pair(&self, reversed_index: u32, d: u32) -> [f32; 2] {
+        sobol_pair(reversed_index, self.key(d >> 1, 0))
     }
 
     /// A 32-bit key of this pixel, `dimension` and `salt`.
@@ -271,18 +300,45 @@ impl PixelSample {
     }
 }
 
+/// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
+/// index-shuffled under `seed`, given `reversed_index` = `index` with its
+/// bits reversed: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
+/// a quarter of its work. sobol_burley computes in
+/// bit-reversed space; there dimension 0 (the van der Corput sequence) is the
+/// shuffled index's top 16 bits reversed into the low 16, and dimension 1,
+/// the Pascal matrix mod 2, maps those to bits q = the parity of the set bits
+/// p with q ⊆ p (Lucas: C(p, q) is odd iff q ⊆ p), the superset-sum
+/// transform: four shift-xor steps instead of a loop over direction vectors.
+/// The scrambles are sobol_burley's own functions with `sample_4d`'s seeds.
+#[inline]
+fn sobol_pair(reversed_index: u32, seed: u32) -> [f32; 2] {
+    use sobol_burley::parts::{hash, owen_scramble_rev, u32_to_f32_norm};
+    debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
+    let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
+    let x = shuffled.reverse_bits() & 0xffff;
+    let mut y = x;
+    y ^= (y >> 1) & 0x5555;
+    y ^= (y >> 2) & 0x3333;
+    y ^= (y >> 4) & 0x0f0f;
+    y ^= (y >> 8) & 0x00ff;
+    let scramble = seed.wrapping_mul(0x9c8f_2d3b);
+    let x = owen_scramble_rev(x, hash(scramble ^ 0x912f_69ba));
+    let y = owen_scramble_rev(y, hash(scramble ^ 0x174f_18ab));
+    // Both reversed back by one 64-bit reversal: (y, x) → (rev x, rev y).
+    let reversed = (u64::from(y) << 32 | u64::from(x)).reverse_bits();
+    [
+        u32_to_f32_norm((reversed >> 32) as u32),
+        u32_to_f32_norm(reversed as u32),
+    ]
+}
+
 /// A pseudo-random permutation of `0..n` chosen by `seed`, applied to `i < n`
 /// (Kensler 2013, listing 3: a hash that is a bijection on the enclosing power
 /// of two, cycle-walked back into `0..n`).
 pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
     debug_assert!(i < n);
     let p = seed;
-    let mut w = n - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
+    let w = enclosing_mask(n);
     loop {
         i ^= p;
         i = i.wrapping_mul(0xe170_893d);
@@ -307,6 +363,15 @@ pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
         }
     }
     ((i as u64 + p as u64) % n as u64) as u32
+}
+
+/// 2^k − 1 for the smallest power of two 2^k ≥ `n` (0 for n ≤ 1): the bits
+/// of n − 1 smeared down, by one leading-zero count.
+fn enclosing_mask(n: u32) -> u32 {
+    match n {
+        0 | 1 => 0,
+        _ => u32::MAX >> (n - 1).leading_zeros(),
+    }
 }
 
 #[cfg(test)]
@@ -357,6 +422,20 @@ mod tests {
     }
 
     #[test]
+    fn sobol_pair_equals_sobol_burley() {
+        for seed in [0, 1, 0x79c6_8e4a, 0xdead_beef, u32::MAX] {
+            for index in 0..SOBOL_SAMPLES {
+                let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
+                assert_eq!(
+                    sobol_pair(index.reverse_bits(), seed),
+                    [x, y],
+                    "index {index} seed {seed}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn grids() {
         assert_eq!(grid(1), (1, 1));
         assert_eq!(grid(2), (2, 1));
@@ -365,6 +444,21 @@ mod tests {
         assert_eq!(grid(12), (4, 3));
         assert_eq!(grid(7), (2, 2));
         assert_eq!(grid(22), (4, 4));
+    }
+
+    #[test]
+    fn enclosing_masks_smear_the_bits_of_n_minus_1() {
+        let smeared = |n: u32| {
+            let mut w = n.saturating_sub(1);
+            for shift in [1, 2, 4, 8, 16] {
+                w |= w >> shift;
+            }
+            w
+        };
+        let ns = (0..=4096).chain((12..32).flat_map(|k| [(1 << k) - 1, 1 << k, (1 << k) + 1]));
+        for n in ns.chain([u32::MAX - 1, u32::MAX]) {
+            assert_eq!(enclosing_mask(n), smeared(n), "n = {n}");
+        }
     }
 
     #[test]
