@@ -13,7 +13,7 @@ use std::time::Duration;
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Quat, Vec3};
 use rayon::prelude::*;
-use render::accel::{Accel, AccelKind};
+use render::accel::{Accel, AccelKind, Coherence};
 use render::geometry::{Primitive, Ray};
 use sampling::SampleStream;
 
@@ -168,7 +168,7 @@ fn bench_accel(c: &mut Criterion) {
         let rays = incoherent_rays(&accel);
         let mut hits = vec![None; rays.len()];
         let mut occluded = vec![false; rays.len()];
-        accel.closest_hits(&rays, &mut hits);
+        accel.closest_hits(&rays, &mut hits, Coherence::Incoherent);
         let hit_fraction = hits.iter().filter(|h| h.is_some()).count() as f64 / rays.len() as f64;
         eprintln!(
             "{name}: {} primitives, {:.1} % of the rays hit",
@@ -189,7 +189,7 @@ fn bench_accel(c: &mut Criterion) {
                         pool.install(|| {
                             rays.par_chunks(CHUNK)
                                 .zip(hits.par_chunks_mut(CHUNK))
-                                .for_each(|(r, h)| accel.closest_hits(r, h))
+                                .for_each(|(r, h)| accel.closest_hits(r, h, Coherence::Incoherent))
                         });
                         black_box(&hits);
                     })
@@ -202,7 +202,9 @@ fn bench_accel(c: &mut Criterion) {
                         pool.install(|| {
                             rays.par_chunks(CHUNK)
                                 .zip(occluded.par_chunks_mut(CHUNK))
-                                .for_each(|(r, o)| accel.occluded_batch(r, o))
+                                .for_each(|(r, o)| {
+                                    accel.occluded_batch(r, o, Coherence::Incoherent)
+                                })
                         });
                         black_box(&occluded);
                     })

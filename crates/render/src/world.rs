@@ -6,6 +6,7 @@ use glam::Vec3;
 use sampling::distribution::DiscreteDistribution;
 use sampling::pdf::{Discrete, Pdf};
 
+pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
 use crate::camera::Camera;
 use crate::geometry::{self, Primitive, Ray};
@@ -69,17 +70,6 @@ struct PrimitiveInfo {
     flipped: bool,
     /// Index of the first of three vertex normals in `vertex_normals`, if any.
     normals: Option<u32>,
-}
-
-/// How alike the rays of a batch are, which decides how a batch is traced:
-/// packets pay for coherent rays (a tile's camera rays, their shadow rays to a
-/// light) and cost for incoherent ones (bounce rays), which go one by one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Coherence {
-    /// Nearby origins, similar directions.
-    Coherent,
-    /// Anything else.
-    Incoherent,
 }
 
 /// A ray–surface intersection, everything shading needs.
@@ -318,9 +308,8 @@ impl World {
     }
 
     /// [`World::intersect`] of each ray of `rays` into the same place of
-    /// `hits`: a coherent batch (a tile's camera rays) is traced together
-    /// ([`Accel::closest_hits`]: Embree's packets), an incoherent one ray by
-    /// ray.
+    /// `hits`, traced as one batch ([`Accel::closest_hits`]: Embree's packets
+    /// for a coherent batch).
     ///
     /// # Panics
     /// If the slices differ in length.
@@ -331,21 +320,12 @@ impl World {
         coherence: Coherence,
     ) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
-        if coherence == Coherence::Incoherent {
-            for (ray, hit) in rays.iter().zip(hits) {
-                *hit = self
-                    .accel
-                    .closest_hit(ray)
-                    .map(|h| self.surface_hit(ray, &h));
-            }
-            return;
-        }
         // Primitive hits of a chunk of rays, on the stack.
         const CHUNK: usize = 64;
         let mut found = [None; CHUNK];
         for (rays, hits) in rays.chunks(CHUNK).zip(hits.chunks_mut(CHUNK)) {
             let found = &mut found[..rays.len()];
-            self.accel.closest_hits(rays, found);
+            self.accel.closest_hits(rays, found, coherence);
             for ((ray, hit), found) in rays.iter().zip(hits).zip(found.iter()) {
                 *hit = found.as_ref().map(|h| self.surface_hit(ray, h));
             }
@@ -447,21 +427,14 @@ impl World {
     }
 
     /// Whether each ray of `rays` (shadow rays: [`World::shadow_ray`]) is
-    /// blocked, into the same place of `occluded`; a coherent batch is traced
-    /// together ([`Accel::occluded_batch`]), an incoherent one ray by ray.
+    /// blocked, into the same place of `occluded`, traced as one batch
+    /// ([`Accel::occluded_batch`]).
     ///
     /// # Panics
     /// If the slices differ in length.
     pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool], coherence: Coherence) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
-        match coherence {
-            Coherence::Coherent => self.accel.occluded_batch(rays, occluded),
-            Coherence::Incoherent => {
-                for (ray, flag) in rays.iter().zip(occluded) {
-                    *flag = self.accel.occluded(ray);
-                }
-            }
-        }
+        self.accel.occluded_batch(rays, occluded, coherence);
     }
 
     /// All lights; area lights first, in shape order.

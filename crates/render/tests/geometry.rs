@@ -4,7 +4,7 @@
 //! coordinates.
 
 use glam::Vec3;
-use render::accel::{Accel, AccelKind};
+use render::accel::{Accel, AccelKind, Coherence};
 use render::geometry::{
     Hit, Primitive, Ray, offset_ray_origin, spawn_ray, spawn_ray_to, surface_point,
 };
@@ -453,8 +453,8 @@ fn bvh_agrees_with_brute_force() {
     }
     let mut hits = vec![None; rays.len()];
     let mut occluded = vec![false; rays.len()];
-    accel.closest_hits(&rays, &mut hits);
-    accel.occluded_batch(&rays, &mut occluded);
+    accel.closest_hits(&rays, &mut hits, Coherence::Coherent);
+    accel.occluded_batch(&rays, &mut occluded, Coherence::Coherent);
     let mut hit_count = 0;
     for ((ray, hit), occluded) in rays.iter().zip(&hits).zip(&occluded) {
         let expected = brute_force(&primitives, ray);
@@ -550,7 +550,7 @@ fn empty_and_single_primitive_structures() {
         b1: 0.0,
         b2: 0.0,
     })];
-    empty.closest_hits(&[ray], &mut hits);
+    empty.closest_hits(&[ray], &mut hits, Coherence::Coherent);
     assert_eq!(hits, [None]);
 
     for primitive in [
@@ -942,8 +942,8 @@ fn embree_and_bvh8_report_the_same_hits() {
         .collect();
     let mut batch = vec![None; rays.len()];
     let mut blocked = vec![false; rays.len()];
-    embree.closest_hits(&rays, &mut batch);
-    embree.occluded_batch(&rays, &mut blocked);
+    embree.closest_hits(&rays, &mut batch, Coherence::Coherent);
+    embree.occluded_batch(&rays, &mut blocked, Coherence::Coherent);
     let mut hits = 0;
     for ((ray, batched), blocked) in rays.iter().zip(&batch).zip(&blocked) {
         let expected = bvh8.closest_hit(ray);

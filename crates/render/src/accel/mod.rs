@@ -10,10 +10,10 @@
 //!   binary BVH built by `obvhs`, with a conservative box test and
 //!   four-triangle SIMD leaves. Batches are traced ray by ray, with one
 //!   traversal stack and set-up per batch.
-//! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 for the
-//!   triangles, traced in 16-ray packets for batches and one ray at a time
-//!   otherwise, with a `bvh8` over the analytic primitives (spheres, disks),
-//!   which Embree does not have; the nearer hit wins.
+//! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 traverses all
+//!   primitives as user geometry and calls our tests back; coherent batches
+//!   go in 16-ray packets, incoherent batches and single rays one at a time
+//!   ([`Coherence`]).
 
 mod bvh8;
 #[cfg(feature = "embree")]
@@ -27,6 +27,17 @@ use rayon::prelude::*;
 use crate::geometry::{
     self, Bounds3, Hit, Primitive, Ray, SurfacePoint, triangle_normal, triangle_surface_point,
 };
+
+/// How alike the rays of a batch are, which decides how a packet backend
+/// traces it: packets pay for coherent rays (a tile's camera rays, their
+/// shadow rays to a light) and cost for incoherent ones (bounce rays).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coherence {
+    /// Nearby origins, similar directions.
+    Coherent,
+    /// Anything else.
+    Incoherent,
+}
 
 /// The acceleration backends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -176,31 +187,57 @@ impl Accel {
     }
 
     /// [`Accel::closest_hit`] of each ray of `rays` into the same place of
-    /// `hits`. Meant for coherent batches (camera rays of a tile, shadow rays
-    /// towards one light), which packet backends trace together.
+    /// `hits`. `bvh8` traces any batch ray by ray with one traversal stack;
+    /// Embree traces a coherent batch in packets and an incoherent one ray by
+    /// ray (packets measured slower for incoherent rays).
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+    pub fn closest_hits(
+        &self,
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+        // Only Embree tells coherent and incoherent batches apart.
+        #[cfg_attr(not(feature = "embree"), allow(unused_variables))] coherence: Coherence,
+    ) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
         match &self.backend {
             Backend::Bvh8(bvh) => bvh.closest_hits(&self.primitives, rays, hits),
             #[cfg(feature = "embree")]
-            Backend::Embree(scene) => scene.closest_hits(&self.primitives, rays, hits),
+            Backend::Embree(scene) => match coherence {
+                Coherence::Coherent => scene.closest_hits(&self.primitives, rays, hits),
+                Coherence::Incoherent => {
+                    for (ray, hit) in rays.iter().zip(hits) {
+                        *hit = scene.closest_hit(&self.primitives, ray);
+                    }
+                }
+            },
         }
     }
 
     /// [`Accel::occluded`] of each ray of `rays` into the same place of
-    /// `occluded`; for coherent batches, as [`Accel::closest_hits`].
+    /// `occluded`; traced as [`Accel::closest_hits`] traces.
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool]) {
+    pub fn occluded_batch(
+        &self,
+        rays: &[Ray],
+        occluded: &mut [bool],
+        #[cfg_attr(not(feature = "embree"), allow(unused_variables))] coherence: Coherence,
+    ) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
         match &self.backend {
             Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded),
             #[cfg(feature = "embree")]
-            Backend::Embree(scene) => scene.occluded_batch(&self.primitives, rays, occluded),
+            Backend::Embree(scene) => match coherence {
+                Coherence::Coherent => scene.occluded_batch(&self.primitives, rays, occluded),
+                Coherence::Incoherent => {
+                    for (ray, flag) in rays.iter().zip(occluded) {
+                        *flag = scene.occluded(&self.primitives, ray);
+                    }
+                }
+            },
         }
     }
 

@@ -1,7 +1,7 @@
 //! The scene as loaded from a file: plain data, independent of any loader.
 //!
 //! Every loader (Mitsuba XML, OBJ/MTL, the built-in Cornell box) produces a
-//! [`SceneDescription`]; [`crate::scene::Scene::build`] turns it into the
+//! [`SceneDescription`]; [`crate::world::World::build`] turns it into the
 //! render-time scene (world-space primitives, BVH, lights). All geometry here
 //! is in world space unless a field says otherwise.
 
