@@ -573,18 +573,21 @@ impl Bvh8 {
         };
         // A batch's previous ray may have stopped at a hit with entries left.
         stack.clear();
-        let prepared = PreparedRay::new(ray);
-        let rows = rows(&prepared);
         let node_ray = NodeRay::new(ray);
+        // The triangle test's constants, once a leaf is reached: most shadow
+        // rays leave the tree without meeting one.
+        let mut leaf_ray: Option<(PreparedRay, Rows)> = None;
         let t_max = ray.t_max;
         let mut next = root;
         loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                let mut hit = false;
-                self.intersect_leaf(primitives, block, &prepared, &rows, t_max, |_, _| {
-                    hit = true
+                let (prepared, rows) = leaf_ray.get_or_insert_with(|| {
+                    let prepared = PreparedRay::new(ray);
+                    (prepared, rows(&prepared))
                 });
+                let mut hit = false;
+                self.intersect_leaf(primitives, block, prepared, rows, t_max, |_, _| hit = true);
                 if hit {
                     return true;
                 }
