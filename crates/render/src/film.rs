@@ -38,6 +38,7 @@
 //! above keeps it out of reach.)
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 
 use crate::hash;
 use crate::image_io::Image;
@@ -243,6 +244,12 @@ pub struct FilmTile {
     rect: TileRect,
     pixels: Vec<PixelStats>,
     rejected: u64,
+}
+
+impl AsRef<FilmTile> for FilmTile {
+    fn as_ref(&self) -> &FilmTile {
+        self
+    }
 }
 
 impl FilmTile {
@@ -457,19 +464,47 @@ impl Film {
             self.width(),
             self.height()
         );
-        let (tile_width, film_width) = (rect.width() as usize, self.width() as usize);
-        if tile_width > 0 {
-            for (ly, row) in tile.pixels.chunks_exact(tile_width).enumerate() {
-                let start = (rect.y0 as usize + ly) * film_width + rect.x0 as usize;
-                for (p, t) in self.state.pixels[start..start + tile_width]
-                    .iter_mut()
-                    .zip(row)
-                {
-                    p.merge(t);
-                }
-            }
-        }
+        let width = self.width() as usize;
+        add_tile(&mut self.state.pixels, 0, width, tile);
         self.state.rejected = self.state.rejected.wrapping_add(tile.rejected);
+    }
+
+    /// Adds a whole pass: one tile for each of [`Film::tiles`]`(tile_size)`,
+    /// in that order, merged in parallel over the bands of rows the rows of
+    /// tiles cover (the same sums as [`Film::merge_tile`] of each).
+    ///
+    /// # Panics
+    /// If `tiles` are not the film's tiles of `tile_size`.
+    pub fn merge_pass<T: AsRef<FilmTile> + Sync>(&mut self, tile_size: u32, tiles: &[T]) {
+        let size = tile_size.max(1) as usize;
+        let (width, height) = (self.width() as usize, self.height() as usize);
+        let per_row = width.div_ceil(size);
+        assert_eq!(
+            tiles.len(),
+            per_row * height.div_ceil(size),
+            "one tile per tile rect"
+        );
+        if tiles.is_empty() {
+            return;
+        }
+        self.state
+            .pixels
+            .par_chunks_mut(size * width)
+            .zip(tiles.par_chunks(per_row))
+            .enumerate()
+            .for_each(|(band, (pixels, row))| {
+                for tile in row {
+                    let rect = tile.as_ref().rect;
+                    assert!(
+                        rect.y0 as usize == band * size && rect.x1 as usize <= width,
+                        "tile {rect:?} is not in band {band} of a {width}-wide film"
+                    );
+                    add_tile(pixels, band * size, width, tile.as_ref());
+                }
+            });
+        for tile in tiles {
+            self.state.rejected = self.state.rejected.wrapping_add(tile.as_ref().rejected);
+        }
     }
 
     /// Adds another film's sums, counts and rejections (a render of other
@@ -603,6 +638,25 @@ impl Film {
                 rejected: word(20),
             },
         })
+    }
+}
+
+/// Adds `tile`'s sums to `pixels`, the film's rows from `first_row` on, of
+/// `width` pixels each.
+///
+/// # Panics
+/// If the tile's rows lie outside `pixels`.
+fn add_tile(pixels: &mut [PixelStats], first_row: usize, width: usize, tile: &FilmTile) {
+    let rect = tile.rect;
+    let tile_width = rect.width() as usize;
+    if tile_width == 0 {
+        return;
+    }
+    for (ly, row) in tile.pixels.chunks_exact(tile_width).enumerate() {
+        let start = (rect.y0 as usize + ly - first_row) * width + rect.x0 as usize;
+        for (p, t) in pixels[start..start + tile_width].iter_mut().zip(row) {
+            p.merge(t);
+        }
     }
 }
 

@@ -128,9 +128,7 @@ pub fn render_into(
             cancelled = true;
             break;
         }
-        for tile in &tiles {
-            film.merge_tile(&tile.film);
-        }
+        film.merge_pass(TILE_SIZE, &tiles);
         rays += pass_rays.into_inner();
         spp_done += 1;
         let elapsed = start.elapsed();
@@ -161,6 +159,12 @@ pub fn render_into(
 struct TileWork {
     film: FilmTile,
     batch: Batch,
+}
+
+impl AsRef<FilmTile> for TileWork {
+    fn as_ref(&self) -> &FilmTile {
+        &self.film
+    }
 }
 
 impl TileWork {

@@ -51,10 +51,11 @@ impl Values {
 
 /// `n(x, y)` samples per pixel from `values`, fed pass by pass: pass `k`
 /// holds samples `[bounds[k], bounds[k + 1])` of every pixel, each pass
-/// tiled by `tile_size` and its tiles merged in reverse order.
+/// tiled by `tile_size`; even passes are merged as a whole pass (in parallel),
+/// odd ones tile by tile in reverse order.
 fn render(film: &mut Film, samples: &[Vec<Vec3>], bounds: &[usize], tile_size: u32) {
     let width = film.width() as usize;
-    for pass in bounds.windows(2) {
+    for (k, pass) in bounds.windows(2).enumerate() {
         let mut tiles: Vec<FilmTile> = film
             .tiles(tile_size)
             .into_iter()
@@ -71,8 +72,12 @@ fn render(film: &mut Film, samples: &[Vec<Vec3>], bounds: &[usize], tile_size: u
                 }
             }
         }
-        for tile in tiles.iter().rev() {
-            film.merge_tile(tile);
+        if k % 2 == 0 {
+            film.merge_pass(tile_size, &tiles);
+        } else {
+            for tile in tiles.iter().rev() {
+                film.merge_tile(tile);
+            }
         }
     }
 }
