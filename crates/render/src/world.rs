@@ -466,6 +466,22 @@ impl World {
         Some((sample.index, sample.probability))
     }
 
+    /// [`World::pick_light_with`] of the number `draw` returns, drawn only
+    /// when there is a choice: with one light, that light and its probability
+    /// (1) without a random number — the same pick, one dimension fewer to
+    /// compute.
+    #[inline]
+    pub fn choose_light(
+        &self,
+        pick: LightPick,
+        draw: impl FnOnce() -> f32,
+    ) -> Option<(usize, Pdf<Discrete>)> {
+        match self.lights.len() {
+            1 => Some((0, self.light_probability_with(pick, 0))),
+            _ => self.pick_light_with(pick, draw()),
+        }
+    }
+
     /// The probability that the `pick` distribution picks `light`.
     #[inline]
     pub fn light_probability_with(&self, pick: LightPick, light: usize) -> Pdf<Discrete> {

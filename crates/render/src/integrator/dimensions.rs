@@ -44,13 +44,19 @@ fn at(k: u32, offset: u32) -> u32 {
         .saturating_add(offset)
 }
 
-/// The light pick (1D) and the point on the light (2D) of block `k`.
+/// The light pick of block `k` (1D; drawn only where there is a choice: see
+/// [`crate::world::World::choose_light`]).
 #[inline]
-pub fn light(sample: &mut PixelSample, k: u32) -> (f32, Vec2) {
+pub fn light_pick(sample: &mut PixelSample, k: u32) -> f32 {
     sample.set_dimension(at(k, LIGHT_PICK));
-    let pick = sample.next_1d();
+    sample.next_1d()
+}
+
+/// The point on the light of block `k` (2D).
+#[inline]
+pub fn light_point(sample: &mut PixelSample, k: u32) -> Vec2 {
     sample.set_dimension(at(k, LIGHT_POINT));
-    (pick, sample.next_2d())
+    sample.next_2d()
 }
 
 /// The lobe choice (1D) and the direction (2D) of block `k`.

@@ -274,14 +274,16 @@ impl Vertex<'_> {
             LightAllocation::Total => n,
         };
         for k in 0..rounds {
-            let (u_pick, u) = dimensions::light(sample, k);
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
-                LightAllocation::Total => match world.pick_light_with(settings.pick, u_pick) {
-                    Some((light, p)) => (light, p.value()),
-                    None => continue,
-                },
+                LightAllocation::Total => {
+                    match world.choose_light(settings.pick, || dimensions::light_pick(sample, k)) {
+                        Some((light, p)) => (light, p.value()),
+                        None => continue,
+                    }
+                }
             };
+            let u = dimensions::light_point(sample, k);
             let Some(sample) = world.lights()[light].sample(hit.position, u, sampling) else {
                 continue;
             };

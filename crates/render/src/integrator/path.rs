@@ -212,15 +212,13 @@ impl Tracer<'_> {
         let shading = Shading::new(world.material(&hit), &hit, -direction);
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
-        if settings.nee {
-            let (u_pick, u_light) = dimensions::light(sample, vertex);
-            if let Some((ray, value)) = next_event(settings, world, &hit, &shading, u_pick, u_light)
-            {
-                estimate.rays += 1;
-                round
-                    .shadows
-                    .push_shadow(ray, pixel, path.throughput * value);
-            }
+        if settings.nee
+            && let Some((ray, value)) = next_event(settings, world, &hit, &shading, sample, vertex)
+        {
+            estimate.rays += 1;
+            round
+                .shadows
+                .push_shadow(ray, pixel, path.throughput * value);
         }
 
         // Continue the path.
@@ -296,18 +294,22 @@ impl Tracer<'_> {
     }
 }
 
-/// One light sample at `hit`, MIS-weighted against the bounce technique: its
-/// shadow ray and what it adds if that is unblocked; `None` when it adds
-/// nothing whatever the visibility.
+/// One light sample at `hit`, drawn from dimension block `vertex` of
+/// `numbers` and MIS-weighted against the bounce technique: its shadow ray and
+/// what it adds if that is unblocked; `None` when it adds nothing whatever the
+/// visibility.
 fn next_event(
     settings: &PathSettings,
     world: &World,
     hit: &SurfaceHit,
     shading: &Shading,
-    u_pick: f32,
-    u_light: glam::Vec2,
+    numbers: &mut PixelSample,
+    vertex: u32,
 ) -> Option<(Ray, Rgb)> {
-    let (light, pick) = world.pick_light_with(settings.light_pick, u_pick)?;
+    let (light, pick) = world.choose_light(settings.light_pick, || {
+        dimensions::light_pick(numbers, vertex)
+    })?;
+    let u_light = dimensions::light_point(numbers, vertex);
     let sample = world.lights()[light].sample(hit.position, u_light, settings.light_sampling)?;
     if sample.radiance == Rgb::ZERO {
         return None;
