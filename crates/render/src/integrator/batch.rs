@@ -2,8 +2,8 @@
 //! (DESIGN §3.1, the wavefront structure). In: each pixel's sample stream,
 //! camera ray and first hit. Out: each pixel's estimate. In between, the
 //! integrators queue the rays their estimates wait on — shadow rays with the
-//! contribution each carries if unblocked, bounce rays with what their hits
-//! will need — and trace each queue with one batch call, so that a packet
+//! contribution each carries if unblocked, bounce rays with the path each
+//! continues — and trace each queue with one batch call, so that a packet
 //! backend sees whole batches. Every buffer is kept across passes: after the
 //! first pass of a tile nothing allocates.
 
@@ -35,8 +35,8 @@ pub struct Batch {
     /// on (payload: the pixel): those traced now, and those the shading of
     /// their hits queues.
     pub(super) paths: Vec<PathState>,
-    pub(super) bounces: HitQueue<u32>,
-    pub(super) next_bounces: HitQueue<u32>,
+    pub(super) bounces: BounceQueue,
+    pub(super) next_bounces: BounceQueue,
 }
 
 impl Batch {
@@ -79,33 +79,29 @@ impl Batch {
     }
 }
 
-/// Rays whose only question is whether something blocks them, each with
-/// what its answer completes.
-pub(super) struct VisibilityQueue<T> {
+/// Shadow rays, each with the pixel it belongs to and the contribution it
+/// adds there when nothing blocks it (next-event estimation is linear in the
+/// visibility, so the rest of the estimate need not wait for the answer).
+#[derive(Default)]
+pub(super) struct ShadowQueue {
     rays: Vec<Ray>,
-    payloads: Vec<T>,
+    pixels: Vec<u32>,
+    contributions: Vec<Rgb>,
     occluded: Vec<bool>,
 }
 
-impl<T> Default for VisibilityQueue<T> {
-    fn default() -> Self {
-        Self {
-            rays: Vec::new(),
-            payloads: Vec::new(),
-            occluded: Vec::new(),
-        }
-    }
-}
-
-impl<T: Copy> VisibilityQueue<T> {
+impl ShadowQueue {
     pub(super) fn clear(&mut self) {
         self.rays.clear();
-        self.payloads.clear();
+        self.pixels.clear();
+        self.contributions.clear();
     }
 
-    pub(super) fn push(&mut self, ray: Ray, payload: T) {
+    /// Queue `ray`, which adds `contribution` to pixel `pixel` if unblocked.
+    pub(super) fn push(&mut self, ray: Ray, pixel: usize, contribution: Rgb) {
         self.rays.push(ray);
-        self.payloads.push(payload);
+        self.pixels.push(pixel as u32);
+        self.contributions.push(contribution);
     }
 
     /// Trace the queued rays as one batch.
@@ -114,66 +110,48 @@ impl<T: Copy> VisibilityQueue<T> {
         world.occluded_batch(&self.rays, &mut self.occluded, coherence);
     }
 
-    /// The payload of each unblocked ray, in queue order (after
-    /// [`VisibilityQueue::trace`]).
-    pub(super) fn unoccluded(&self) -> impl Iterator<Item = T> + '_ {
-        self.payloads
+    /// The pixel and contribution of each unblocked ray, in queue order
+    /// (after [`ShadowQueue::trace`]).
+    pub(super) fn unoccluded(&self) -> impl Iterator<Item = (usize, Rgb)> + '_ {
+        self.pixels
             .iter()
+            .zip(&self.contributions)
             .zip(&self.occluded)
             .filter(|&(_, &occluded)| !occluded)
-            .map(|(&payload, _)| payload)
-    }
-}
-
-/// Shadow rays, each with the pixel it belongs to and the contribution it
-/// adds there when nothing blocks it (next-event estimation is linear in the
-/// visibility, so the rest of the estimate need not wait for the answer).
-pub(super) type ShadowQueue = VisibilityQueue<(u32, Rgb)>;
-
-impl ShadowQueue {
-    /// Queue `ray`, which adds `contribution` to pixel `pixel` if unblocked.
-    pub(super) fn push_shadow(&mut self, ray: Ray, pixel: usize, contribution: Rgb) {
-        self.push(ray, (pixel as u32, contribution));
+            .map(|((&pixel, &contribution), _)| (pixel as usize, contribution))
     }
 
     /// Add the contribution of every unblocked ray to its pixel's `sums`.
     pub(super) fn add_unoccluded(&self, sums: &mut [Rgb]) {
         for (pixel, contribution) in self.unoccluded() {
-            sums[pixel as usize] += contribution;
+            sums[pixel] += contribution;
         }
     }
 }
 
-/// Rays whose closest hits are wanted, each with what its hit will need.
-pub(super) struct HitQueue<T> {
+/// Bounce rays, each with the pixel whose path it continues, and their
+/// closest hits once traced.
+#[derive(Default)]
+pub(super) struct BounceQueue {
     rays: Vec<Ray>,
-    payloads: Vec<T>,
+    pixels: Vec<u32>,
     hits: Vec<Option<SurfaceHit>>,
 }
 
-impl<T> Default for HitQueue<T> {
-    fn default() -> Self {
-        Self {
-            rays: Vec::new(),
-            payloads: Vec::new(),
-            hits: Vec::new(),
-        }
-    }
-}
-
-impl<T: Copy> HitQueue<T> {
+impl BounceQueue {
     pub(super) fn clear(&mut self) {
         self.rays.clear();
-        self.payloads.clear();
+        self.pixels.clear();
     }
 
     pub(super) fn is_empty(&self) -> bool {
         self.rays.is_empty()
     }
 
-    pub(super) fn push(&mut self, ray: Ray, payload: T) {
+    /// Queue `ray`, which continues pixel `pixel`'s path.
+    pub(super) fn push(&mut self, ray: Ray, pixel: usize) {
         self.rays.push(ray);
-        self.payloads.push(payload);
+        self.pixels.push(pixel as u32);
     }
 
     /// Trace the queued rays as one batch.
@@ -182,13 +160,13 @@ impl<T: Copy> HitQueue<T> {
         world.intersect_batch(&self.rays, &mut self.hits, coherence);
     }
 
-    /// Each ray's payload, direction and closest hit, in queue order (after
-    /// [`HitQueue::trace`]).
-    pub(super) fn results(&self) -> impl Iterator<Item = (T, &Ray, Option<SurfaceHit>)> + '_ {
-        self.payloads
+    /// Each ray's pixel, ray and closest hit, in queue order (after
+    /// [`BounceQueue::trace`]).
+    pub(super) fn results(&self) -> impl Iterator<Item = (usize, &Ray, Option<SurfaceHit>)> + '_ {
+        self.pixels
             .iter()
             .zip(&self.rays)
             .zip(&self.hits)
-            .map(|((&payload, ray), &hit)| (payload, ray, hit))
+            .map(|((&pixel, ray), &hit)| (pixel as usize, ray, hit))
     }
 }

@@ -311,7 +311,7 @@ impl Vertex<'_> {
             } else {
                 light_pdf.value()
             };
-            shadows.push_shadow(
+            shadows.push(
                 world.shadow_ray(hit, sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
@@ -392,7 +392,7 @@ impl Vertex<'_> {
                 t_max: distance,
                 ..ray
             };
-            emissions.push_shadow(visibility, pixel, f_cos * emitted * (weight / pdf.value()));
+            emissions.push(visibility, pixel, f_cos * emitted * (weight / pdf.value()));
         }
     }
 }

@@ -23,7 +23,7 @@ use sampling::mis::power_heuristic2;
 use sampling::pdf::{Pdf, SolidAngle};
 
 use super::Estimate;
-use super::batch::{Batch, HitQueue, ShadowQueue};
+use super::batch::{Batch, BounceQueue, ShadowQueue};
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use crate::geometry::Ray;
@@ -129,7 +129,7 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
     loop {
         round.shadows.trace(world, Coherence::Incoherent);
         for (pixel, contribution) in round.shadows.unoccluded() {
-            round.estimates[pixel as usize].radiance += contribution;
+            round.estimates[pixel].radiance += contribution;
         }
         if round.next.is_empty() {
             break;
@@ -139,7 +139,7 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         round.shadows.clear();
         round.next.clear();
         for (pixel, ray, hit) in bounces.results() {
-            tracer.shade(&mut round, pixel as usize, ray.direction, hit);
+            tracer.shade(&mut round, pixel, ray.direction, hit);
         }
     }
 }
@@ -158,7 +158,7 @@ struct Round<'a> {
     paths: &'a mut [PathState],
     estimates: &'a mut [Estimate],
     shadows: &'a mut ShadowQueue,
-    next: &'a mut HitQueue<u32>,
+    next: &'a mut BounceQueue,
 }
 
 impl Tracer<'_> {
@@ -216,9 +216,7 @@ impl Tracer<'_> {
             && let Some((ray, value)) = next_event(settings, world, &hit, &shading, sample, vertex)
         {
             estimate.rays += 1;
-            round
-                .shadows
-                .push_shadow(ray, pixel, path.throughput * value);
+            round.shadows.push(ray, pixel, path.throughput * value);
         }
 
         // Continue the path.
@@ -251,7 +249,7 @@ impl Tracer<'_> {
             t_max: f32::INFINITY,
         };
         if path.segments < max_depth {
-            round.next.push(ray, pixel as u32);
+            round.next.push(ray, pixel);
             return;
         }
         // The last segment: its end can only add emission, so the emitters
@@ -290,7 +288,7 @@ impl Tracer<'_> {
         };
         round
             .shadows
-            .push_shadow(visibility, pixel, path.throughput * emitted * weight);
+            .push(visibility, pixel, path.throughput * emitted * weight);
     }
 }
 
