@@ -72,6 +72,21 @@ struct PrimitiveInfo {
     normals: Option<u32>,
 }
 
+/// Emission a ray sees, if nothing lies in front ([`World::emission_along`]).
+#[derive(Clone, Copy, Debug)]
+pub struct SeenEmission {
+    /// The radiance arriving along the ray.
+    pub radiance: Rgb,
+    /// The light it comes from.
+    pub light: usize,
+    /// The point and unit geometric normal on the light; `None` for the
+    /// environment.
+    pub surface: Option<(Vec3, Vec3)>,
+    /// The distance to the light along the (unit) direction; ∞ for the
+    /// environment.
+    pub distance: f32,
+}
+
 /// A ray–surface intersection, everything shading needs.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceHit {
@@ -346,6 +361,27 @@ impl World {
             ..hit
         };
         Some((self.surface_hit(ray, &hit), hit.t))
+    }
+
+    /// The emission `ray` can see if nothing lies in front: the nearest
+    /// emitter along it ([`World::emitter_hit`]), or, meeting none, the
+    /// environment at infinity; `None` when there is neither. The radiance is
+    /// what leaves towards the ray's origin (zero from a one-sided light's back).
+    pub fn emission_along(&self, ray: &Ray) -> Option<SeenEmission> {
+        match self.emitter_hit(ray) {
+            Some((hit, distance)) => Some(SeenEmission {
+                radiance: self.emitted(&hit, -ray.direction),
+                light: hit.light?,
+                surface: Some((hit.position, hit.geometric_normal)),
+                distance,
+            }),
+            None => Some(SeenEmission {
+                light: self.environment?,
+                radiance: self.environment_radiance(ray.direction),
+                surface: None,
+                distance: f32::INFINITY,
+            }),
+        }
     }
 
     /// What shading needs of `hit`, a hit of `ray`.

@@ -355,32 +355,16 @@ impl Vertex<'_> {
                 direction: wi,
                 t_max: f32::INFINITY,
             };
-            let (emitted, light, point, normal, distance) = match world.emitter_hit(&ray) {
-                Some((next, distance)) => {
-                    let Some(light) = next.light else { continue };
-                    let emitted = world.emitted(&next, -wi);
-                    (
-                        emitted,
-                        light,
-                        next.position,
-                        next.geometric_normal,
-                        distance,
-                    )
-                }
-                None => {
-                    let Some(environment) = world.environment() else {
-                        continue;
-                    };
-                    let emitted = world.environment_radiance(wi);
-                    (emitted, environment, Vec3::ZERO, Vec3::ZERO, f32::INFINITY)
-                }
+            let Some(seen) = world.emission_along(&ray) else {
+                continue;
             };
-            if emitted == Rgb::ZERO {
+            if seen.radiance == Rgb::ZERO {
                 continue;
             }
             let weight = if self.mis {
+                let (point, normal) = seen.surface.unwrap_or((Vec3::ZERO, Vec3::ZERO));
                 let light_pdf =
-                    light_technique_pdf(settings, world, light, hit.position, point, normal);
+                    light_technique_pdf(settings, world, seen.light, hit.position, point, normal);
                 settings.heuristic.weight(
                     Technique::new(settings.bsdf_samples as f32, pdf),
                     &[Technique::new(settings.light_samples as f32, light_pdf)],
@@ -389,10 +373,11 @@ impl Vertex<'_> {
                 1.0
             };
             let visibility = Ray {
-                t_max: distance,
+                t_max: seen.distance,
                 ..ray
             };
-            emissions.push(visibility, pixel, f_cos * emitted * (weight / pdf.value()));
+            let contribution = f_cos * seen.radiance * (weight / pdf.value());
+            emissions.push(visibility, pixel, contribution);
         }
     }
 }

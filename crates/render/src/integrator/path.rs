@@ -256,39 +256,27 @@ impl Tracer<'_> {
         // alone are tested, and what one adds is queued with a visibility
         // test up to it (the closest hit without tracing the whole scene).
         estimate.rays += 1;
-        let (emitted, light, surface, distance) = match world.emitter_hit(&ray) {
-            Some((next, distance)) => {
-                let Some(light) = next.light else { return };
-                let emitted = world.emitted(&next, -direction);
-                let surface = Some((next.position, next.geometric_normal));
-                (emitted, light, surface, distance)
-            }
-            None => {
-                let Some(environment) = world.environment() else {
-                    return;
-                };
-                let emitted = world.environment_radiance(direction);
-                (emitted, environment, None, f32::INFINITY)
-            }
+        let Some(seen) = world.emission_along(&ray) else {
+            return;
         };
-        if emitted == Rgb::ZERO {
+        if seen.radiance == Rgb::ZERO {
             return;
         }
         let weight = emission_weight(
             settings,
             world,
-            light,
+            seen.light,
             path.previous,
-            surface,
+            seen.surface,
             path.bounce_pdf,
         );
         let visibility = Ray {
-            t_max: distance,
+            t_max: seen.distance,
             ..ray
         };
         round
             .shadows
-            .push(visibility, pixel, path.throughput * emitted * weight);
+            .push(visibility, pixel, path.throughput * seen.radiance * weight);
     }
 }
 
