@@ -145,10 +145,10 @@ impl Default for DirectSettings {
 }
 
 /// The direct-lighting estimates of a batch of camera rays (traced by the
-/// caller): every pixel's light samples queue their shadow rays and direction
-/// samples their rays, each queue is traced as one batch, then the answers
-/// complete the estimates — the same sums in the same order as one pixel at a
-/// time.
+/// caller): every pixel's light samples queue their shadow rays, and its
+/// direction samples the visibility rays to the emitters they meet; each queue
+/// is traced as one batch, then the unblocked contributions complete the
+/// estimates — the same sums in the same order as one pixel at a time.
 pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batch) {
     // Each estimate counts its camera ray.
     batch.reset_estimates(1);
