@@ -121,6 +121,30 @@ struct NodeRay {
     far: [usize; 3],
 }
 
+impl Node {
+    /// No children: every box empty.
+    const EMPTY: Self = Self {
+        planes: [[
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+        ]; GROUPS],
+        children: [0; ARITY],
+    };
+
+    /// Set the box of child `slot`.
+    fn set_box(&mut self, slot: usize, b: &Aabb) {
+        let (group, lane) = (slot / WIDTH, slot % WIDTH);
+        for axis in 0..3 {
+            self.planes[group][2 * axis][lane] = b.min[axis];
+            self.planes[group][2 * axis + 1][lane] = b.max[axis];
+        }
+    }
+}
+
 impl NodeRay {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
@@ -163,6 +187,13 @@ fn rows(ray: &PreparedRay) -> Rows {
         [3 + kx, 3 + ky, 3 + kz],
         [6 + kx, 6 + ky, 6 + kz],
     ]
+}
+
+/// The constants of the leaf tests of `ray`: the prepared ray and its rows.
+#[inline(always)]
+fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
+    let prepared = PreparedRay::new(ray);
+    (prepared, rows(&prepared))
 }
 
 /// A block's triangles as the test reads them.
@@ -288,23 +319,9 @@ impl Bvh8 {
                 }
             };
             let index = self.nodes.len();
-            let mut node = Node {
-                planes: [[
-                    Vec4::INFINITY,
-                    Vec4::NEG_INFINITY,
-                    Vec4::INFINITY,
-                    Vec4::NEG_INFINITY,
-                    Vec4::INFINITY,
-                    Vec4::NEG_INFINITY,
-                ]; GROUPS],
-                children: [0; ARITY],
-            };
+            let mut node = Node::EMPTY;
             for (slot, (subtree, b)) in children.into_iter().enumerate() {
-                let (group, lane) = (slot / WIDTH, slot % WIDTH);
-                for axis in 0..3 {
-                    node.planes[group][2 * axis][lane] = b.min[axis];
-                    node.planes[group][2 * axis + 1][lane] = b.max[axis];
-                }
+                node.set_box(slot, &b);
                 work.push((subtree, Some((index, slot)), level + 1));
             }
             self.nodes.push(node);
@@ -312,6 +329,17 @@ impl Bvh8 {
             deepest = deepest.max(level + 1);
         }
         self.stack_size = (ARITY - 1) * deepest + 1;
+        // A root leaf would send every ray into the triangle test; behind a
+        // node, a ray that misses the whole tree's box costs one box test (the
+        // emitter-only BVH of a scene with one small light is such a tree).
+        if let Some(leaf) = self.root.filter(|&root| root & LEAF != 0) {
+            let mut node = Node::EMPTY;
+            node.set_box(0, &boxes.iter().fold(Aabb::empty(), |b, x| b.union(x)));
+            node.children[0] = leaf;
+            self.nodes.push(node);
+            self.root = Some(0);
+            self.stack_size = ARITY;
+        }
     }
 
     /// Make a leaf of `leaf` (at most four indices into `subset`) as child
@@ -449,8 +477,7 @@ impl Bvh8 {
         stack: &mut Stack<N>,
     ) -> Option<Hit> {
         let root = self.root?;
-        let prepared = PreparedRay::new(ray);
-        let rows = rows(&prepared);
+        let (prepared, rows) = prepare_leaf_ray(ray);
         let node_ray = NodeRay::new(ray);
         let mut t_max = ray.t_max;
         let mut closest: Option<(usize, PrimitiveHit)> = None;
@@ -582,10 +609,7 @@ impl Bvh8 {
         loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                let (prepared, rows) = leaf_ray.get_or_insert_with(|| {
-                    let prepared = PreparedRay::new(ray);
-                    (prepared, rows(&prepared))
-                });
+                let (prepared, rows) = leaf_ray.get_or_insert_with(|| prepare_leaf_ray(ray));
                 let mut hit = false;
                 self.intersect_leaf(primitives, block, prepared, rows, t_max, |_, _| hit = true);
                 if hit {
