@@ -102,37 +102,48 @@ pub struct SurfaceHit {
     material: u32,
 }
 
-/// A BVH over the emitting primitives, and the index in the scene's list of
-/// each of them.
-struct Emitters {
-    accel: Accel,
-    primitives: Vec<u32>,
+/// How rays that can only count emission find the emitter they meet.
+enum Emitters {
+    /// The scene has no emitting primitives.
+    None,
+    /// A BVH over the emitting primitives, and the index in the scene's list
+    /// of each of them: for scenes where they are a small part.
+    Own {
+        accel: Box<Accel>,
+        primitives: Vec<u32>,
+    },
+    /// Most primitives emit: the closest hit of the whole scene, which an own
+    /// BVH would all but repeat.
+    WholeScene,
 }
 
 impl Emitters {
-    /// The emitters among `primitives` (those whose `info` names a light);
-    /// `None` without any.
-    fn build(primitives: &[Primitive], info: &[PrimitiveInfo]) -> Result<Option<Self>, AccelError> {
+    /// The search for the emitters among `primitives` (those whose `info`
+    /// names a light).
+    fn build(primitives: &[Primitive], info: &[PrimitiveInfo]) -> Result<Self, AccelError> {
         let indices: Vec<u32> = (0..primitives.len() as u32)
             .filter(|&i| info[i as usize].light.is_some())
             .collect();
         if indices.is_empty() {
-            return Ok(None);
+            return Ok(Self::None);
+        }
+        if indices.len() > primitives.len() / 2 {
+            return Ok(Self::WholeScene);
         }
         let emitting = indices.iter().map(|&i| primitives[i as usize]).collect();
-        Ok(Some(Self {
+        Ok(Self::Own {
             // Small, and traced one ray at a time: the pure-Rust BVH.
-            accel: Accel::build(emitting, AccelKind::Bvh8)?,
+            accel: Box::new(Accel::build(emitting, AccelKind::Bvh8)?),
             primitives: indices,
-        }))
+        })
     }
 }
 
 /// The scene prepared for rendering.
 pub struct World {
     accel: Accel,
-    /// The emitting primitives alone, for rays that can only count emission.
-    emitters: Option<Emitters>,
+    /// For rays that can only count emission.
+    emitters: Emitters,
     info: Vec<PrimitiveInfo>,
     vertex_normals: Vec<Vec3>,
     materials: Vec<Material>,
@@ -352,15 +363,22 @@ impl World {
     /// only count emission needs. It does count iff nothing lies in front:
     /// `ray` shortened to that distance is unoccluded — then the surface is
     /// the ray's closest hit, the same [`SurfaceHit`] bit for bit. Cheaper
-    /// than a closest hit wherever lights are a small part of the scene.
+    /// than a closest hit wherever lights are a small part of the scene (where
+    /// most primitives emit, it is the closest hit, if that is an emitter).
     pub fn emitter_hit(&self, ray: &Ray) -> Option<(SurfaceHit, f32)> {
-        let emitters = self.emitters.as_ref()?;
-        let hit = emitters.accel.closest_hit(ray)?;
-        let hit = geometry::Hit {
-            primitive: emitters.primitives[hit.primitive as usize],
-            ..hit
+        let hit = match &self.emitters {
+            Emitters::None => return None,
+            Emitters::Own { accel, primitives } => {
+                let hit = accel.closest_hit(ray)?;
+                geometry::Hit {
+                    primitive: primitives[hit.primitive as usize],
+                    ..hit
+                }
+            }
+            Emitters::WholeScene => self.accel.closest_hit(ray)?,
         };
-        Some((self.surface_hit(ray, &hit), hit.t))
+        let surface = self.surface_hit(ray, &hit);
+        surface.light.is_some().then_some((surface, hit.t))
     }
 
     /// The emission `ray` can see if nothing lies in front: the nearest

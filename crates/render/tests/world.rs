@@ -1,7 +1,9 @@
 //! World queries the integrators build on: the emitter-only hit with its
 //! visibility ray (`World::emitter_hit`), which stands in for the closest hit
 //! of rays that can only count emission, must give exactly the closest hit
-//! wherever that is an emitter, and nothing elsewhere.
+//! wherever that is an emitter, and nothing elsewhere — with the emitters' own
+//! BVH, and in a scene where most primitives emit (tests/data/
+//! emitters-everywhere, written for this test).
 
 mod common;
 
