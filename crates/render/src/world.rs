@@ -501,18 +501,6 @@ impl World {
         self.environment
     }
 
-    /// Pick a light ∝ power for next-event estimation, with its probability.
-    #[inline]
-    pub fn pick_light(&self, u: f32) -> Option<(usize, Pdf<Discrete>)> {
-        self.pick_light_with(LightPick::Power, u)
-    }
-
-    /// The probability that [`World::pick_light`] picks `light`.
-    #[inline]
-    pub fn light_probability(&self, light: usize) -> Pdf<Discrete> {
-        self.light_probability_with(LightPick::Power, light)
-    }
-
     /// Pick a light from the `pick` distribution, with its probability.
     #[inline]
     pub fn pick_light_with(&self, pick: LightPick, u: f32) -> Option<(usize, Pdf<Discrete>)> {
