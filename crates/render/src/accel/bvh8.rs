@@ -35,15 +35,18 @@
 //! which can only drop constraints from the min/max reductions (see
 //! `intersect_node`): the test stays conservative.
 
+mod packet;
+
 use std::mem::MaybeUninit;
 
-use glam::Vec4;
+use glam::{BVec4A, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use rayon::prelude::*;
 
+use super::Coherence;
 use crate::geometry::{
     Hit, PreparedRay, Primitive, PrimitiveHit, Ray, Triangles4, intersect_triangles4,
 };
@@ -106,7 +109,8 @@ pub(super) struct Bvh8 {
     stack_size: usize,
 }
 
-/// The ray as the box test needs it, each value in every lane.
+/// The ray as the box test needs it, each value in every lane (or, for a
+/// packet, ray `i` in lane `i`, all with the same direction signs).
 struct NodeRay {
     origin: [Vec4; 3],
     /// `1/d` for the near planes.
@@ -180,8 +184,8 @@ impl NodeRay {
 type Rows = [[usize; 3]; 3];
 
 #[inline(always)]
-fn rows(ray: &PreparedRay) -> Rows {
-    let [kx, ky, kz] = ray.axes;
+fn rows(axes: [usize; 3]) -> Rows {
+    let [kx, ky, kz] = axes;
     [
         [kx, ky, kz],
         [3 + kx, 3 + ky, 3 + kz],
@@ -193,7 +197,7 @@ fn rows(ray: &PreparedRay) -> Rows {
 #[inline(always)]
 fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
     let prepared = PreparedRay::new(ray);
-    (prepared, rows(&prepared))
+    (prepared, rows(prepared.axes))
 }
 
 /// A block's triangles as the test reads them.
@@ -203,30 +207,51 @@ fn load(block: &Block, rows: &Rows) -> Triangles4 {
     [vertex(&rows[0]), vertex(&rows[1]), vertex(&rows[2])]
 }
 
+/// The slab test of four (box, ray) pairs, one per lane, for `t` in
+/// `[0, t_end]` (`t_end`: the ray's end times `ROBUST`): `near` and `far`
+/// hold the boxes' planes that the ray meets first and last on each axis
+/// (`ray.near`, `ray.far` of [`Node::planes`]), a box per lane or one box in
+/// every lane, and `ray` is one ray in every lane or (a packet) a ray per
+/// lane. The lanes where the ray meets the box, and the entry distance in
+/// each lane (never NaN).
+#[inline(always)]
+fn intersect_boxes(
+    near: [&Vec4; 3],
+    far: [&Vec4; 3],
+    ray: &NodeRay,
+    t_end: Vec4,
+) -> (BVec4A, Vec4) {
+    let slab = |axis: usize| {
+        let o = ray.origin[axis];
+        (
+            (*near[axis] - o) * ray.inv_near[axis],
+            (*far[axis] - o) * ray.inv_far[axis],
+        )
+    };
+    let (near_x, far_x) = slab(0);
+    let (near_y, far_y) = slab(1);
+    let (near_z, far_z) = slab(2);
+    // Balanced for latency. `max`/`min` return their second operand when
+    // one is NaN, and the second operands of the last step are never NaN,
+    // so a NaN slab distance (0·∞: a ray travelling exactly in the plane of
+    // a box face) can only drop constraints: the test stays conservative.
+    let t_near = near_x.max(near_y).max(near_z.max(Vec4::ZERO));
+    let t_far = far_x.min(far_y).min(far_z.min(t_end));
+    (t_near.cmple(t_far), t_near)
+}
+
 /// The children of `node` whose boxes the ray meets in `[0, t_end]` (`t_end`:
 /// the ray's end times `ROBUST`), as a mask, and the entry distance of each.
 #[inline(always)]
 fn intersect_node(node: &Node, ray: &NodeRay, t_end: f32) -> (u32, [Vec4; GROUPS]) {
     let mut mask = 0;
     let mut entry = [Vec4::ZERO; GROUPS];
+    let (n, f) = (&ray.near, &ray.far);
     for (group, p) in node.planes.iter().enumerate() {
-        let slab = |axis: usize| {
-            let o = ray.origin[axis];
-            (
-                (p[ray.near[axis]] - o) * ray.inv_near[axis],
-                (p[ray.far[axis]] - o) * ray.inv_far[axis],
-            )
-        };
-        let (near_x, far_x) = slab(0);
-        let (near_y, far_y) = slab(1);
-        let (near_z, far_z) = slab(2);
-        // Balanced for latency. `max`/`min` return their second operand when
-        // one is NaN, and the second operands of the last step are never NaN,
-        // so a NaN slab distance (0·∞: a ray travelling exactly in the plane of
-        // a box face) can only drop constraints: the test stays conservative.
-        let t_near = near_x.max(near_y).max(near_z.max(Vec4::ZERO));
-        let t_far = far_x.min(far_y).min(far_z.min(Vec4::splat(t_end)));
-        mask |= t_near.cmple(t_far).bitmask() << (WIDTH * group);
+        let near = [&p[n[0]], &p[n[1]], &p[n[2]]];
+        let far = [&p[f[0]], &p[f[1]], &p[f[2]]];
+        let (hit, t_near) = intersect_boxes(near, far, ray, Vec4::splat(t_end));
+        mask |= hit.bitmask() << (WIDTH * group);
         entry[group] = t_near;
     }
     (mask, entry)
@@ -433,25 +458,36 @@ impl Bvh8 {
         // A stack that holds what the tree can need in small trees, and spills
         // to the heap only in the rare deep traversals of large ones.
         if self.stack_size <= 16 {
-            self.closest_hit_with(primitives, ray, &mut Stack::<16>::new())
+            self.closest_hit_with(primitives, ray, &mut Stack::<_, 16>::new())
         } else {
-            self.closest_hit_with(primitives, ray, &mut Stack::<32>::new())
+            self.closest_hit_with(primitives, ray, &mut Stack::<_, 32>::new())
         }
     }
 
     /// [`Bvh8::closest_hit`] of each ray of `rays` into the same place of
-    /// `hits` (as long): one stack and one entry into the traversal code for
-    /// the batch.
+    /// `hits` (as long): a coherent batch in packets of four consecutive rays
+    /// (see `packet.rs`), an incoherent one ray by ray; one stack and one
+    /// entry into the traversal code for the batch.
     pub(super) fn closest_hits(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
+        coherence: Coherence,
     ) {
-        if self.stack_size <= 16 {
-            self.closest_hits_with(primitives, rays, hits, &mut Stack::<16>::new());
-        } else {
-            self.closest_hits_with(primitives, rays, hits, &mut Stack::<32>::new());
+        match (coherence, self.stack_size <= 16) {
+            (Coherence::Coherent, true) => {
+                self.closest_hits_packets(primitives, rays, hits, &mut Stack::<_, 16>::new());
+            }
+            (Coherence::Coherent, false) => {
+                self.closest_hits_packets(primitives, rays, hits, &mut Stack::<_, 32>::new());
+            }
+            (Coherence::Incoherent, true) => {
+                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 16>::new());
+            }
+            (Coherence::Incoherent, false) => {
+                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 32>::new());
+            }
         }
     }
 
@@ -462,7 +498,7 @@ impl Bvh8 {
         primitives: &[Primitive],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
-        stack: &mut Stack<N>,
+        stack: &mut Stack<(u32, f32), N>,
     ) {
         for (ray, hit) in rays.iter().zip(hits) {
             *hit = self.closest_hit_with(primitives, ray, stack);
@@ -474,7 +510,7 @@ impl Bvh8 {
         &self,
         primitives: &[Primitive],
         ray: &Ray,
-        stack: &mut Stack<N>,
+        stack: &mut Stack<(u32, f32), N>,
     ) -> Option<Hit> {
         let root = self.root?;
         let (prepared, rows) = prepare_leaf_ray(ray);
@@ -553,24 +589,34 @@ impl Bvh8 {
     #[inline]
     pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         if self.stack_size <= 16 {
-            self.occluded_with(primitives, ray, &mut Stack::<16>::new())
+            self.occluded_with(primitives, ray, &mut Stack::<_, 16>::new())
         } else {
-            self.occluded_with(primitives, ray, &mut Stack::<32>::new())
+            self.occluded_with(primitives, ray, &mut Stack::<_, 32>::new())
         }
     }
 
     /// [`Bvh8::occluded`] of each ray of `rays` into the same place of
-    /// `occluded` (as long), as [`Bvh8::closest_hits`].
+    /// `occluded` (as long), traced as [`Bvh8::closest_hits`] traces.
     pub(super) fn occluded_batch(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         occluded: &mut [bool],
+        coherence: Coherence,
     ) {
-        if self.stack_size <= 16 {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<16>::new());
-        } else {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<32>::new());
+        match (coherence, self.stack_size <= 16) {
+            (Coherence::Coherent, true) => {
+                self.occluded_packets(primitives, rays, occluded, &mut Stack::<_, 16>::new());
+            }
+            (Coherence::Coherent, false) => {
+                self.occluded_packets(primitives, rays, occluded, &mut Stack::<_, 32>::new());
+            }
+            (Coherence::Incoherent, true) => {
+                self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 16>::new());
+            }
+            (Coherence::Incoherent, false) => {
+                self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 32>::new());
+            }
         }
     }
 
@@ -581,7 +627,7 @@ impl Bvh8 {
         primitives: &[Primitive],
         rays: &[Ray],
         occluded: &mut [bool],
-        stack: &mut Stack<N>,
+        stack: &mut Stack<(u32, f32), N>,
     ) {
         for (ray, flag) in rays.iter().zip(occluded) {
             *flag = self.occluded_with(primitives, ray, stack);
@@ -593,7 +639,7 @@ impl Bvh8 {
         &self,
         primitives: &[Primitive],
         ray: &Ray,
-        stack: &mut Stack<N>,
+        stack: &mut Stack<(u32, f32), N>,
     ) -> bool {
         let Some(root) = self.root else {
             return false;
@@ -782,19 +828,20 @@ fn concat_groups(groups: [Vec4; GROUPS]) -> [f32; ARITY] {
     t
 }
 
-/// The traversal stack: child references with their entry distances, `N` on
-/// the stack, more (rarely) on the heap. The inline entries start
-/// uninitialised: a ray pops only what it pushed, so zeroing them (a `memset`
-/// per ray, 5 % of a closest-hit query on small trees) buys nothing.
-struct Stack<const N: usize> {
+/// The traversal stack: child references with what culls them (a ray's
+/// entry distance; a packet's lanes and theirs), `N` on the stack, more
+/// (rarely) on the heap. The inline entries start uninitialised: a ray pops
+/// only what it pushed, so zeroing them (a `memset` per ray, 5 % of a
+/// closest-hit query on small trees) buys nothing.
+struct Stack<T: Copy, const N: usize> {
     /// Entries `0..min(len, N)` are initialised.
-    inline: [MaybeUninit<(u32, f32)>; N],
+    inline: [MaybeUninit<T>; N],
     len: usize,
     /// Entries `N..len`.
-    spill: Vec<(u32, f32)>,
+    spill: Vec<T>,
 }
 
-impl<const N: usize> Stack<N> {
+impl<T: Copy, const N: usize> Stack<T, N> {
     #[inline(always)]
     fn new() -> Self {
         Self {
@@ -805,7 +852,7 @@ impl<const N: usize> Stack<N> {
     }
 
     #[inline(always)]
-    fn push(&mut self, entry: (u32, f32)) {
+    fn push(&mut self, entry: T) {
         if self.len < N {
             self.inline[self.len].write(entry);
         } else {
@@ -821,7 +868,7 @@ impl<const N: usize> Stack<N> {
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<(u32, f32)> {
+    fn pop(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
@@ -842,7 +889,7 @@ mod tests {
 
     #[test]
     fn the_stack_spills_to_the_heap_and_pops_in_order() {
-        let mut stack = Stack::<4>::new();
+        let mut stack = Stack::<(u32, f32), 4>::new();
         for i in 0..100 {
             stack.push((i, i as f32));
         }
@@ -854,7 +901,7 @@ mod tests {
 
     #[test]
     fn a_cleared_stack_is_empty_and_reusable() {
-        let mut stack = Stack::<4>::new();
+        let mut stack = Stack::<(u32, f32), 4>::new();
         for i in 0..10 {
             stack.push((i, 0.0));
         }

@@ -193,16 +193,10 @@ impl Accel {
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn closest_hits(
-        &self,
-        rays: &[Ray],
-        hits: &mut [Option<Hit>],
-        // Only Embree tells coherent and incoherent batches apart.
-        #[cfg_attr(not(feature = "embree"), allow(unused_variables))] coherence: Coherence,
-    ) {
+    pub fn closest_hits(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherence: Coherence) {
         assert_eq!(rays.len(), hits.len(), "one hit per ray");
         match &self.backend {
-            Backend::Bvh8(bvh) => bvh.closest_hits(&self.primitives, rays, hits),
+            Backend::Bvh8(bvh) => bvh.closest_hits(&self.primitives, rays, hits, coherence),
             #[cfg(feature = "embree")]
             Backend::Embree(scene) => match coherence {
                 Coherence::Coherent => scene.closest_hits(&self.primitives, rays, hits),
@@ -220,15 +214,10 @@ impl Accel {
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn occluded_batch(
-        &self,
-        rays: &[Ray],
-        occluded: &mut [bool],
-        #[cfg_attr(not(feature = "embree"), allow(unused_variables))] coherence: Coherence,
-    ) {
+    pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool], coherence: Coherence) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
         match &self.backend {
-            Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded),
+            Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded, coherence),
             #[cfg(feature = "embree")]
             Backend::Embree(scene) => match coherence {
                 Coherence::Coherent => scene.occluded_batch(&self.primitives, rays, occluded),

@@ -23,10 +23,11 @@ pub use bounds::Bounds3;
 pub use hit::{Hit, PrimitiveHit};
 pub use offset::{SHADOW_EPSILON, offset_ray_origin, spawn_ray, spawn_ray_to};
 pub use primitive::Primitive;
-pub(crate) use ray::PreparedRay;
 pub use ray::Ray;
+pub(crate) use ray::{PreparedRay, PreparedRays4, axes_of, axes4};
 pub(crate) use surface::triangle_surface_point;
 pub use surface::{SurfacePoint, surface_point};
 pub(crate) use triangle::{
-    Triangles4, intersect4 as intersect_triangles4, normal as triangle_normal,
+    Hits4, Triangles4, intersect_lanes as intersect_triangle_lanes,
+    intersect4 as intersect_triangles4, normal as triangle_normal,
 };

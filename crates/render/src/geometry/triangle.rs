@@ -8,16 +8,19 @@
 //! out as exactly opposite numbers, and a zero is decided in double precision.
 //! A ray through a shared edge or vertex therefore never misses both.
 //!
-//! The test runs on four triangles at once, one per lane of a [`Vec4`]
-//! (structure of arrays, as the BVH stores its leaves); the one-triangle test
-//! is the same code with the triangle in every lane. Each lane does exactly
-//! the operations of a scalar test in the same order, without fused
-//! multiply-adds, so a triangle gives the same bits whichever lane it is in.
+//! The test runs on four (triangle, ray) pairs at once, one per lane of a
+//! [`Vec4`] ([`intersect_lanes`]): four triangles against one ray
+//! ([`intersect4`], the ray in every lane; the BVH's leaves store their
+//! triangles as structure of arrays), four rays against one triangle (the
+//! BVH's ray packets, the triangle in every lane), or one pair (the triangle
+//! and the ray in every lane). Each lane does exactly the operations of a
+//! scalar test in the same order, without fused multiply-adds, so a pair gives
+//! the same bits whichever lane and layout it is in.
 
 use glam::{Vec3, Vec4};
 
 use super::rounding::gamma;
-use super::{Bounds3, PreparedRay, PrimitiveHit};
+use super::{Bounds3, PreparedRay, PreparedRays4, PrimitiveHit};
 
 /// Four triangles as the test reads them: `p[vertex][role]`, the coordinate
 /// of the vertex on the ray's axis `kx`, `ky` or `kz` (see
@@ -85,17 +88,24 @@ pub(super) fn intersect(p: [Vec3; 3], ray: &PreparedRay, t_max: f32) -> Option<P
 /// in `active` (bits 0–3); the other lanes may hold anything, NaN included.
 #[inline(always)]
 pub(crate) fn intersect4(p: &Triangles4, ray: &PreparedRay, t_max: f32, active: u32) -> Hits4 {
-    let o = ray.axis_origin;
-    let s = ray.shear;
-    let (sx, sy, sz) = (Vec4::splat(s.x), Vec4::splat(s.y), Vec4::splat(s.z));
+    intersect_lanes(p, &PreparedRays4::splat(ray), Vec4::splat(t_max), active)
+}
+
+/// The hits in `0 < t < t_max[i]` of lane `i` of `rays` on lane `i` of `p`,
+/// for the lanes whose bit is set in `active` (bits 0–3); `p` must be read on
+/// the axes of each lane's ray ([`PreparedRay::axes`]). The other lanes may
+/// hold anything, NaN included.
+#[inline(always)]
+pub(crate) fn intersect_lanes(
+    p: &Triangles4,
+    rays: &PreparedRays4,
+    t_max: Vec4,
+    active: u32,
+) -> Hits4 {
+    let [ox, oy, oz] = rays.axis_origin;
+    let [sx, sy, sz] = rays.shear;
     // Vertices relative to the ray origin (Woop et al. 2013, §3).
-    let relative = |v: &[Vec4; 3]| {
-        (
-            v[0] - Vec4::splat(o.x),
-            v[1] - Vec4::splat(o.y),
-            v[2] - Vec4::splat(o.z),
-        )
-    };
+    let relative = |v: &[Vec4; 3]| (v[0] - ox, v[1] - oy, v[2] - oz);
     let (a_x, a_y, a_z) = relative(&p[0]);
     let (b_x, b_y, b_z) = relative(&p[1]);
     let (c_x, c_y, c_z) = relative(&p[2]);
@@ -142,7 +152,7 @@ pub(crate) fn intersect4(p: &Triangles4, ray: &PreparedRay, t_max: f32, active: 
     let max_e = u.abs().max(v.abs()).max(w.abs());
     let delta_t =
         3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
-    let in_range = t.cmpgt(delta_t) & t.cmplt(Vec4::splat(t_max));
+    let in_range = t.cmpgt(delta_t) & t.cmplt(t_max);
     Hits4 {
         mask: in_range.bitmask() & candidates,
         t,
