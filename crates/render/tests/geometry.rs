@@ -967,3 +967,212 @@ fn embree_and_bvh8_report_the_same_hits() {
     // 2702 of the 20 000 rays hit (fixed seed); most leave the scene.
     assert!(hits > 2500, "only {hits} hits");
 }
+
+/// Trace `rays` through `bvh8` in coherent batches (its ray packets) of every
+/// length from 1 to 9 in turn, so that packets start at every offset and
+/// batches end short, and check each ray against its single-ray query: the
+/// same primitive at the same `t`, `b1`, `b2` bits (of two primitives hit at
+/// exactly the same `t`, either may be named), and the same occlusion.
+/// Returns how many rays hit.
+fn assert_packets_agree_with_single_rays(bvh8: &Accel, rays: &[Ray]) -> usize {
+    assert_eq!(bvh8.kind(), AccelKind::Bvh8);
+    let mut hits = vec![None; rays.len()];
+    let mut blocked = vec![false; rays.len()];
+    let (mut start, mut len) = (0, 1);
+    while start < rays.len() {
+        let end = (start + len).min(rays.len());
+        bvh8.closest_hits(
+            &rays[start..end],
+            &mut hits[start..end],
+            Coherence::Coherent,
+        );
+        bvh8.occluded_batch(
+            &rays[start..end],
+            &mut blocked[start..end],
+            Coherence::Coherent,
+        );
+        (start, len) = (end, len % 9 + 1);
+    }
+    let bits = |h: &Hit| (h.t.to_bits(), h.b1.to_bits(), h.b2.to_bits());
+    let mut hit_count = 0;
+    for ((ray, packet), blocked) in rays.iter().zip(&hits).zip(&blocked) {
+        let single = bvh8.closest_hit(ray);
+        match (packet, single) {
+            (None, None) => {}
+            (Some(packet), Some(single)) => {
+                hit_count += 1;
+                if packet.primitive == single.primitive {
+                    assert_eq!(bits(packet), bits(&single), "{ray:?}");
+                } else {
+                    // A tie: the packet's primitive is hit at the same t.
+                    let again = bvh8.primitive(packet.primitive).intersect(ray).unwrap();
+                    assert_eq!(packet.t.to_bits(), single.t.to_bits(), "{ray:?}");
+                    assert_eq!(again.t.to_bits(), single.t.to_bits(), "{ray:?}");
+                }
+            }
+            _ => panic!("packet {packet:?} but single ray {single:?} for {ray:?}"),
+        }
+        assert_eq!(*blocked, bvh8.occluded(ray), "{ray:?}");
+    }
+    hit_count
+}
+
+/// Bundles of four rays from one origin: directions within `spread` of a
+/// common one (coherent packets), or of one near a diagonal of the axes
+/// (`mixed`: the rays' dominant axes and signs differ within a packet); half
+/// of the bundles with a finite `t_max` per ray.
+fn ray_bundles(rng: &mut Rng, count: usize, min: Vec3, max: Vec3, mixed: bool) -> Vec<Ray> {
+    let mut rays = Vec::new();
+    for k in 0..count {
+        let origin = rng.point_in(min, max);
+        let base = if mixed {
+            // A diagonal (all components ±1) with random signs.
+            Vec3::new(
+                rng.range(-1.0, 1.0).signum(),
+                rng.range(-1.0, 1.0).signum(),
+                rng.range(-1.0, 1.0).signum(),
+            )
+            .normalize()
+        } else {
+            rng.direction()
+        };
+        let spread = if mixed { 0.05 } else { 0.01 };
+        for _ in 0..4 {
+            let direction = (base + rng.direction() * spread) * [1.0, 1e-3, 1e3][k % 3];
+            let t_max = if k % 2 == 0 {
+                f32::INFINITY
+            } else {
+                rng.range(0.0, 20.0) / direction.length()
+            };
+            rays.push(Ray {
+                origin,
+                direction,
+                t_max,
+            });
+        }
+    }
+    rays
+}
+
+#[test]
+fn packets_agree_with_single_rays_on_random_scenes() {
+    let mut rng = Rng::new(21);
+    let primitives = random_scene(&mut rng, 600, 80, 80);
+    let bvh8 = Accel::build(primitives, AccelKind::Bvh8).unwrap();
+    let bounds = bvh8.bounds();
+    for mixed in [false, true] {
+        let rays = ray_bundles(&mut rng, 2500, bounds.min, bounds.max, mixed);
+        let hits = assert_packets_agree_with_single_rays(&bvh8, &rays);
+        // 3 951 (coherent) and 3 839 (mixed) of the 10 000 rays hit (fixed seed).
+        assert!(hits > 3500, "only {hits} hits (mixed: {mixed})");
+    }
+}
+
+#[test]
+fn packets_agree_with_single_rays_through_shared_edges() {
+    // A bumpy mesh (shared edges and vertices everywhere) seen from above,
+    // with packets aimed at a vertex and next to it: ties between triangles.
+    let mut rng = Rng::new(22);
+    let height = |i: usize, j: usize| ((i * 7 + j * 3) % 5) as f32 * 0.05;
+    let mut primitives = grid(24, height);
+    primitives.extend(random_scene(&mut rng, 0, 10, 10));
+    let bvh8 = Accel::build(primitives, AccelKind::Bvh8).unwrap();
+    let mut rays = Vec::new();
+    for _ in 0..2000 {
+        let origin = Vec3::new(rng.range(0.0, 24.0), rng.range(0.0, 24.0), 5.0);
+        let (i, j) = (rng.index(24), rng.index(24));
+        let vertex = Vec3::new(i as f32, j as f32, height(i, j));
+        for target in [
+            vertex,
+            vertex + Vec3::new(0.5, 0.0, 0.0),
+            vertex + Vec3::new(0.0, 0.5, 0.0),
+            vertex + Vec3::new(0.5, 0.5, 0.0),
+        ] {
+            rays.push(Ray::new(origin, target - origin));
+        }
+    }
+    let hits = assert_packets_agree_with_single_rays(&bvh8, &rays);
+    // 7 883 of the 8 000 (fixed seed): the rest cross the surface beyond the
+    // mesh's side.
+    assert!(
+        hits > 7500,
+        "only {hits} of {} rays hit the mesh",
+        rays.len()
+    );
+}
+
+#[test]
+fn packets_agree_with_single_rays_along_the_axes_in_face_planes() {
+    // The cubes and axis-parallel rays of
+    // `axis_parallel_rays_in_face_planes_agree_with_brute_force`, batched:
+    // consecutive rays differ in the sign of a zero direction component
+    // (different sub-packets) or in the face plane they travel in.
+    let centers = [
+        Vec3::new(0.5, 0.5, 0.5),
+        Vec3::new(2.75, 1.25, 0.375),
+        Vec3::new(1.625, 3.5, 2.25),
+        Vec3::new(4.125, 2.625, 3.75),
+    ];
+    let halves = [0.5f32, 0.625, 0.375, 0.75];
+    let mut primitives = Vec::new();
+    let mut planes = [Vec::new(), Vec::new(), Vec::new()];
+    for (&center, &half) in centers.iter().zip(&halves) {
+        primitives.extend(cube(center, half));
+        for axis in 0..3 {
+            planes[axis].extend([center[axis] - half, center[axis] + half]);
+        }
+    }
+    let bvh8 = Accel::build(primitives, AccelKind::Bvh8).unwrap();
+    let mut rays = Vec::new();
+    for axis in 0..3 {
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        for sign in [1.0f32, -1.0] {
+            for &u in &planes[a] {
+                for &v in &planes[b] {
+                    for zeros in [[0.0f32, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
+                        let mut origin = Vec3::ZERO;
+                        origin[axis] = if sign > 0.0 { -1.0 } else { 9.0 };
+                        origin[a] = u;
+                        origin[b] = v;
+                        let mut direction = Vec3::ZERO;
+                        direction[axis] = sign;
+                        direction[a] = zeros[0];
+                        direction[b] = zeros[1];
+                        rays.push(Ray::new(origin, direction));
+                    }
+                }
+            }
+        }
+    }
+    let hits = assert_packets_agree_with_single_rays(&bvh8, &rays);
+    assert!(hits > rays.len() / 10, "{hits} of {} rays hit", rays.len());
+}
+
+#[test]
+fn packets_in_empty_and_single_primitive_trees() {
+    let mut rng = Rng::new(23);
+    let rays = ray_bundles(&mut rng, 100, Vec3::splat(-4.0), Vec3::splat(4.0), false);
+    let empty = Accel::build(Vec::new(), AccelKind::Bvh8).unwrap();
+    assert_eq!(assert_packets_agree_with_single_rays(&empty, &rays), 0);
+    for primitive in [
+        Primitive::Triangle {
+            p0: Vec3::new(2.0, -3.0, -3.0),
+            p1: Vec3::new(2.0, 3.0, -3.0),
+            p2: Vec3::new(2.0, 0.0, 3.0),
+        },
+        Primitive::Sphere {
+            center: Vec3::new(1.0, 0.0, 0.0),
+            radius: 2.0,
+        },
+        Primitive::Disk {
+            center: Vec3::new(2.0, 0.0, 0.0),
+            axis_u: Vec3::Y * 3.0,
+            axis_v: Vec3::Z * 3.0,
+        },
+    ] {
+        let single = Accel::build(vec![primitive], AccelKind::Bvh8).unwrap();
+        let hits = assert_packets_agree_with_single_rays(&single, &rays);
+        // 19, 50 and 47 of the 400 rays (fixed seed).
+        assert!(hits > 10, "{hits} hits on {primitive:?}");
+    }
+}
