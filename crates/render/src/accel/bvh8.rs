@@ -15,15 +15,20 @@
 //! accel benchmark, one thread, incoherent rays: our traversal of obvhs's
 //! CWBVH ran at 6.2 Mrays/s (closest hit), this BVH at 11.9.
 //!
-//! Traversal is one ray at a time and latency-bound (a node test or a leaf
-//! test waits for the previous one): closest-hit visits hit children nearest
-//! entry first (of equal entries, the later child first) and skips stacked
-//! ones whose entry lies beyond the current hit; occlusion stops at the first
-//! hit. A batch traces its rays one after another with one stack, which is
-//! never zeroed (a ray pops only what it pushed). On the 36-triangle Cornell
-//! box most of a query is fixed cost (the ray's constants, about 180
-//! instructions, against about 85 per node and 100–220 per leaf visited), and
-//! that is what docs/performance.md tracks.
+//! Single-ray traversal is latency-bound (a node test or a leaf test waits
+//! for the previous one): closest-hit visits hit children nearest entry first
+//! (of equal entries, the later child first) and skips stacked ones whose
+//! entry lies beyond the current hit; occlusion stops at the first hit. An
+//! incoherent batch traces its rays one after another with one stack, which
+//! is never zeroed (a ray pops only what it pushed). A coherent batch is
+//! traced in packets of four consecutive rays, one per SIMD lane (`packet.rs`):
+//! the box test is the same code with a child's box in every lane, the
+//! triangle test the same code with a triangle in every lane, so each ray gets
+//! the bits of its single-ray query (of two primitives hit at exactly the same
+//! `t`, the packet may name the other). On the 36-triangle Cornell box most
+//! of a single-ray query is fixed cost (the ray's constants, about 180
+//! instructions, against about 85 per node and 100–220 per leaf visited),
+//! which packets share, and that is what docs/performance.md tracks.
 //!
 //! Robustness of the box test (Ize 2013, "Robust BVH Ray Traversal";
 //! pbrt-v4 §6.8.8): the slab distances `(plane − o)·(1/d)` are each within γ₃

@@ -8,8 +8,9 @@
 //!
 //! - `bvh8` (`bvh8.rs`, always built): an 8-wide BVH collapsed from a PLOC
 //!   binary BVH built by `obvhs`, with a conservative box test and
-//!   four-triangle SIMD leaves. Batches are traced ray by ray, with one
-//!   traversal stack and set-up per batch.
+//!   four-triangle SIMD leaves. Coherent batches go in packets of four rays
+//!   (one per SIMD lane), incoherent ones ray by ray, with one traversal
+//!   stack per batch; a packet gives each ray its single-ray hit.
 //! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 traverses all
 //!   primitives as user geometry and calls our tests back; coherent batches
 //!   go in 16-ray packets, incoherent batches and single rays one at a time
@@ -187,9 +188,11 @@ impl Accel {
     }
 
     /// [`Accel::closest_hit`] of each ray of `rays` into the same place of
-    /// `hits`. `bvh8` traces any batch ray by ray with one traversal stack;
-    /// Embree traces a coherent batch in packets and an incoherent one ray by
-    /// ray (packets measured slower for incoherent rays).
+    /// `hits`. Both backends trace a coherent batch in packets (`bvh8`: four
+    /// consecutive rays; Embree: sixteen) and an incoherent one ray by ray
+    /// (packets measured slower for incoherent rays). Each ray's hit is its
+    /// [`Accel::closest_hit`], except that of two primitives hit at exactly
+    /// the same `t` (a shared edge) either may be named.
     ///
     /// # Panics
     /// If the slices differ in length.

@@ -1,26 +1,30 @@
 //! Ray packets for coherent batches (a tile's camera rays, the direct
 //! integrator's shadow rays): four consecutive rays of a batch traced through
-//! the BVH together, ray `i` in SIMD lane `i`, so that the box test's constants,
-//! the traversal (stack, ordering, branches) and each triangle's load are
-//! shared by four rays.
+//! the BVH together, ray `i` in SIMD lane `i`, so that the rays' constants (in
+//! structure of arrays, one division per axis), the traversal (stack, ordering,
+//! branches) and each triangle's load are shared by four rays.
 //!
 //! - **Sub-packets.** The box test reads each axis's near and far plane by the
 //!   sign of the direction, and the watertight triangle test reads a triangle
 //!   on the ray's axes `[kx, ky, kz]`. A group of four is split into
-//!   sub-packets (lane masks) of equal direction signs, each traced on its own;
-//!   at a leaf a sub-packet's lanes are grouped by their axes, and each
-//!   triangle is loaded once per group (coherent rays: one sub-packet, one
-//!   group). A short batch end leaves lanes inactive.
+//!   sub-packets (lane masks) of equal direction signs, each traced on its own
+//!   (coherent rays: one); at a leaf a sub-packet's lanes are grouped by their
+//!   axes, and each triangle is loaded once per group. Splitting by axes
+//!   at the leaves rather than falling back to single rays keeps the mixed
+//!   packets (shadow rays near 45°) on this path with one code path. A short
+//!   batch end leaves lanes inactive.
 //! - **Nodes.** Each used child box is tested against the active lanes by the
-//!   scalar test's code (`intersect_boxes`, with the box in every lane), so a
-//!   lane gets the bits, the ROBUST widening and the NaN reasoning of the
-//!   single-ray test; inactive lanes get the end `−∞`, which no box meets.
+//!   single-ray test's code (`intersect_boxes`, with the box in every lane), so
+//!   a lane gets the bits, the ROBUST widening and the NaN reasoning of the
+//!   single-ray test (module notes of `bvh8`); inactive lanes get the end
+//!   `−∞`, which no box meets. With one active lane, that lane's own test of
+//!   the eight boxes (lanes = children) is cheaper and gives the same bits.
 //!   Children met by some lane are visited nearest first by the least entry
 //!   over their lanes; stacked entries keep their lanes and each lane's entry.
 //! - **Closest hit.** Each lane's end shrinks to its nearest hit; a popped
-//!   entry goes on with the lanes that entered it before their end, and is
-//!   dropped when none did. **Occlusion**: lanes retire when blocked, and the
-//!   sub-packet stops when all have.
+//!   entry goes on with the lanes that entered it before their end (the
+//!   single-ray cull, per lane), and is dropped when none did. **Occlusion**:
+//!   lanes retire when blocked, and the sub-packet stops when all have.
 //! - **Leaves.** Each triangle, in every lane, against the lanes
 //!   (`intersect_lanes`, the code of the single-ray test with the other
 //!   layout); other primitives lane by lane with the scalar tests.
@@ -31,10 +35,18 @@
 //! either layout. The one difference: where two primitives are hit at exactly
 //! the same `t` (a shared edge or vertex), the visiting order decides which is
 //! reported, and a packet's order can differ from the lone ray's.
+//!
+//! Measured on the Cornell box (docs/performance.md, "Ray packets"): camera
+//! rays' closest hits cost 19 % fewer instructions in packets; shadow rays,
+//! which go to independent points of the light, diverge, and their packets
+//! cost about 10 % more than single rays.
 
 use glam::{BVec4A, Vec4};
 
-use super::{ARITY, Bvh8, LEAF, Node, NodeRay, ROBUST, Rows, Stack, WIDTH, intersect_boxes, rows};
+use super::{
+    ARITY, Bvh8, LEAF, Node, NodeRay, ROBUST, Rows, Stack, WIDTH, intersect_boxes, intersect_node,
+    rows,
+};
 use crate::geometry::{
     Hit, Hits4, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, axes_of, axes4,
     intersect_triangle_lanes,
@@ -128,12 +140,52 @@ impl<'a> Packet<'a> {
         same
     }
 
-    /// `visit(child, hit, t_near)` for each used child of `node` in slot
-    /// order: the lanes that meet its box before their `t_end` (none where
-    /// it is `−∞`), and their entry distances. The used children come first,
-    /// and an unused one has reference 0 (the root, never a child).
+    /// `visit(child, lanes, t_near, key)` for each child of `node` that some
+    /// of the lanes `active` meet before their end `t_end` (`ROBUST`-scaled),
+    /// in slot order: the lanes that meet it, their entry distances, and the
+    /// least of those.
     #[inline(always)]
-    fn for_each_child(&self, node: &Node, t_end: Vec4, mut visit: impl FnMut(u32, BVec4A, Vec4)) {
+    fn children(
+        &self,
+        node: &Node,
+        active: u32,
+        t_end: Vec4,
+        mut visit: impl FnMut(u32, u32, Vec4, f32),
+    ) {
+        if active & (active - 1) == 0 {
+            // One lane: its own test of the node's boxes (lanes = children),
+            // cheaper than eight boxes against the packet.
+            let lane = active.trailing_zeros() as usize;
+            let splat = |v: &[Vec4; 3]| {
+                [
+                    splat_lane(&v[0], lane),
+                    splat_lane(&v[1], lane),
+                    splat_lane(&v[2], lane),
+                ]
+            };
+            let r = &self.node_ray;
+            let ray = NodeRay {
+                origin: splat(&r.origin),
+                inv_near: splat(&r.inv_near),
+                inv_far: splat(&r.inv_far),
+                near: r.near,
+                far: r.far,
+            };
+            let t_end: &[f32; 4] = t_end.as_ref();
+            let (mut hit, entries) = intersect_node(node, &ray, t_end[lane]);
+            while hit != 0 {
+                let slot = hit.trailing_zeros() as usize;
+                hit &= hit - 1;
+                let t = splat_lane(&entries[slot / WIDTH], slot % WIDTH);
+                let key: &[f32; 4] = t.as_ref();
+                visit(node.children[slot], active, t, key[0]);
+            }
+            return;
+        }
+        // Each child's box against the packet (lanes = rays); inactive lanes
+        // end at −∞, before any box. The used children come first, and an
+        // unused one has reference 0 (the root, never a child).
+        let t_end = Vec4::select(LANE_MASKS[active as usize], t_end, Vec4::NEG_INFINITY);
         let (n, f) = (&self.node_ray.near, &self.node_ray.far);
         for (group, planes) in node.planes.iter().enumerate() {
             let (near, far) = (
@@ -156,13 +208,17 @@ impl<'a> Packet<'a> {
                     splat_lane(far[1], lane),
                     splat_lane(far[2], lane),
                 ];
-                let (hit, t_near) = intersect_boxes(
+                let (hit, t) = intersect_boxes(
                     [&near[0], &near[1], &near[2]],
                     [&far[0], &far[1], &far[2]],
                     &self.node_ray,
                     t_end,
                 );
-                visit(child, hit, t_near);
+                let lanes = hit.bitmask();
+                if lanes != 0 {
+                    let key = Vec4::select(hit, t, Vec4::INFINITY).min_element();
+                    visit(child, lanes, t, key);
+                }
             }
         }
     }
@@ -367,12 +423,6 @@ impl Bvh8 {
                 self.packet_leaf(primitives, block, packet, &leaf_rays, active, nearest);
             } else {
                 let node = &self.nodes[next as usize];
-                // Inactive lanes end at −∞, before any box.
-                let t_end = Vec4::select(
-                    LANE_MASKS[active as usize],
-                    nearest.t * ROBUST,
-                    Vec4::NEG_INFINITY,
-                );
                 // The children met, farthest first by their least entry over
                 // the lanes that meet them (of equal ones, the later child
                 // last, to be visited first).
@@ -383,12 +433,7 @@ impl Bvh8 {
                 }; ARITY];
                 let mut keys = [0f32; ARITY];
                 let mut count = 0;
-                packet.for_each_child(node, t_end, |child, hit, t| {
-                    let lanes = hit.bitmask();
-                    if lanes == 0 {
-                        return;
-                    }
-                    let key = Vec4::select(hit, t, Vec4::INFINITY).min_element();
+                packet.children(node, active, nearest.t * ROBUST, |child, lanes, t, key| {
                     let mut j = count;
                     while j > 0 && keys[j - 1] < key {
                         met[j] = met[j - 1];
@@ -480,14 +525,10 @@ impl Bvh8 {
                 }
             } else {
                 let node = &self.nodes[next as usize];
-                // Inactive lanes end at −∞, before any box.
-                let t_end = Vec4::select(LANE_MASKS[active as usize], t_end, Vec4::NEG_INFINITY);
                 // Visit the first child met, stack the others.
                 let mut first = None;
-                packet.for_each_child(node, t_end, |child, hit, t| {
-                    let lanes = hit.bitmask();
-                    if lanes == 0 {
-                    } else if first.is_none() {
+                packet.children(node, active, t_end, |child, lanes, t, _| {
+                    if first.is_none() {
                         first = Some((child, lanes));
                     } else {
                         stack.push(Entry { t, child, lanes });
