@@ -112,15 +112,15 @@ pub(crate) fn axes4(direction: &[Vec4; 3]) -> ([u32; 3], u32) {
 #[inline(always)]
 pub(crate) fn axes_of(kz: usize, negative: bool) -> [usize; 3] {
     // Constants the indexing by them knows are in bounds.
-    let (kx, ky) = match (kz, negative) {
-        (0, false) => (1, 2),
-        (0, true) => (2, 1),
-        (1, false) => (2, 0),
-        (1, true) => (0, 2),
-        (_, false) => (0, 1),
-        (_, true) => (1, 0),
+    let (mut kx, mut ky) = match kz {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
     };
-    [kx, ky, kz.min(2)]
+    if negative {
+        (kx, ky) = (ky, kx);
+    }
+    [kx, ky, kz]
 }
 
 /// The watertight test's constants of up to four rays, one per lane: lane `i`

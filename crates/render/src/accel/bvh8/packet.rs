@@ -39,7 +39,7 @@
 //! Measured on the Cornell box (docs/performance.md, "Ray packets"): camera
 //! rays' closest hits cost 19 % fewer instructions in packets; shadow rays,
 //! which go to independent points of the light, diverge, and their packets
-//! cost about 10 % more than single rays.
+//! cost about 11 % more than single rays.
 
 use glam::{BVec4A, Vec4};
 
@@ -242,6 +242,7 @@ struct LeafGroup {
 }
 
 impl LeafRays {
+    /// The groups of the lanes `lanes` of `packet`.
     #[inline(always)]
     fn new(packet: &Packet, lanes: u32) -> Self {
         let (dominant, negative) = axes4(&packet.direction);
