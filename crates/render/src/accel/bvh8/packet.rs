@@ -188,39 +188,55 @@ impl<'a> Packet<'a> {
         let t_end = Vec4::select(LANE_MASKS[active as usize], t_end, Vec4::NEG_INFINITY);
         let (n, f) = (&self.node_ray.near, &self.node_ray.far);
         for (group, planes) in node.planes.iter().enumerate() {
-            let (near, far) = (
-                [&planes[n[0]], &planes[n[1]], &planes[n[2]]],
-                [&planes[f[0]], &planes[f[1]], &planes[f[2]]],
-            );
-            for lane in 0..WIDTH {
-                let child = node.children[WIDTH * group + lane];
-                if child == 0 {
-                    return;
-                }
-                // The child's box in every lane.
-                let near = [
-                    splat_lane(near[0], lane),
-                    splat_lane(near[1], lane),
-                    splat_lane(near[2], lane),
-                ];
-                let far = [
-                    splat_lane(far[0], lane),
-                    splat_lane(far[1], lane),
-                    splat_lane(far[2], lane),
-                ];
-                let (hit, t) = intersect_boxes(
-                    [&near[0], &near[1], &near[2]],
-                    [&far[0], &far[1], &far[2]],
-                    &self.node_ray,
-                    t_end,
-                );
-                let lanes = hit.bitmask();
-                if lanes != 0 {
-                    let key = Vec4::select(hit, t, Vec4::INFINITY).min_element();
-                    visit(child, lanes, t, key);
-                }
+            let near = [planes[n[0]], planes[n[1]], planes[n[2]]];
+            let far = [planes[f[0]], planes[f[1]], planes[f[2]]];
+            let children = &node.children[WIDTH * group..WIDTH * group + WIDTH];
+            if !self.child::<0>(children, &near, &far, t_end, &mut visit)
+                || !self.child::<1>(children, &near, &far, t_end, &mut visit)
+                || !self.child::<2>(children, &near, &far, t_end, &mut visit)
+                || !self.child::<3>(children, &near, &far, t_end, &mut visit)
+            {
+                return;
             }
         }
+    }
+
+    /// Child `L` of a group of `children` with the planes `near`, `far` of
+    /// their boxes, against the packet; false when it is unused.
+    #[inline(always)]
+    fn child<const L: usize>(
+        &self,
+        children: &[u32],
+        near: &[Vec4; 3],
+        far: &[Vec4; 3],
+        t_end: Vec4,
+        visit: &mut impl FnMut(u32, u32, Vec4, f32),
+    ) -> bool {
+        let child = children[L];
+        if child == 0 {
+            return false;
+        }
+        // The child's box in every lane.
+        let splat = |v: &[Vec4; 3]| {
+            [
+                Vec4::splat(v[0][L]),
+                Vec4::splat(v[1][L]),
+                Vec4::splat(v[2][L]),
+            ]
+        };
+        let (near, far) = (splat(near), splat(far));
+        let (hit, t) = intersect_boxes(
+            [&near[0], &near[1], &near[2]],
+            [&far[0], &far[1], &far[2]],
+            &self.node_ray,
+            t_end,
+        );
+        let lanes = hit.bitmask();
+        if lanes != 0 {
+            let key = Vec4::select(hit, t, Vec4::INFINITY).min_element();
+            visit(child, lanes, t, key);
+        }
+        true
     }
 }
 
