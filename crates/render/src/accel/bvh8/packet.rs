@@ -37,7 +37,7 @@
 //! reported, and a packet's order can differ from the lone ray's.
 //!
 //! Measured on the Cornell box (docs/performance.md, "Ray packets"): camera
-//! rays' closest hits cost 19 % fewer instructions in packets; shadow rays,
+//! rays' closest hits cost 22 % fewer instructions in packets; shadow rays,
 //! which go to independent points of the light, diverge, and their packets
 //! cost about 11 % more than single rays.
 
