@@ -9,7 +9,7 @@ use sampling::pdf::{Discrete, Pdf};
 pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
 use crate::camera::Camera;
-use crate::geometry::{self, Primitive, Ray};
+use crate::geometry::{self, Primitive, Ray, SpawnOrigins};
 use crate::light::{AreaLight, Light, LightShape};
 use crate::material::Material;
 use crate::scene::{EmitterDescription, Geometry, LoadError, Rgb, SceneDescription};
@@ -100,6 +100,15 @@ pub struct SurfaceHit {
     /// The light this surface is, if it emits.
     pub light: Option<usize>,
     material: u32,
+}
+
+impl SurfaceHit {
+    /// The origins of rays leaving this surface point, each side's offset
+    /// computed once ([`SpawnOrigins`]).
+    #[inline]
+    pub fn spawn_origins(&self) -> SpawnOrigins {
+        SpawnOrigins::new(self.position, self.geometric_normal)
+    }
 }
 
 /// How rays that can only count emission find the emitter they meet.
@@ -451,15 +460,16 @@ impl World {
     /// `wi` for `distance` (infinite: to the environment).
     #[inline]
     pub fn unoccluded(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> bool {
-        !self.accel.occluded(&self.shadow_ray(hit, wi, distance))
+        let shadow = self.shadow_ray(&mut hit.spawn_origins(), wi, distance);
+        !self.accel.occluded(&shadow)
     }
 
-    /// The shadow ray of [`World::unoccluded`]: from just off `hit` along the
-    /// unit direction `wi`, ending short of the point `distance` away (or
-    /// unbounded when `distance` is infinite).
+    /// The shadow ray of [`World::unoccluded`]: from just off the surface
+    /// point of `from` along the unit direction `wi`, ending short of the
+    /// point `distance` away (or unbounded when `distance` is infinite).
     #[inline]
-    pub fn shadow_ray(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> Ray {
-        let origin = self.spawn_origin(hit, wi);
+    pub fn shadow_ray(&self, from: &mut SpawnOrigins, wi: Vec3, distance: f32) -> Ray {
+        let origin = from.towards(wi);
         if !distance.is_finite() {
             return Ray {
                 origin,
@@ -471,7 +481,7 @@ impl World {
         // `wi` from the offset origin passes beside it, and at grazing
         // incidence meets a sphere light well before it), and stop short of
         // the light's surface so that it does not occlude itself.
-        let to = hit.position + wi * distance - origin;
+        let to = from.position() + wi * distance - origin;
         let length = to.length();
         Ray {
             origin,

@@ -6,7 +6,7 @@
 use glam::Vec3;
 use render::accel::{Accel, AccelKind, Coherence};
 use render::geometry::{
-    Hit, Primitive, Ray, offset_ray_origin, spawn_ray, spawn_ray_to, surface_point,
+    Hit, Primitive, Ray, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to, surface_point,
 };
 use sampling::SampleStream;
 
@@ -904,6 +904,34 @@ fn offsets_scale_with_the_coordinates_and_go_to_the_direction_side() {
             (o - p).length()
         );
     }
+}
+
+#[test]
+fn spawn_origins_reuse_the_offset_of_their_side_bit_for_bit() {
+    let mut rng = Rng::new(9);
+    let mut reused = 0;
+    for _ in 0..200 {
+        let p = rng.direction() * 10f32.powf(rng.range(-4.0, 5.0));
+        let n = rng.direction();
+        let mut origins = SpawnOrigins::new(p, n);
+        let mut last = None;
+        for _ in 0..4 {
+            // Directions on either side, and in the tangent plane.
+            let w = match rng.range(0.0, 3.0) as u32 {
+                0 => n.cross(rng.direction()),
+                _ => rng.direction(),
+            };
+            let side = n.dot(w) < 0.0;
+            reused += u32::from(last == Some(side));
+            last = Some(side);
+            assert_eq!(
+                origins.towards(w).to_array().map(f32::to_bits),
+                offset_ray_origin(p, n, w).to_array().map(f32::to_bits),
+                "{p} {n} {w}"
+            );
+        }
+    }
+    assert!(reused > 200, "reuse exercised: {reused}");
 }
 
 /// Embree and `bvh8` name the same primitive at the same `t`, `(b1, b2)` for

@@ -21,7 +21,7 @@ mod triangle;
 
 pub use bounds::Bounds3;
 pub use hit::{Hit, PrimitiveHit};
-pub use offset::{SHADOW_EPSILON, offset_ray_origin, spawn_ray, spawn_ray_to};
+pub use offset::{SHADOW_EPSILON, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to};
 pub use primitive::Primitive;
 pub(crate) use ray::PreparedRay;
 pub use ray::Ray;

@@ -36,12 +36,69 @@ pub const SHADOW_EPSILON: f32 = 1e-4;
 /// component (Wächter and Binder 2019).
 #[inline]
 pub fn offset_ray_origin(p: Vec3, n: Vec3, direction: Vec3) -> Vec3 {
-    let n = if n.dot(direction) < 0.0 { -n } else { n };
+    offset_to_side(p, n, leaves_to_back(n, direction))
+}
+
+/// Whether `direction` leaves a surface of unit normal `n` to its back (`−n`)
+/// side, the side [`offset_ray_origin`] pushes to.
+#[inline]
+fn leaves_to_back(n: Vec3, direction: Vec3) -> bool {
+    n.dot(direction) < 0.0
+}
+
+/// [`offset_ray_origin`] to the given side: along `−n` if `back`, else `n`.
+#[inline]
+fn offset_to_side(p: Vec3, n: Vec3, back: bool) -> Vec3 {
+    let n = if back { -n } else { n };
     Vec3::new(
         offset_coordinate(p.x, n.x),
         offset_coordinate(p.y, n.y),
         offset_coordinate(p.z, n.z),
     )
+}
+
+/// The origins of the rays leaving one surface point: [`offset_ray_origin`]
+/// depends only on the side a ray leaves to, so the last side's origin is
+/// kept and reused (a path vertex's shadow ray and bounce, or the direct
+/// integrator's light and BSDF samples, mostly leave to the same side).
+#[derive(Clone, Copy, Debug)]
+pub struct SpawnOrigins {
+    position: Vec3,
+    normal: Vec3,
+    /// The side (`true`: back) and origin of the last request.
+    last: Option<(bool, Vec3)>,
+}
+
+impl SpawnOrigins {
+    /// The origins for rays leaving `position` (unit geometric normal `normal`).
+    #[inline]
+    pub fn new(position: Vec3, normal: Vec3) -> Self {
+        Self {
+            position,
+            normal,
+            last: None,
+        }
+    }
+
+    /// The surface point itself, not offset.
+    #[inline]
+    pub fn position(&self) -> Vec3 {
+        self.position
+    }
+
+    /// [`offset_ray_origin`] for a ray leaving in `direction`, bit for bit.
+    #[inline]
+    pub fn towards(&mut self, direction: Vec3) -> Vec3 {
+        let back = leaves_to_back(self.normal, direction);
+        if let Some((side, origin)) = self.last
+            && side == back
+        {
+            return origin;
+        }
+        let origin = offset_to_side(self.position, self.normal, back);
+        self.last = Some((back, origin));
+        origin
+    }
 }
 
 /// One coordinate of [`offset_ray_origin`]: `n·2⁻¹⁶` near zero, else

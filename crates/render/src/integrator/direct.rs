@@ -312,7 +312,7 @@ impl Vertex<'_> {
                 light_pdf.value()
             };
             shadows.push(
-                world.shadow_ray(hit, sample.wi, sample.distance),
+                world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
             );

@@ -26,7 +26,7 @@ use super::Estimate;
 use super::batch::{Batch, BounceQueue, ShadowQueue};
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
-use crate::geometry::Ray;
+use crate::geometry::{Ray, SpawnOrigins};
 use crate::light::LightSampling;
 use crate::scene::Rgb;
 use crate::world::{Coherence, LightPick, SurfaceHit, World};
@@ -210,10 +210,19 @@ impl Tracer<'_> {
         }
 
         let shading = Shading::new(world.material(&hit), &hit, -direction);
+        let mut origins = hit.spawn_origins();
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
         if settings.nee
-            && let Some((ray, value)) = next_event(settings, world, &hit, &shading, sample, vertex)
+            && let Some((ray, value)) = next_event(
+                settings,
+                world,
+                &hit,
+                &shading,
+                &mut origins,
+                sample,
+                vertex,
+            )
         {
             estimate.rays += 1;
             round.shadows.push(ray, pixel, path.throughput * value);
@@ -231,8 +240,6 @@ impl Tracer<'_> {
         path.throughput *= f_cos / pdf.value();
         path.bounce_pdf = Some(pdf);
         path.previous = hit.position;
-        let direction = shading.frame.to_world(wi);
-        let origin = world.spawn_origin(&hit, direction);
         path.segments += 1;
 
         if path.segments > settings.rr_depth {
@@ -243,8 +250,9 @@ impl Tracer<'_> {
             }
             path.throughput /= survival;
         }
+        let direction = shading.frame.to_world(wi);
         let ray = Ray {
-            origin,
+            origin: origins.towards(direction),
             direction,
             t_max: f32::INFINITY,
         };
@@ -280,15 +288,16 @@ impl Tracer<'_> {
     }
 }
 
-/// One light sample at `hit`, drawn from dimension block `vertex` of
-/// `numbers` and MIS-weighted against the bounce technique: its shadow ray and
-/// what it adds if that is unblocked; `None` when it adds nothing whatever the
-/// visibility.
+/// One light sample at `hit` (ray origins `origins`), drawn from dimension
+/// block `vertex` of `numbers` and MIS-weighted against the bounce technique:
+/// its shadow ray and what it adds if that is unblocked; `None` when it adds
+/// nothing whatever the visibility.
 fn next_event(
     settings: &PathSettings,
     world: &World,
     hit: &SurfaceHit,
     shading: &Shading,
+    origins: &mut SpawnOrigins,
     numbers: &mut PixelSample,
     vertex: u32,
 ) -> Option<(Ray, Rgb)> {
@@ -304,7 +313,7 @@ fn next_event(
     if f_cos == Rgb::ZERO {
         return None;
     }
-    let ray = world.shadow_ray(hit, sample.wi, sample.distance);
+    let ray = world.shadow_ray(origins, sample.wi, sample.distance);
     if sample.is_delta {
         return Some((ray, f_cos * sample.radiance / pick.value()));
     }
