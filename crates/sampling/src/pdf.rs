@@ -56,7 +56,9 @@ impl<M> Pdf<M> {
     /// Whether the density is positive and finite, i.e. usable as a divisor.
     #[inline]
     pub fn is_positive(self) -> bool {
-        self.value > 0.0 && self.value.is_finite()
+        // Two compares; `is_finite` here compiles to a dozen integer
+        // instructions classifying the float.
+        self.value > 0.0 && self.value <= f32::MAX
     }
 }
 
