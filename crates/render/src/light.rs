@@ -162,7 +162,10 @@ impl LightShape {
     }
 
     /// A uniform point on the surface and its outward (front) unit normal,
-    /// given the shape's [`LightShape::flat_normal`].
+    /// given the shape's [`LightShape::flat_normal`]. Always inlined: as a
+    /// call (it has two callers) it cost about 40 instructions per light
+    /// sample, and in place each caller keeps only its shape's arm.
+    #[inline(always)]
     fn sample_area(&self, u: Vec2, flat_normal: Vec3) -> (Vec3, Vec3) {
         match *self {
             Self::Triangle { p0, e1, e2 } => {
