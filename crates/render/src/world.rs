@@ -425,8 +425,15 @@ impl World {
         if let Some(first) = info.normals {
             let n = &self.vertex_normals[first as usize..first as usize + 3];
             let (b1, b2) = (hit.b1, hit.b2);
-            let interpolated = (n[0] * (1.0 - b1 - b2) + n[1] * b1 + n[2] * b2).normalize_or_zero();
-            if interpolated != Vec3::ZERO {
+            let sum = n[0] * (1.0 - b1 - b2) + n[1] * b1 + n[2] * b2;
+            // glam's `normalize_or_zero` with its test of the reciprocal as
+            // two compares (`is_finite` compiles to a float classification
+            // in integer instructions); where it passes, `sum · rcp` is not
+            // zero, so a sum that cannot be normalised keeps the geometric
+            // normal exactly as before.
+            let rcp = 1.0 / sum.length();
+            if rcp > 0.0 && rcp <= f32::MAX {
+                let interpolated = sum * rcp;
                 // Keep the shading normal on the geometric front side.
                 shading_normal = if interpolated.dot(geometric_normal) < 0.0 {
                     -interpolated
