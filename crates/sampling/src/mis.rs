@@ -127,7 +127,8 @@ impl Heuristic {
     pub fn weight<M>(self, this: Technique<M>, others: &[Technique<M>]) -> f32 {
         let q_this = this.effective_density();
         let q_others = || others.iter().map(Technique::effective_density);
-        let q_max = q_others().fold(q_this, f64::max);
+        // No q is NaN (`effective_density`), so a plain compare is the max.
+        let q_max = q_others().fold(q_this, |max, q| if q > max { q } else { max });
         if q_max == 0.0 {
             return 0.0;
         }
