@@ -66,8 +66,10 @@ struct PrimitiveInfo {
     material: u32,
     /// Index into the lights, if the primitive's shape emits.
     light: Option<u32>,
-    /// Whether the shape's front face is flipped.
-    flipped: bool,
+    /// The factor of the geometric normal: −1 where the shape's front face
+    /// is flipped, else 1 (one exact product per hit, where a conditional
+    /// negation compiled to a vector select).
+    facing: f32,
     /// Index of the first of three vertex normals in `vertex_normals`, if any.
     normals: Option<u32>,
 }
@@ -200,7 +202,7 @@ impl World {
                     info.push(PrimitiveInfo {
                         material,
                         light,
-                        flipped: shape.flip_normals,
+                        facing: if shape.flip_normals { -1.0 } else { 1.0 },
                         normals,
                     });
                 };
@@ -417,10 +419,7 @@ impl World {
         let info = self.info[hit.primitive as usize];
         let surface = self.accel.surface_point(ray, hit);
         // Already unit length (SurfacePoint::normal); no per-hit renormalisation.
-        let mut geometric_normal = surface.normal;
-        if info.flipped {
-            geometric_normal = -geometric_normal;
-        }
+        let geometric_normal = surface.normal * info.facing;
         let mut shading_normal = geometric_normal;
         if let Some(first) = info.normals {
             let n = &self.vertex_normals[first as usize..first as usize + 3];
