@@ -49,7 +49,8 @@ fn leaves_to_back(n: Vec3, direction: Vec3) -> bool {
 /// [`offset_ray_origin`] to the given side: along `−n` if `back`, else `n`.
 #[inline]
 fn offset_to_side(p: Vec3, n: Vec3, back: bool) -> Vec3 {
-    let n = if back { -n } else { n };
+    // A product rather than a conditional negation (a vector select).
+    let n = n * if back { -1.0 } else { 1.0 };
     Vec3::new(
         offset_coordinate(p.x, n.x),
         offset_coordinate(p.y, n.y),
