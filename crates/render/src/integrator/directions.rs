@@ -46,6 +46,7 @@ impl<'a> Shading<'a> {
     }
 
     /// fr |cos θi| for the world direction `wi`, and `wi` in the local frame.
+    #[inline]
     pub fn eval(&self, wi: Vec3) -> (Rgb, Vec3) {
         let local = self.frame.to_local(wi);
         (self.material.eval(self.wo, local) * local.z.abs(), local)
