@@ -56,6 +56,7 @@ impl<'a> Shading<'a> {
 impl DirectionSampler {
     /// A local direction and its density; hemisphere warps are mirrored to
     /// the side of `wo` (which is where a two-sided material reflects).
+    #[inline]
     pub fn sample(
         self,
         shading: &Shading,
