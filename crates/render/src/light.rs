@@ -162,9 +162,9 @@ impl LightShape {
     }
 
     /// A uniform point on the surface and its outward (front) unit normal,
-    /// given the shape's [`LightShape::flat_normal`]. Always inlined: as a
-    /// call (it has two callers) it cost about 40 instructions per light
-    /// sample, and in place each caller keeps only its shape's arm.
+    /// given the shape's [`LightShape::flat_normal`]. Always inlined (into
+    /// its two callers): as a call it cost about 40 instructions per light
+    /// sample, the match and the returned pair going through memory.
     #[inline(always)]
     fn sample_area(&self, u: Vec2, flat_normal: Vec3) -> (Vec3, Vec3) {
         match *self {
