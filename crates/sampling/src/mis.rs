@@ -124,6 +124,9 @@ impl Heuristic {
     ///   the weight equally (1 for a single one) and all others get 0;
     /// - if every `q` is zero, no technique could have produced the point and
     ///   the weight is 0.
+    // Inline: with a constant heuristic and a fixed number of other
+    // techniques (as in `power_heuristic2`) the loops and the β test fold away.
+    #[inline]
     pub fn weight<M>(self, this: Technique<M>, others: &[Technique<M>]) -> f32 {
         let q_this = this.effective_density();
         let q_others = || others.iter().map(Technique::effective_density);
@@ -186,6 +189,9 @@ pub fn power_heuristic<M>(this: Technique<M>, others: &[Technique<M>]) -> f32 {
 /// The two-technique power heuristic (`β = 2`): the weight of technique `f`
 /// with `n_f` samples and density `pdf_f` against `g`,
 /// `(n_f p_f)² / ((n_f p_f)² + (n_g p_g)²)` (Veach 1997, §9.2.3).
+// Never inlined: one folded copy of `Heuristic::weight`, called; inlined into
+// the path tracer's shading, it cost more (spills) than the call.
+#[inline(never)]
 pub fn power_heuristic2<M>(n_f: f32, pdf_f: Pdf<M>, n_g: f32, pdf_g: Pdf<M>) -> f32 {
     power_heuristic(Technique::new(n_f, pdf_f), &[Technique::new(n_g, pdf_g)])
 }
