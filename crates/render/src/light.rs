@@ -327,6 +327,9 @@ impl AreaLight {
 
 impl Light {
     /// Sample a direction towards the light from `p` with the given strategy.
+    /// Inline: as a call, the integrators spilled their shading frame around
+    /// it (every vector register is caller-saved).
+    #[inline]
     pub fn sample(&self, p: Vec3, u: Vec2, strategy: LightSampling) -> Option<LightSample> {
         match *self {
             Self::Point {
