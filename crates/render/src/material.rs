@@ -115,7 +115,9 @@ impl Material {
 
     /// [`Material::sample`]'s direction and density, without the weight (for
     /// callers that evaluate the BSDF themselves).
-    #[inline]
+    // Always inlined: as a call, the path tracer spilled its vertex state
+    // around it (every vector register is caller-saved).
+    #[inline(always)]
     pub fn sample_direction(
         &self,
         wo: Vec3,
