@@ -91,7 +91,8 @@ impl Material {
     }
 
     /// The density with which [`Material::sample`] returns `wi` given `wo`.
-    #[inline]
+    // Always inlined, for the same reason as `sample_direction`.
+    #[inline(always)]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> Pdf<SolidAngle> {
         let Some((wo, wi)) = self.oriented(wo, wi) else {
             return Pdf::ZERO;
