@@ -98,6 +98,8 @@ impl ShadowQueue {
     }
 
     /// Queue `ray`, which adds `contribution` to pixel `pixel` if unblocked.
+    /// Inline, so that the path tracer's shading keeps its state in registers.
+    #[inline]
     pub(super) fn push(&mut self, ray: Ray, pixel: usize, contribution: Rgb) {
         self.rays.push(ray);
         self.pixels.push(pixel as u32);
