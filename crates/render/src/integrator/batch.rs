@@ -150,7 +150,9 @@ impl BounceQueue {
         self.rays.is_empty()
     }
 
-    /// Queue `ray`, which continues pixel `pixel`'s path.
+    /// Queue `ray`, which continues pixel `pixel`'s path (inline, as
+    /// [`ShadowQueue::push`]).
+    #[inline]
     pub(super) fn push(&mut self, ray: Ray, pixel: usize) {
         self.rays.push(ray);
         self.pixels.push(pixel as u32);
