@@ -109,20 +109,22 @@ impl Material {
 
     /// Sample an incident direction: pick a lobe with `u_lobe`, then warp `u`.
     pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
-        let (wi, pdf) = self.sample_direction(wo, u_lobe, u)?;
+        let (wi, pdf) = self.sample_direction(wo, || u_lobe, u)?;
         let weight = self.eval(wo, wi) * (wi.z.abs() / pdf.value());
         Some(BsdfSample { wi, pdf, weight })
     }
 
     /// [`Material::sample`]'s direction and density, without the weight (for
-    /// callers that evaluate the BSDF themselves).
+    /// callers that evaluate the BSDF themselves), with the lobe number drawn
+    /// by `lobe` only where there is a choice (a Phong material): a diffuse
+    /// material needs no number for it.
     // Always inlined: as a call, the path tracer spilled its vertex state
     // around it (every vector register is caller-saved).
     #[inline(always)]
     pub fn sample_direction(
         &self,
         wo: Vec3,
-        u_lobe: f32,
+        lobe: impl FnOnce() -> f32,
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>)> {
         if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided) {
@@ -130,7 +132,7 @@ impl Material {
         }
         let front_wo = if wo.z > 0.0 { wo } else { flip(wo) };
         let front_wi = match self.model {
-            MaterialModel::Phong { exponent, .. } if u_lobe >= self.diffuse_probability => {
+            MaterialModel::Phong { exponent, .. } if lobe() >= self.diffuse_probability => {
                 warp::sample_blinn_phong_reflection(u, front_wo, exponent)
             }
             _ => warp::sample_cosine_hemisphere(u),

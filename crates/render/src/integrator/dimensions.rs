@@ -14,7 +14,9 @@
 //! so with one sample of each it draws exactly what the path tracer's first
 //! vertex draws. Every 2D request starts at an even dimension, so with the
 //! Sobol sampler each is a (0, 2)-sequence; the light pick and the lobe choice
-//! share a pair too.
+//! share a pair too. The pick and the lobe are drawn only where there is a
+//! choice; every number is a pure function of its dimension, so leaving one
+//! out changes no other.
 
 use glam::Vec2;
 use sampling::PixelSample;
@@ -59,13 +61,19 @@ pub fn light_point(sample: &mut PixelSample, k: u32) -> Vec2 {
     sample.next_2d()
 }
 
-/// The lobe choice (1D) and the direction (2D) of block `k`.
+/// The lobe choice of block `k` (1D; drawn only where the material has a
+/// choice: see [`crate::material::Material::sample_direction`]).
 #[inline]
-pub fn direction(sample: &mut PixelSample, k: u32) -> (f32, Vec2) {
+pub fn lobe(sample: &mut PixelSample, k: u32) -> f32 {
     sample.set_dimension(at(k, LOBE));
-    let lobe = sample.next_1d();
+    sample.next_1d()
+}
+
+/// The direction of block `k` (2D).
+#[inline]
+pub fn direction(sample: &mut PixelSample, k: u32) -> Vec2 {
     sample.set_dimension(at(k, DIRECTION));
-    (lobe, sample.next_2d())
+    sample.next_2d()
 }
 
 /// The Russian-roulette number of block `k`.

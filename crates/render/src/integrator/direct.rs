@@ -340,8 +340,9 @@ impl Vertex<'_> {
             ..
         } = self;
         for k in 0..settings.bsdf_samples {
-            let (u_lobe, u) = dimensions::direction(sample, k);
-            let Some((wi_local, pdf)) = sampler.sample(shading, u_lobe, u) else {
+            let u = dimensions::direction(sample, k);
+            let lobe = || dimensions::lobe(sample, k);
+            let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
                 continue;
             };
             let f_cos = shading.material.eval(shading.wo, wi_local) * wi_local.z.abs();

@@ -54,17 +54,19 @@ impl<'a> Shading<'a> {
 }
 
 impl DirectionSampler {
-    /// A local direction and its density; hemisphere warps are mirrored to
-    /// the side of `wo` (which is where a two-sided material reflects).
+    /// A local direction and its density, from `u` and, where the material
+    /// has a choice of lobes, the number `lobe` returns; hemisphere warps are
+    /// mirrored to the side of `wo` (which is where a two-sided material
+    /// reflects).
     #[inline]
     pub fn sample(
         self,
         shading: &Shading,
-        u_lobe: f32,
+        lobe: impl FnOnce() -> f32,
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>)> {
         let w = match self {
-            Self::Bsdf => return shading.material.sample_direction(shading.wo, u_lobe, u),
+            Self::Bsdf => return shading.material.sample_direction(shading.wo, lobe, u),
             Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
             Self::ThetaPhi => warp::sample_theta_phi(u),
             Self::Cosine => warp::sample_cosine_hemisphere(u),

@@ -229,8 +229,9 @@ impl Tracer<'_> {
         }
 
         // Continue the path.
-        let (u_lobe, u_dir) = dimensions::direction(sample, vertex);
-        let Some((wi, pdf)) = settings.bounce.sample(&shading, u_lobe, u_dir) else {
+        let u_dir = dimensions::direction(sample, vertex);
+        let lobe = || dimensions::lobe(sample, vertex);
+        let Some((wi, pdf)) = settings.bounce.sample(&shading, lobe, u_dir) else {
             return;
         };
         let f_cos = shading.material.eval(shading.wo, wi) * wi.z.abs();
