@@ -190,7 +190,8 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             }
             continue;
         };
-        if !settings.hide_emitters {
+        // Only emitters add emission (the estimate starts at zero).
+        if !settings.hide_emitters && hit.light.is_some() {
             estimate.radiance += world.emitted(hit, -ray.direction);
         }
         let vertex = Vertex {
