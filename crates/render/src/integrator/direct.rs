@@ -312,6 +312,8 @@ impl Vertex<'_> {
             } else {
                 light_pdf.value()
             };
+            // Offset afresh: one `SpawnOrigins` carried through the loops of
+            // both halves cost more than it saved (docs/performance.md).
             shadows.push(
                 world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
