@@ -162,7 +162,10 @@ impl LightShape {
     }
 
     /// A uniform point on the surface and its outward (front) unit normal,
-    /// given the shape's [`LightShape::flat_normal`].
+    /// given the shape's [`LightShape::flat_normal`]. Always inlined (into
+    /// its two callers): as a call it cost about 40 instructions per light
+    /// sample, the match and the returned pair going through memory.
+    #[inline(always)]
     fn sample_area(&self, u: Vec2, flat_normal: Vec3) -> (Vec3, Vec3) {
         match *self {
             Self::Triangle { p0, e1, e2 } => {
@@ -324,6 +327,9 @@ impl AreaLight {
 
 impl Light {
     /// Sample a direction towards the light from `p` with the given strategy.
+    /// Inline: as a call, the integrators spilled their shading frame around
+    /// it (every vector register is caller-saved).
+    #[inline]
     pub fn sample(&self, p: Vec3, u: Vec2, strategy: LightSampling) -> Option<LightSample> {
         match *self {
             Self::Point {

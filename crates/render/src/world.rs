@@ -9,7 +9,7 @@ use sampling::pdf::{Discrete, Pdf};
 pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
 use crate::camera::Camera;
-use crate::geometry::{self, Primitive, Ray};
+use crate::geometry::{self, Primitive, Ray, SpawnOrigins};
 use crate::light::{AreaLight, Light, LightShape};
 use crate::material::Material;
 use crate::scene::{EmitterDescription, Geometry, LoadError, Rgb, SceneDescription};
@@ -66,8 +66,10 @@ struct PrimitiveInfo {
     material: u32,
     /// Index into the lights, if the primitive's shape emits.
     light: Option<u32>,
-    /// Whether the shape's front face is flipped.
-    flipped: bool,
+    /// The factor of the geometric normal: −1 where the shape's front face
+    /// is flipped, else 1 (one exact product per hit, where a conditional
+    /// negation compiled to a vector select).
+    facing: f32,
     /// Index of the first of three vertex normals in `vertex_normals`, if any.
     normals: Option<u32>,
 }
@@ -100,6 +102,15 @@ pub struct SurfaceHit {
     /// The light this surface is, if it emits.
     pub light: Option<usize>,
     material: u32,
+}
+
+impl SurfaceHit {
+    /// The origins of rays leaving this surface point, each side's offset
+    /// computed once ([`SpawnOrigins`]).
+    #[inline]
+    pub fn spawn_origins(&self) -> SpawnOrigins {
+        SpawnOrigins::new(self.position, self.geometric_normal)
+    }
 }
 
 /// How rays that can only count emission find the emitter they meet.
@@ -191,7 +202,7 @@ impl World {
                     info.push(PrimitiveInfo {
                         material,
                         light,
-                        flipped: shape.flip_normals,
+                        facing: if shape.flip_normals { -1.0 } else { 1.0 },
                         normals,
                     });
                 };
@@ -408,16 +419,20 @@ impl World {
         let info = self.info[hit.primitive as usize];
         let surface = self.accel.surface_point(ray, hit);
         // Already unit length (SurfacePoint::normal); no per-hit renormalisation.
-        let mut geometric_normal = surface.normal;
-        if info.flipped {
-            geometric_normal = -geometric_normal;
-        }
+        let geometric_normal = surface.normal * info.facing;
         let mut shading_normal = geometric_normal;
         if let Some(first) = info.normals {
             let n = &self.vertex_normals[first as usize..first as usize + 3];
             let (b1, b2) = (hit.b1, hit.b2);
-            let interpolated = (n[0] * (1.0 - b1 - b2) + n[1] * b1 + n[2] * b2).normalize_or_zero();
-            if interpolated != Vec3::ZERO {
+            let sum = n[0] * (1.0 - b1 - b2) + n[1] * b1 + n[2] * b2;
+            // glam's `normalize_or_zero` with its test of the reciprocal as
+            // two compares (`is_finite` compiles to a float classification
+            // in integer instructions); where it passes, `sum · rcp` is not
+            // zero, so a sum that cannot be normalised keeps the geometric
+            // normal exactly as before.
+            let rcp = 1.0 / sum.length();
+            if rcp > 0.0 && rcp <= f32::MAX {
+                let interpolated = sum * rcp;
                 // Keep the shading normal on the geometric front side.
                 shading_normal = if interpolated.dot(geometric_normal) < 0.0 {
                     -interpolated
@@ -451,15 +466,18 @@ impl World {
     /// `wi` for `distance` (infinite: to the environment).
     #[inline]
     pub fn unoccluded(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> bool {
-        !self.accel.occluded(&self.shadow_ray(hit, wi, distance))
+        let shadow = self.shadow_ray(&mut hit.spawn_origins(), wi, distance);
+        !self.accel.occluded(&shadow)
     }
 
-    /// The shadow ray of [`World::unoccluded`]: from just off `hit` along the
-    /// unit direction `wi`, ending short of the point `distance` away (or
-    /// unbounded when `distance` is infinite).
-    #[inline]
-    pub fn shadow_ray(&self, hit: &SurfaceHit, wi: Vec3, distance: f32) -> Ray {
-        let origin = self.spawn_origin(hit, wi);
+    /// The shadow ray of [`World::unoccluded`]: from just off the surface
+    /// point of `from` along the unit direction `wi`, ending short of the
+    /// point `distance` away (or unbounded when `distance` is infinite).
+    /// Always inlined: the path tracer's call passes the vertex's origins in
+    /// registers (20 instructions less per path than the out-of-line call).
+    #[inline(always)]
+    pub fn shadow_ray(&self, from: &mut SpawnOrigins, wi: Vec3, distance: f32) -> Ray {
+        let origin = from.towards(wi);
         if !distance.is_finite() {
             return Ray {
                 origin,
@@ -471,7 +489,7 @@ impl World {
         // `wi` from the offset origin passes beside it, and at grazing
         // incidence meets a sphere light well before it), and stop short of
         // the light's surface so that it does not occlude itself.
-        let to = hit.position + wi * distance - origin;
+        let to = from.position() + wi * distance - origin;
         let length = to.length();
         Ray {
             origin,

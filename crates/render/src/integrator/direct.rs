@@ -190,7 +190,8 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             }
             continue;
         };
-        if !settings.hide_emitters {
+        // Only emitters add emission (the estimate starts at zero).
+        if !settings.hide_emitters && hit.light.is_some() {
             estimate.radiance += world.emitted(hit, -ray.direction);
         }
         let vertex = Vertex {
@@ -311,8 +312,10 @@ impl Vertex<'_> {
             } else {
                 light_pdf.value()
             };
+            // Offset afresh: one `SpawnOrigins` carried through the loops of
+            // both halves cost more than it saved (docs/performance.md).
             shadows.push(
-                world.shadow_ray(hit, sample.wi, sample.distance),
+                world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
             );
@@ -340,8 +343,9 @@ impl Vertex<'_> {
             ..
         } = self;
         for k in 0..settings.bsdf_samples {
-            let (u_lobe, u) = dimensions::direction(sample, k);
-            let Some((wi_local, pdf)) = sampler.sample(shading, u_lobe, u) else {
+            let u = dimensions::direction(sample, k);
+            let lobe = || dimensions::lobe(sample, k);
+            let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
                 continue;
             };
             let f_cos = shading.material.eval(shading.wo, wi_local) * wi_local.z.abs();
