@@ -1000,7 +1000,8 @@ fn embree_and_bvh8_report_the_same_hits() {
 /// length from 1 to 9 in turn, so that packets start at every offset and
 /// batches end short, and check each ray against its single-ray query: the
 /// same primitive at the same `t`, `b1`, `b2` bits (of two primitives hit at
-/// exactly the same `t`, either may be named), and the same occlusion.
+/// exactly the same `t`, either may be named), and the same occlusion from
+/// a coherent occlusion batch (which bvh8 traces ray by ray).
 /// Returns how many rays hit.
 fn assert_packets_agree_with_single_rays(bvh8: &Accel, rays: &[Ray]) -> usize {
     assert_eq!(bvh8.kind(), AccelKind::Bvh8);

@@ -20,8 +20,9 @@
 //! (of equal entries, the later child first) and skips stacked ones whose
 //! entry lies beyond the current hit; occlusion stops at the first hit. An
 //! incoherent batch traces its rays one after another with one stack, which
-//! is never zeroed (a ray pops only what it pushed). A coherent batch is
-//! traced in packets of four consecutive rays, one per SIMD lane (`packet.rs`):
+//! is never zeroed (a ray pops only what it pushed); so does every occlusion
+//! batch. The closest hits of a coherent batch are traced in packets of four
+//! consecutive rays, one per SIMD lane (`packet.rs`):
 //! the box test is the same code with a child's box in every lane, the
 //! triangle test the same code with a triangle in every lane, so each ray gets
 //! the bits of its single-ray query (of two primitives hit at exactly the same
@@ -601,27 +602,18 @@ impl Bvh8 {
     }
 
     /// [`Bvh8::occluded`] of each ray of `rays` into the same place of
-    /// `occluded` (as long), traced as [`Bvh8::closest_hits`] traces.
+    /// `occluded` (as long), ray by ray with one stack, coherent or not
+    /// (packets of shadow rays measured slower: `packet.rs`).
     pub(super) fn occluded_batch(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         occluded: &mut [bool],
-        coherence: Coherence,
     ) {
-        match (coherence, self.stack_size <= 16) {
-            (Coherence::Coherent, true) => {
-                self.occluded_packets(primitives, rays, occluded, &mut Stack::<_, 16>::new());
-            }
-            (Coherence::Coherent, false) => {
-                self.occluded_packets(primitives, rays, occluded, &mut Stack::<_, 32>::new());
-            }
-            (Coherence::Incoherent, true) => {
-                self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 16>::new());
-            }
-            (Coherence::Incoherent, false) => {
-                self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 32>::new());
-            }
+        if self.stack_size <= 16 {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 16>::new());
+        } else {
+            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 32>::new());
         }
     }
 

@@ -8,9 +8,10 @@
 //!
 //! - `bvh8` (`bvh8.rs`, always built): an 8-wide BVH collapsed from a PLOC
 //!   binary BVH built by `obvhs`, with a conservative box test and
-//!   four-triangle SIMD leaves. Coherent batches go in packets of four rays
-//!   (one per SIMD lane), incoherent ones ray by ray, with one traversal
-//!   stack per batch; a packet gives each ray its single-ray hit.
+//!   four-triangle SIMD leaves. The closest hits of coherent batches go in
+//!   packets of four rays (one per SIMD lane), everything else ray by ray,
+//!   with one traversal stack per batch; a packet gives each ray its
+//!   single-ray hit.
 //! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 traverses all
 //!   primitives as user geometry and calls our tests back; coherent batches
 //!   go in 16-ray packets, incoherent batches and single rays one at a time
@@ -213,14 +214,20 @@ impl Accel {
     }
 
     /// [`Accel::occluded`] of each ray of `rays` into the same place of
-    /// `occluded`; traced as [`Accel::closest_hits`] traces.
+    /// `occluded`. Embree traces coherent batches in packets; bvh8 traces
+    /// every batch ray by ray (its packets of shadow rays measured slower).
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn occluded_batch(&self, rays: &[Ray], occluded: &mut [bool], coherence: Coherence) {
+    pub fn occluded_batch(
+        &self,
+        rays: &[Ray],
+        occluded: &mut [bool],
+        #[cfg_attr(not(feature = "embree"), allow(unused_variables))] coherence: Coherence,
+    ) {
         assert_eq!(rays.len(), occluded.len(), "one flag per ray");
         match &self.backend {
-            Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded, coherence),
+            Backend::Bvh8(bvh) => bvh.occluded_batch(&self.primitives, rays, occluded),
             #[cfg(feature = "embree")]
             Backend::Embree(scene) => match coherence {
                 Coherence::Coherent => scene.occluded_batch(&self.primitives, rays, occluded),

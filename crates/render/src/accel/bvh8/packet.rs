@@ -1,6 +1,5 @@
-//! Ray packets for coherent batches (a tile's camera rays, the direct
-//! integrator's shadow rays): four consecutive rays of a batch traced through
-//! the BVH together, ray `i` in SIMD lane `i`, so that the rays' constants (in
+//! Ray packets for the closest hits of coherent batches (a tile's camera
+//! rays): four consecutive rays of a batch traced through the BVH together, ray `i` in SIMD lane `i`, so that the rays' constants (in
 //! structure of arrays, one division per axis), the traversal (stack, ordering,
 //! branches) and each triangle's load are shared by four rays.
 //!
@@ -11,7 +10,7 @@
 //!   (coherent rays: one); at a leaf a sub-packet's lanes are grouped by their
 //!   axes, and each triangle is loaded once per group. Splitting by axes
 //!   at the leaves rather than falling back to single rays keeps the mixed
-//!   packets (shadow rays near 45°) on this path with one code path. A short
+//!   packets (rays near 45°) on this path with one code path. A short
 //!   batch end leaves lanes inactive.
 //! - **Nodes.** Each used child box is tested against the active lanes by the
 //!   single-ray test's code (`intersect_boxes`, with the box in every lane), so
@@ -23,8 +22,7 @@
 //!   over their lanes; stacked entries keep their lanes and each lane's entry.
 //! - **Closest hit.** Each lane's end shrinks to its nearest hit; a popped
 //!   entry goes on with the lanes that entered it before their end (the
-//!   single-ray cull, per lane), and is dropped when none did. **Occlusion**:
-//!   lanes retire when blocked, and the sub-packet stops when all have.
+//!   single-ray cull, per lane), and is dropped when none did.
 //! - **Leaves.** Each triangle, in every lane, against the lanes
 //!   (`intersect_lanes`, the code of the single-ray test with the other
 //!   layout); other primitives lane by lane with the scalar tests.
@@ -37,9 +35,11 @@
 //! reported, and a packet's order can differ from the lone ray's.
 //!
 //! Measured on the Cornell box (docs/performance.md, "Ray packets"): camera
-//! rays' closest hits cost 22 % fewer instructions in packets; shadow rays,
-//! which go to independent points of the light, diverge, and their packets
-//! cost about 11 % more than single rays.
+//! rays' closest hits cost 22 % fewer instructions in packets. Occlusion has
+//! no packet path: shadow rays go to independent points of the lights and
+//! diverge, and packets of them cost 1–5 % more per direct-lighting sample
+//! than single rays on the Cornell box, veach-mis, many-lights and the hazard
+//! scene (most shadow rays meet no leaf, where the shared triangle loads pay).
 
 use glam::{BVec4A, Vec4};
 
@@ -294,18 +294,6 @@ pub(super) struct Entry {
     lanes: u32,
 }
 
-/// What a packet query keeps of the hits its leaf tests find.
-trait Query {
-    /// Each lane's end: hits at or beyond it do not count.
-    fn t_max(&self) -> Vec4;
-    /// The lanes of `lanes` still searching.
-    fn live(&self, lanes: u32) -> u32;
-    /// Hits on the primitive in `slot`, in the lanes of `hits.mask`.
-    fn hits(&mut self, slot: usize, hits: &Hits4);
-    /// A hit on the primitive in `slot`, in lane `lane`.
-    fn hit(&mut self, slot: usize, lane: usize, hit: PrimitiveHit);
-}
-
 /// The nearest hits so far: `t` is each lane's end (its `t_max` until a hit).
 struct Nearest {
     t: Vec4,
@@ -315,15 +303,10 @@ struct Nearest {
     slot: [u32; LANES],
 }
 
-impl Query for Nearest {
+impl Nearest {
     #[inline(always)]
     fn t_max(&self) -> Vec4 {
         self.t
-    }
-
-    #[inline(always)]
-    fn live(&self, lanes: u32) -> u32 {
-        lanes
     }
 
     #[inline(always)]
@@ -346,34 +329,6 @@ impl Query for Nearest {
         set(&mut self.b1, hit.b1);
         set(&mut self.b2, hit.b2);
         self.slot[lane] = slot as u32;
-    }
-}
-
-/// The lanes found blocked so far.
-struct Occlusion {
-    t_max: Vec4,
-    blocked: u32,
-}
-
-impl Query for Occlusion {
-    #[inline(always)]
-    fn t_max(&self) -> Vec4 {
-        self.t_max
-    }
-
-    #[inline(always)]
-    fn live(&self, lanes: u32) -> u32 {
-        lanes & !self.blocked
-    }
-
-    #[inline(always)]
-    fn hits(&mut self, _: usize, hits: &Hits4) {
-        self.blocked |= hits.mask;
-    }
-
-    #[inline(always)]
-    fn hit(&mut self, _: usize, lane: usize, _: PrimitiveHit) {
-        self.blocked |= 1 << lane;
     }
 }
 
@@ -481,94 +436,6 @@ impl Bvh8 {
         }
     }
 
-    /// [`Bvh8::occluded_batch`] in packets of four consecutive rays.
-    // Out of line: one call per batch, which profiles then show.
-    #[inline(never)]
-    pub(super) fn occluded_packets<const N: usize>(
-        &self,
-        primitives: &[Primitive],
-        rays: &[Ray],
-        occluded: &mut [bool],
-        stack: &mut Stack<Entry, N>,
-    ) {
-        let Some(root) = self.root else {
-            occluded.fill(false);
-            return;
-        };
-        for (rays, occluded) in rays.chunks(LANES).zip(occluded.chunks_mut(LANES)) {
-            let mut packet = Packet::new(rays);
-            let mut query = Occlusion {
-                t_max: packet.t_max,
-                blocked: 0,
-            };
-            let mut rest = (1 << rays.len()) - 1;
-            while rest != 0 {
-                let lanes = packet.split(rest);
-                rest &= !lanes;
-                self.occluded_packet(primitives, &packet, lanes, root, &mut query, stack);
-            }
-            for (lane, flag) in occluded.iter_mut().enumerate() {
-                *flag = (query.blocked >> lane) & 1 != 0;
-            }
-        }
-    }
-
-    /// The lanes of the sub-packet `lanes` of `packet` that are blocked, into
-    /// `query`.
-    #[inline(always)]
-    fn occluded_packet<const N: usize>(
-        &self,
-        primitives: &[Primitive],
-        packet: &Packet,
-        lanes: u32,
-        root: u32,
-        query: &mut Occlusion,
-        stack: &mut Stack<Entry, N>,
-    ) {
-        // A previous sub-packet may have stopped with entries left.
-        stack.clear();
-        let t_end = packet.t_max * ROBUST;
-        // The triangle test's constants, once a leaf is reached: most shadow
-        // rays leave the tree without meeting one.
-        let mut leaf_rays: Option<LeafRays> = None;
-        let (mut next, mut active) = (root, lanes);
-        loop {
-            if next & LEAF != 0 {
-                let block = (next & !LEAF) as usize;
-                let rays = leaf_rays.get_or_insert_with(|| LeafRays::new(packet, lanes));
-                self.packet_leaf(primitives, block, packet, rays, active, query);
-                if query.live(lanes) == 0 {
-                    return;
-                }
-            } else {
-                let node = &self.nodes[next as usize];
-                // Visit the first child met, stack the others.
-                let mut first = None;
-                packet.children(node, active, t_end, |child, lanes, t, _| {
-                    if first.is_none() {
-                        first = Some((child, lanes));
-                    } else {
-                        stack.push(Entry { t, child, lanes });
-                    }
-                });
-                if let Some(child) = first {
-                    (next, active) = child;
-                    continue;
-                }
-            }
-            loop {
-                let Some(entry) = stack.pop() else {
-                    return;
-                };
-                let lanes = query.live(entry.lanes);
-                if lanes != 0 {
-                    (next, active) = (entry.child, lanes);
-                    break;
-                }
-            }
-        }
-    }
-
     /// The hits in leaf `block` of the lanes `active` of a sub-packet, before
     /// each lane's end, into `query`: each triangle's (in lane order), then
     /// each other primitive's.
@@ -580,13 +447,13 @@ impl Bvh8 {
         packet: &Packet,
         rays: &LeafRays,
         active: u32,
-        query: &mut impl Query,
+        query: &mut Nearest,
     ) {
         let lanes = u32::from(self.lanes[block]);
         let triangles = lanes & 0xf;
         // A lane is in one group: its triangles are tested in lane order.
         for group in rays.groups.iter().map_while(Option::as_ref) {
-            if triangles == 0 || query.live(group.lanes & active) == 0 {
+            if triangles == 0 || group.lanes & active == 0 {
                 continue;
             }
             let b = &self.blocks[block];
@@ -597,8 +464,8 @@ impl Bvh8 {
                 [&b[r[2][0]], &b[r[2][1]], &b[r[2][2]]],
             ];
             for lane in 0..WIDTH {
-                let test = query.live(group.lanes & active);
-                if (triangles >> lane) & 1 == 0 || test == 0 {
+                let test = group.lanes & active;
+                if (triangles >> lane) & 1 == 0 {
                     continue;
                 }
                 let splat = |v: usize, axis: usize| splat_lane(rows[v][axis], lane);
@@ -618,7 +485,7 @@ impl Bvh8 {
             let slot = WIDTH * block + others.trailing_zeros() as usize;
             others &= others - 1;
             let primitive = &primitives[self.slot_primitives[slot] as usize];
-            let mut test = query.live(active);
+            let mut test = active;
             while test != 0 {
                 let lane = test.trailing_zeros() as usize;
                 test &= test - 1;
