@@ -483,11 +483,12 @@ fn bvh_agrees_with_brute_force() {
     );
 }
 
-#[test]
-fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
-    // Cubes whose faces lie in distinct planes, and rays along an axis, with
-    // the other direction components ±0, that travel exactly in those planes
-    // (1/d = ±∞ and 0·∞ in the box tests) and meet faces on their edges.
+/// Cubes whose faces lie in distinct planes, and rays along an axis, with the
+/// other direction components ±0, that travel exactly in those planes (and in
+/// planes through the cubes' middles): 1/d = ±∞ and 0·∞ in the box tests, and
+/// faces met on their edges. Consecutive rays differ in the signs of their
+/// zero components, so a batch of them mixes sub-packets.
+fn cubes_and_rays_in_face_planes() -> (Vec<Primitive>, Vec<Ray>) {
     let centers = [
         Vec3::new(0.5, 0.5, 0.5),
         Vec3::new(2.75, 1.25, 0.375),
@@ -505,14 +506,13 @@ fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
             planes[axis].push(center[axis] + half * 0.5);
         }
     }
-    let accel = build_accel(primitives.clone());
-    let (mut rays, mut hits) = (0, 0);
+    let mut rays = Vec::new();
     for axis in 0..3 {
         let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
         for sign in [1.0f32, -1.0] {
-            for zeros in [[0.0f32, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
-                for &u in &planes[a] {
-                    for &v in &planes[b] {
+            for &u in &planes[a] {
+                for &v in &planes[b] {
+                    for zeros in [[0.0f32, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
                         let mut origin = Vec3::ZERO;
                         origin[axis] = if sign > 0.0 { -1.0 } else { 9.0 };
                         origin[a] = u;
@@ -521,19 +521,28 @@ fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
                         direction[axis] = sign;
                         direction[a] = zeros[0];
                         direction[b] = zeros[1];
-                        let ray = Ray::new(origin, direction);
-                        let expected = brute_force(&primitives, &ray);
-                        let hit = accel.closest_hit(&ray);
-                        assert_eq!(hit.map(|h| h.t), expected.map(|h| h.t), "{ray:?}");
-                        assert_eq!(accel.occluded(&ray), expected.is_some(), "{ray:?}");
-                        rays += 1;
-                        hits += usize::from(expected.is_some());
+                        rays.push(Ray::new(origin, direction));
                     }
                 }
             }
         }
     }
-    assert!(hits > rays / 10, "{hits} of {rays} rays hit");
+    (primitives, rays)
+}
+
+#[test]
+fn axis_parallel_rays_in_face_planes_agree_with_brute_force() {
+    let (primitives, rays) = cubes_and_rays_in_face_planes();
+    let accel = build_accel(primitives.clone());
+    let mut hits = 0;
+    for ray in &rays {
+        let expected = brute_force(&primitives, ray);
+        let hit = accel.closest_hit(ray);
+        assert_eq!(hit.map(|h| h.t), expected.map(|h| h.t), "{ray:?}");
+        assert_eq!(accel.occluded(ray), expected.is_some(), "{ray:?}");
+        hits += usize::from(expected.is_some());
+    }
+    assert!(hits > rays.len() / 10, "{hits} of {} rays hit", rays.len());
 }
 
 #[test]
@@ -1132,47 +1141,8 @@ fn packets_agree_with_single_rays_through_shared_edges() {
 
 #[test]
 fn packets_agree_with_single_rays_along_the_axes_in_face_planes() {
-    // The cubes and axis-parallel rays of
-    // `axis_parallel_rays_in_face_planes_agree_with_brute_force`, batched:
-    // consecutive rays differ in the sign of a zero direction component
-    // (different sub-packets) or in the face plane they travel in.
-    let centers = [
-        Vec3::new(0.5, 0.5, 0.5),
-        Vec3::new(2.75, 1.25, 0.375),
-        Vec3::new(1.625, 3.5, 2.25),
-        Vec3::new(4.125, 2.625, 3.75),
-    ];
-    let halves = [0.5f32, 0.625, 0.375, 0.75];
-    let mut primitives = Vec::new();
-    let mut planes = [Vec::new(), Vec::new(), Vec::new()];
-    for (&center, &half) in centers.iter().zip(&halves) {
-        primitives.extend(cube(center, half));
-        for axis in 0..3 {
-            planes[axis].extend([center[axis] - half, center[axis] + half]);
-        }
-    }
+    let (primitives, rays) = cubes_and_rays_in_face_planes();
     let bvh8 = Accel::build(primitives, AccelKind::Bvh8).unwrap();
-    let mut rays = Vec::new();
-    for axis in 0..3 {
-        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
-        for sign in [1.0f32, -1.0] {
-            for &u in &planes[a] {
-                for &v in &planes[b] {
-                    for zeros in [[0.0f32, 0.0], [-0.0, 0.0], [0.0, -0.0], [-0.0, -0.0]] {
-                        let mut origin = Vec3::ZERO;
-                        origin[axis] = if sign > 0.0 { -1.0 } else { 9.0 };
-                        origin[a] = u;
-                        origin[b] = v;
-                        let mut direction = Vec3::ZERO;
-                        direction[axis] = sign;
-                        direction[a] = zeros[0];
-                        direction[b] = zeros[1];
-                        rays.push(Ray::new(origin, direction));
-                    }
-                }
-            }
-        }
-    }
     let hits = assert_packets_agree_with_single_rays(&bvh8, &rays);
     assert!(hits > rays.len() / 10, "{hits} of {} rays hit", rays.len());
 }
