@@ -395,6 +395,22 @@ fn front_and_back_faces() {
     }
 }
 
+/// Ray `k` of a random set: `direction` scaled by 1, 10⁻³ or 10³ in turn
+/// (mixed lengths), and every other ray with a random finite extent.
+fn mixed_ray(rng: &mut Rng, k: usize, origin: Vec3, direction: Vec3) -> Ray {
+    let direction = direction * [1.0, 1e-3, 1e3][k % 3];
+    let t_max = if k.is_multiple_of(2) {
+        f32::INFINITY
+    } else {
+        rng.range(0.0, 20.0) / direction.length()
+    };
+    Ray {
+        origin,
+        direction,
+        t_max,
+    }
+}
+
 /// Random triangles, spheres and disks in `[-10, 10]³`.
 fn random_scene(rng: &mut Rng, triangles: usize, spheres: usize, disks: usize) -> Vec<Primitive> {
     let mut primitives = Vec::new();
@@ -438,18 +454,8 @@ fn bvh_agrees_with_brute_force() {
     let mut rays = Vec::new();
     for k in 0..20_000 {
         let origin = rng.point_in(bounds.min, bounds.max);
-        // Mixed lengths of direction, half of the rays with a finite extent.
-        let direction = rng.direction() * [1.0, 1e-3, 1e3][k % 3];
-        let t_max = if k % 2 == 0 {
-            f32::INFINITY
-        } else {
-            rng.range(0.0, 20.0) / direction.length()
-        };
-        rays.push(Ray {
-            origin,
-            direction,
-            t_max,
-        });
+        let direction = rng.direction();
+        rays.push(mixed_ray(&mut rng, k, origin, direction));
     }
     let mut hits = vec![None; rays.len()];
     let mut occluded = vec![false; rays.len()];
@@ -965,7 +971,7 @@ fn embree_and_bvh8_report_the_same_hits() {
         .map(|k| {
             let origin = rng.point_in(bounds.min - z, bounds.max + z);
             let direction = rng.direction();
-            let t_max = if k % 2 == 0 {
+            let t_max = if k.is_multiple_of(2) {
                 f32::INFINITY
             } else {
                 rng.range(0.0, 5.0)
@@ -1076,17 +1082,8 @@ fn ray_bundles(rng: &mut Rng, count: usize, min: Vec3, max: Vec3, mixed: bool) -
         };
         let spread = if mixed { 0.05 } else { 0.01 };
         for _ in 0..4 {
-            let direction = (base + rng.direction() * spread) * [1.0, 1e-3, 1e3][k % 3];
-            let t_max = if k % 2 == 0 {
-                f32::INFINITY
-            } else {
-                rng.range(0.0, 20.0) / direction.length()
-            };
-            rays.push(Ray {
-                origin,
-                direction,
-                t_max,
-            });
+            let direction = base + rng.direction() * spread;
+            rays.push(mixed_ray(rng, k, origin, direction));
         }
     }
     rays
