@@ -241,9 +241,13 @@ impl<'a> Packet<'a> {
 }
 
 /// A sub-packet's lanes grouped by their rays' axes, with each group's
-/// constants for the triangle test.
+/// constants for the triangle test. One per batch, set in place for each
+/// sub-packet: built and returned by value, its 700 bytes cost a `memcpy`
+/// per packet.
 struct LeafRays {
-    /// The groups, then `None`.
+    /// The sub-packet's lanes.
+    lanes: u32,
+    /// The groups, then `None` (if fewer than four).
     groups: [Option<LeafGroup>; LANES],
 }
 
@@ -258,11 +262,18 @@ struct LeafGroup {
 }
 
 impl LeafRays {
-    /// The groups of the lanes `lanes` of `packet`.
+    /// No groups.
+    const NONE: Self = Self {
+        lanes: 0,
+        groups: [None; LANES],
+    };
+
+    /// Set the sub-packet to the lanes `lanes` of `packet`, and their groups.
     #[inline(always)]
-    fn new(packet: &Packet, lanes: u32) -> Self {
+    fn set(&mut self, packet: &Packet, lanes: u32) {
         let (dominant, negative) = axes4(&packet.direction);
-        let mut groups = [None; LANES];
+        self.lanes = lanes;
+        let groups = &mut self.groups;
         let mut count = 0;
         for (kz, &dominant) in dominant.iter().enumerate() {
             for (negative, signs) in [(false, !negative), (true, negative)] {
@@ -282,7 +293,9 @@ impl LeafRays {
                 }
             }
         }
-        Self { groups }
+        if count < LANES {
+            groups[count] = None;
+        }
     }
 }
 
@@ -347,6 +360,7 @@ impl Bvh8 {
             hits.fill(None);
             return;
         };
+        let mut leaf_rays = LeafRays::NONE;
         for (rays, hits) in rays.chunks(LANES).zip(hits.chunks_mut(LANES)) {
             let mut packet = Packet::new(rays);
             let mut nearest = Nearest {
@@ -359,7 +373,8 @@ impl Bvh8 {
             while rest != 0 {
                 let lanes = packet.split(rest);
                 rest &= !lanes;
-                self.closest_packet(primitives, &packet, lanes, root, &mut nearest, stack);
+                leaf_rays.set(&packet, lanes);
+                self.closest_packet(primitives, &packet, &leaf_rays, root, &mut nearest, stack);
             }
             for (lane, hit) in hits.iter_mut().enumerate() {
                 let slot = nearest.slot[lane];
@@ -376,23 +391,23 @@ impl Bvh8 {
         }
     }
 
-    /// The nearest hits of the sub-packet `lanes` of `packet` into `nearest`.
+    /// The nearest hits of the sub-packet `leaf_rays.lanes` of `packet` into
+    /// `nearest`.
     #[inline(always)]
     fn closest_packet<const N: usize>(
         &self,
         primitives: &[Primitive],
         packet: &Packet,
-        lanes: u32,
+        leaf_rays: &LeafRays,
         root: u32,
         nearest: &mut Nearest,
         stack: &mut Stack<Entry, N>,
     ) {
-        let leaf_rays = LeafRays::new(packet, lanes);
-        let (mut next, mut active) = (root, lanes);
+        let (mut next, mut active) = (root, leaf_rays.lanes);
         'traversal: loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                self.packet_leaf(primitives, block, packet, &leaf_rays, active, nearest);
+                self.packet_leaf(primitives, block, packet, leaf_rays, active, nearest);
             } else {
                 let node = &self.nodes[next as usize];
                 // The children met, farthest first by their least entry over
