@@ -163,6 +163,25 @@ impl PixelStats {
         self.count = self.count.wrapping_add(1);
     }
 
+    /// Adds the sample `rgb` unless a component is NaN, infinite or beyond
+    /// ±[`MAX_SAMPLE`]; returns whether it did.
+    #[inline(always)]
+    fn add_sample(&mut self, rgb: Vec3) -> bool {
+        let bits = rgb.to_array().map(f32::to_bits);
+        // With the sign cleared, NaN and ±∞ have larger bits than any finite value.
+        let largest = bits.map(|b| b & 0x7fff_ffff).into_iter().max().unwrap_or(0);
+        if largest > MAX_SAMPLE_BITS {
+            return false;
+        }
+        if largest == 0 {
+            // A black sample (often a shadowed one) adds only to the count.
+            self.count = self.count.wrapping_add(1);
+        } else {
+            self.add(bits);
+        }
+        true
+    }
+
     /// Adds another set of samples' sums and count (exact, in any order).
     pub fn merge(&mut self, other: &PixelStats) {
         for c in 0..3 {
@@ -286,22 +305,25 @@ impl FilmTile {
         if !self.rect.contains(x, y) {
             outside_tile(x, y, self.rect);
         }
-        let bits = rgb.to_array().map(f32::to_bits);
-        // With the sign cleared, NaN and ±∞ have larger bits than any finite value.
-        let largest = bits.map(|b| b & 0x7fff_ffff).into_iter().max().unwrap_or(0);
-        if largest > MAX_SAMPLE_BITS {
-            self.rejected += 1;
-            return false;
-        }
         let (lx, ly) = ((x - self.rect.x0) as usize, (y - self.rect.y0) as usize);
-        let pixel = &mut self.pixels[ly * self.rect.width() as usize + lx];
-        if largest == 0 {
-            // A black sample (often a shadowed one) adds only to the count.
-            pixel.count = pixel.count.wrapping_add(1);
-        } else {
-            pixel.add(bits);
+        let accepted = self.pixels[ly * self.rect.width() as usize + lx].add_sample(rgb);
+        self.rejected += u64::from(!accepted);
+        accepted
+    }
+
+    /// Adds one sample to every pixel of the tile, `samples` in row-major
+    /// order (top row first, each left to right), as [`Self::add_sample`]
+    /// would one by one — without its coordinates to check and index by.
+    ///
+    /// # Panics
+    /// If `samples` does not hold exactly one sample per pixel.
+    pub fn add_samples(&mut self, samples: impl ExactSizeIterator<Item = Vec3>) {
+        assert_eq!(samples.len(), self.pixels.len(), "one sample per pixel");
+        let mut rejected = 0;
+        for (pixel, rgb) in self.pixels.iter_mut().zip(samples) {
+            rejected += u64::from(!pixel.add_sample(rgb));
         }
-        true
+        self.rejected += rejected;
     }
 
     /// Samples rejected for a NaN, infinite or out-of-range component.

@@ -189,10 +189,10 @@ fn render_tile(
     settings: &RenderSettings,
     index: u32,
 ) -> u64 {
-    let pixels = || (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y)));
     let batch = &mut work.batch;
     batch.clear();
-    for (x, y) in pixels() {
+    // Row-major, the order of the film tile's pixels.
+    for (x, y) in (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y))) {
         let mut sample = settings
             .sampler
             .pixel_sample(settings.seed, y * width + x, index);
@@ -207,10 +207,7 @@ fn render_tile(
     }
     batch.trace_camera_rays(world);
     integrator.estimate_batch(world, batch);
-    let mut rays = 0u64;
-    for ((x, y), estimate) in pixels().zip(batch.estimates()) {
-        rays += u64::from(estimate.rays);
-        work.film.add_sample(x, y, estimate.radiance);
-    }
-    rays
+    let estimates = batch.estimates();
+    work.film.add_samples(estimates.iter().map(|e| e.radiance));
+    estimates.iter().map(|e| u64::from(e.rays)).sum()
 }

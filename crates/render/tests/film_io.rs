@@ -218,6 +218,44 @@ fn samples_beyond_the_fixed_point_range_are_rejected_and_the_limit_itself_is_exa
 }
 
 #[test]
+fn a_whole_tile_of_samples_adds_as_sample_by_sample() {
+    // Every tile of a 7 × 5 film (edge tiles narrower), with black, negative,
+    // rejected and ordinary samples.
+    let film = Film::new(7, 5);
+    let mut values = Values(11);
+    let specials = [
+        Vec3::ZERO,
+        Vec3::new(-0.25, 3.0, 0.0),
+        Vec3::new(f32::NAN, 1.0, 1.0),
+        Vec3::splat(render::film::MAX_SAMPLE * 2.0),
+    ];
+    for rect in film.tiles(4) {
+        let (mut one_by_one, mut whole) = (FilmTile::new(rect), FilmTile::new(rect));
+        for _ in 0..3 {
+            let mut samples = Vec::new();
+            for y in rect.y0..rect.y1 {
+                for x in rect.x0..rect.x1 {
+                    let i = (values.next_u64() % 8) as usize;
+                    let s = specials.get(i).copied().unwrap_or_else(|| values.rgb(4.0));
+                    one_by_one.add_sample(x, y, s);
+                    samples.push(s);
+                }
+            }
+            whole.add_samples(samples.into_iter());
+        }
+        assert!(one_by_one.rejected_samples() > 0, "{rect:?}");
+        assert_eq!(whole, one_by_one, "{rect:?}");
+    }
+}
+
+#[test]
+#[should_panic(expected = "one sample per pixel")]
+fn a_whole_tile_needs_one_sample_per_pixel() {
+    let film = Film::new(4, 4);
+    FilmTile::new(film.tiles(2)[0]).add_samples([Vec3::ONE; 3].into_iter());
+}
+
+#[test]
 #[should_panic(expected = "outside tile")]
 fn a_sample_outside_its_tile_panics() {
     let film = Film::new(4, 4);
