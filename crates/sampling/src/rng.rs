@@ -53,6 +53,16 @@ impl SampleStream {
         }
     }
 
+    /// A stream none of whose numbers will be drawn, only its dimension
+    /// counter used (the Sobol sampler's): it skips the key's two hashes.
+    #[inline]
+    pub(crate) const fn counter_only() -> Self {
+        Self {
+            base: 0,
+            dimension: 0,
+        }
+    }
+
     /// The dimension the next call will return.
     #[inline]
     pub fn dimension(&self) -> u32 {

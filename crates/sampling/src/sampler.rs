@@ -144,18 +144,22 @@ impl Sampler {
             },
             _ => Mode::Independent,
         };
+        // Each kind hashes only what it uses: independent numbers need no
+        // pixel key (it keys permutations and Sobol seeds), and Sobol points
+        // draw no independent numbers (only the stream's dimension counter).
+        let pixel_key =
+            || mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT));
+        let (stream, pixel_key) = match mode {
+            Mode::Independent => (SampleStream::new(seed, pixel, index), 0),
+            Mode::Stratified { .. } => (SampleStream::new(seed, pixel, index), pixel_key()),
+            Mode::Sobol { .. } => (SampleStream::counter_only(), pixel_key()),
+        };
         PixelSample {
             mode,
-            stream: SampleStream::new(seed, pixel, index),
-            // Only the permutations and Sobol seeds use the key: skip its hashes.
-            pixel_key: match mode {
-                Mode::Independent => 0,
-                Mode::Stratified { .. } | Mode::Sobol { .. } => {
-                    mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT))
-                }
-            },
+            stream,
+            pixel_key,
             index,
-            pair_second: None,
+            pair_index: None,
         }
     }
 }
@@ -187,16 +191,18 @@ enum Mode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PixelSample {
     mode: Mode,
-    /// The independent numbers (the jitter inside strata, and the fallback).
+    /// The independent numbers (the jitter inside strata, and the fallback);
+    /// under Sobol only its dimension counter.
     stream: SampleStream,
     /// `hash(seed, pixel)`: keys the permutations and Sobol seeds (0, unused,
     /// for independent numbers).
     pixel_key: u64,
     index: u32,
-    /// Sobol: the second value of the pair whose first value a 1D request
-    /// took — `(dimension, f32 bits)` — so that the pair costs one Sobol
-    /// evaluation, not two.
-    pair_second: Option<(u32, u32)>,
+    /// Sobol: the shuffled index's dimension 0 ([`shuffled_dimension_0`]) of
+    /// the pair whose first half a 1D request drew — `(the pair's second
+    /// dimension, value)` — should that second half be drawn next (a light
+    /// pick followed by a lobe choice).
+    pair_index: Option<(u32, u32)>,
 }
 
 impl PixelSample {
@@ -232,20 +238,22 @@ impl PixelSample {
         ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
     }
 
-    /// [`Self::next_1d`] of the Sobol pair holding the dimension.
+    /// [`Self::next_1d`]: the dimension's half of its Sobol pair, alone (the
+    /// other half is often never drawn: the roulette's is padding).
     #[inline(never)]
     fn sobol_1d(&mut self, reversed_index: u32) -> f32 {
         let d = self.stream.dimension();
-        // No independent number needed: skip its hash.
         self.stream.set_dimension(d.wrapping_add(1));
-        match self.pair_second.take() {
-            Some((dimension, bits)) if dimension == d => f32::from_bits(bits),
-            _ if d & 1 == 1 => self.sobol_pair(reversed_index, d)[1],
-            _ => {
-                let [x, y] = self.sobol_pair(reversed_index, d);
-                self.pair_second = Some((d.wrapping_add(1), y.to_bits()));
-                x
-            }
+        let seed = self.key(d >> 1, 0);
+        let x = match self.pair_index.take() {
+            Some((dimension, x)) if dimension == d => x,
+            _ => shuffled_dimension_0(reversed_index, seed),
+        };
+        if d & 1 == 0 {
+            self.pair_index = Some((d.wrapping_add(1), x));
+            sobol_value(x, seed, 0)
+        } else {
+            sobol_value(pascal(x), seed, 1)
         }
     }
 
@@ -268,7 +276,7 @@ impl PixelSample {
     #[inline(never)]
     fn sobol_2d(&mut self, reversed_index: u32, d: u32) -> Vec2 {
         self.stream.set_dimension(d.wrapping_add(2));
-        Vec2::from(self.sobol_pair(reversed_index, d))
+        Vec2::from(sobol_pair(reversed_index, self.key(d >> 1, 0)))
     }
 
     /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
@@ -286,12 +294,6 @@ impl PixelSample {
         Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
     }
 
-    /// Sobol dimensions 0–1 under the key of the pair holding dimension `d`.
-    #[inline]
-    fn sobol_pair(&self, reversed_index: u32, d: u32) -> [f32; 2] {
-        sobol_pair(reversed_index, self.key(d >> 1, 0))
-    }
-
     /// A 32-bit key of this pixel, `dimension` and `salt`.
     #[inline]
     fn key(&self, dimension: u32, salt: u64) -> u32 {
@@ -303,33 +305,61 @@ impl PixelSample {
 /// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
 /// index-shuffled under `seed`, given `reversed_index` = `index` with its
 /// bits reversed: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
-/// a quarter of its work. sobol_burley computes in
-/// bit-reversed space; there dimension 0 (the van der Corput sequence) is the
-/// shuffled index's top 16 bits reversed into the low 16, and dimension 1,
-/// the Pascal matrix mod 2, maps those to bits q = the parity of the set bits
-/// p with q ⊆ p (Lucas: C(p, q) is odd iff q ⊆ p), the superset-sum
-/// transform: four shift-xor steps instead of a loop over direction vectors.
-/// The scrambles are sobol_burley's own functions with `sample_4d`'s seeds.
+/// a quarter of its work. sobol_burley computes in bit-reversed space; there
+/// dimension 0 is [`shuffled_dimension_0`], dimension 1 its [`pascal`]
+/// transform, each Owen-scrambled by [`owen_scramble`]; one 64-bit reversal
+/// brings both back: (y, x) → (rev x, rev y).
 #[inline]
 fn sobol_pair(reversed_index: u32, seed: u32) -> [f32; 2] {
-    use sobol_burley::parts::{hash, owen_scramble_rev, u32_to_f32_norm};
-    debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
-    let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
-    let x = shuffled.reverse_bits() & 0xffff;
-    let mut y = x;
-    y ^= (y >> 1) & 0x5555;
-    y ^= (y >> 2) & 0x3333;
-    y ^= (y >> 4) & 0x0f0f;
-    y ^= (y >> 8) & 0x00ff;
-    let scramble = seed.wrapping_mul(0x9c8f_2d3b);
-    let x = owen_scramble_rev(x, hash(scramble ^ 0x912f_69ba));
-    let y = owen_scramble_rev(y, hash(scramble ^ 0x174f_18ab));
-    // Both reversed back by one 64-bit reversal: (y, x) → (rev x, rev y).
+    use sobol_burley::parts::u32_to_f32_norm;
+    let x = shuffled_dimension_0(reversed_index, seed);
+    let (x, y) = (owen_scramble(x, seed, 0), owen_scramble(pascal(x), seed, 1));
     let reversed = (u64::from(y) << 32 | u64::from(x)).reverse_bits();
     [
         u32_to_f32_norm((reversed >> 32) as u32),
         u32_to_f32_norm(reversed as u32),
     ]
+}
+
+/// One value of [`sobol_pair`] alone: Sobol `dimension` (0 or 1) from its
+/// unscrambled bit-reversed `value`.
+#[inline(always)]
+fn sobol_value(value: u32, seed: u32, dimension: usize) -> f32 {
+    sobol_burley::parts::u32_to_f32_norm(owen_scramble(value, seed, dimension).reverse_bits())
+}
+
+/// Sobol dimension 0 of the index shuffled under `seed`, in sobol_burley's
+/// bit-reversed space: the van der Corput sequence there is the shuffled
+/// (reversed) index's top 16 bits reversed into the low 16.
+#[inline(always)]
+fn shuffled_dimension_0(reversed_index: u32, seed: u32) -> u32 {
+    use sobol_burley::parts::{hash, owen_scramble_rev};
+    debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
+    let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
+    shuffled.reverse_bits() & 0xffff
+}
+
+/// Dimension 1 from dimension 0 in bit-reversed space: the Pascal matrix
+/// mod 2 maps the 16 bits to bits q = the parity of the set bits p with
+/// q ⊆ p (Lucas: C(p, q) is odd iff q ⊆ p), the superset-sum transform —
+/// four shift-xor steps instead of a loop over direction vectors.
+#[inline(always)]
+fn pascal(mut x: u32) -> u32 {
+    x ^= (x >> 1) & 0x5555;
+    x ^= (x >> 2) & 0x3333;
+    x ^= (x >> 4) & 0x0f0f;
+    x ^= (x >> 8) & 0x00ff;
+    x
+}
+
+/// sobol_burley's Owen scramble of Sobol `dimension` (0 or 1) of the point
+/// set `seed`, with `sample_4d`'s scramble seeds.
+#[inline(always)]
+fn owen_scramble(reversed_value: u32, seed: u32, dimension: usize) -> u32 {
+    use sobol_burley::parts::{hash, owen_scramble_rev};
+    const SALTS: [u32; 2] = [0x912f_69ba, 0x174f_18ab];
+    let scramble = seed.wrapping_mul(0x9c8f_2d3b) ^ SALTS[dimension];
+    owen_scramble_rev(reversed_value, hash(scramble))
 }
 
 /// A pseudo-random permutation of `0..n` chosen by `seed`, applied to `i < n`
@@ -406,11 +436,11 @@ mod tests {
             let mut in_order = fresh();
             in_order.set_dimension(6);
             assert_eq!(Vec2::new(in_order.next_1d(), in_order.next_1d()), expected);
-            // The odd dimension alone, without the cached first half.
+            // The odd dimension alone.
             let mut odd = fresh();
             odd.set_dimension(7);
             assert_eq!(odd.next_1d(), expected.y);
-            // A cached half is not reused for another dimension.
+            // The first half's cached index is not reused for another pair.
             let mut jump = fresh();
             jump.set_dimension(6);
             jump.next_1d();
@@ -426,11 +456,18 @@ mod tests {
         for seed in [0, 1, 0x79c6_8e4a, 0xdead_beef, u32::MAX] {
             for index in 0..SOBOL_SAMPLES {
                 let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
+                let reversed = index.reverse_bits();
+                let digits = shuffled_dimension_0(reversed, seed);
+                let alone = [
+                    sobol_value(digits, seed, 0),
+                    sobol_value(pascal(digits), seed, 1),
+                ];
                 assert_eq!(
-                    sobol_pair(index.reverse_bits(), seed),
+                    sobol_pair(reversed, seed),
                     [x, y],
                     "index {index} seed {seed}"
                 );
+                assert_eq!(alone, [x, y], "index {index} seed {seed}");
             }
         }
     }
