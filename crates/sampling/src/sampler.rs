@@ -336,8 +336,21 @@ fn shuffled_dimension_0(reversed_index: u32, seed: u32) -> u32 {
     use sobol_burley::parts::{hash, owen_scramble_rev};
     debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
     let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
-    shuffled.reverse_bits() & 0xffff
+    // The top 16 bits reversed, a byte at a time.
+    let [high, next, _, _] = shuffled.to_be_bytes();
+    u32::from(REVERSED_BYTES[usize::from(high)]) | u32::from(REVERSED_BYTES[usize::from(next)]) << 8
 }
+
+/// Every byte with its bits reversed.
+const REVERSED_BYTES: [u8; 256] = {
+    let mut table = [0; 256];
+    let mut i = 0;
+    while i < 256 {
+        table[i] = (i as u8).reverse_bits();
+        i += 1;
+    }
+    table
+};
 
 /// Dimension 1 from dimension 0 in bit-reversed space: the Pascal matrix
 /// mod 2 maps the 16 bits to bits q = the parity of the set bits p with
