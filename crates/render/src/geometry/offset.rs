@@ -110,11 +110,30 @@ fn offset_coordinate(p: f32, n: f32) -> f32 {
     if p.abs() < ABSOLUTE_BELOW {
         p + ABSOLUTE_OFFSET * n
     } else {
-        let ulps = (ULP_OFFSET * n) as i32;
+        let ulps = truncate_small(ULP_OFFSET * n);
         f32::from_bits(
             p.to_bits()
                 .wrapping_add_signed(if p < 0.0 { -ulps } else { ulps }),
         )
+    }
+}
+
+/// `x` rounded towards zero to an integer, for `|x| < 2³¹` (the offset's
+/// `|256·n| ≤ 256`), where it equals `x as i32`. On x86-64 a single
+/// `cvttss2si`: `as` adds the saturation of out-of-range and NaN values (six
+/// instructions), where the instruction gives `i32::MIN` instead. Other
+/// targets' conversions (AArch64's `fcvtzs`) saturate by themselves.
+#[inline]
+fn truncate_small(x: f32) -> i32 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
+    {
+        use std::arch::x86_64::{_mm_cvttss_si32, _mm_set_ss};
+        // SAFETY: the intrinsics need SSE, enabled in this build (the cfg).
+        unsafe { _mm_cvttss_si32(_mm_set_ss(x)) }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse")))]
+    {
+        x as i32
     }
 }
 
@@ -138,5 +157,27 @@ pub fn spawn_ray_to(p: Vec3, n: Vec3, target: Vec3, target_normal: Vec3) -> Ray 
         origin,
         direction: end - origin,
         t_max: 1.0 - SHADOW_EPSILON,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::truncate_small;
+
+    /// `truncate_small` is `as i32` on every 61st float of [−2³¹, 2³¹)
+    /// (both signs, integers and halves included: the multiples of 1/256
+    /// are checked too).
+    #[test]
+    fn truncate_small_is_the_cast_within_its_range() {
+        let limit = 2f32.powi(31);
+        for bits in (0..limit.to_bits()).step_by(61) {
+            for x in [f32::from_bits(bits), -f32::from_bits(bits)] {
+                assert_eq!(truncate_small(x), x as i32, "{x}");
+            }
+        }
+        for k in -65536..=65536 {
+            let x = k as f32 / 256.0;
+            assert_eq!(truncate_small(x), x as i32, "{x}");
+        }
     }
 }
