@@ -528,8 +528,9 @@ impl World {
 
     /// [`World::pick_light_with`] of the number `draw` returns, drawn only
     /// when there is a choice: with one light, that light and its probability
-    /// (1) without a random number — the same pick, one dimension fewer to
-    /// compute.
+    /// 1 without a random number or a look-up — the same pick, one dimension
+    /// fewer to compute (a single weight's `w / w` is exactly 1, whichever
+    /// distribution).
     #[inline]
     pub fn choose_light(
         &self,
@@ -537,7 +538,7 @@ impl World {
         draw: impl FnOnce() -> f32,
     ) -> Option<(usize, Pdf<Discrete>)> {
         match self.lights.len() {
-            1 => Some((0, self.light_probability_with(pick, 0))),
+            1 => Some((0, Pdf::new(1.0))),
             _ => self.pick_light_with(pick, draw()),
         }
     }

@@ -3,7 +3,8 @@
 //! of rays that can only count emission, must give exactly the closest hit
 //! wherever that is an emitter, and nothing elsewhere — with the emitters' own
 //! BVH, and in a scene where most primitives emit (tests/data/
-//! emitters-everywhere, written for this test).
+//! emitters-everywhere, written for this test); and the light pick of a
+//! scene with one light.
 
 mod common;
 
@@ -13,7 +14,7 @@ use glam::Vec2;
 use render::geometry::Ray;
 use render::load::load_scene;
 use render::scene::SceneDescription;
-use render::world::{Coherence, SurfaceHit, World};
+use render::world::{Coherence, LightPick, SurfaceHit, World};
 use sampling::SampleStream;
 use sampling::warp::sphere::sample_uniform_sphere;
 
@@ -87,5 +88,29 @@ fn emitter_hits_with_their_visibility_are_the_closest_hits_on_emitters() {
             on_emitters >= 50,
             "{name}: only {on_emitters} rays met an emitter"
         );
+    }
+}
+
+/// With one light, `World::choose_light` returns that light and the
+/// probability its distribution gives it (exactly 1) without drawing a number.
+#[test]
+fn a_single_light_is_chosen_with_its_probability_and_no_number() {
+    for (name, scene) in [
+        ("the Cornell box", common::cornell()),
+        (
+            "the sphere light",
+            scene("tests/data/sphere-light/scene.xml"),
+        ),
+    ] {
+        let world = World::build(&scene).expect("the scene builds");
+        assert_eq!(world.lights().len(), 1, "{name}");
+        for pick in LightPick::ALL {
+            let (light, probability) = world
+                .choose_light(pick, || panic!("{name}: a number drawn for one light"))
+                .expect("a light");
+            assert_eq!(light, 0);
+            assert_eq!(probability, world.light_probability_with(pick, 0), "{name}");
+            assert_eq!(probability.value(), 1.0, "{name}");
+        }
     }
 }
