@@ -189,9 +189,9 @@ pub fn power_heuristic<M>(this: Technique<M>, others: &[Technique<M>]) -> f32 {
 /// The two-technique power heuristic (`β = 2`): the weight of technique `f`
 /// with `n_f` samples and density `pdf_f` against `g`,
 /// `(n_f p_f)² / ((n_f p_f)² + (n_g p_g)²)` (Veach 1997, §9.2.3).
-// Never inlined: one folded copy of `Heuristic::weight`, called; inlined into
-// the path tracer's shading, it cost more (spills) than the call.
-#[inline(never)]
+// Inline: with constant counts the products fold away too (callers that
+// want one out-of-line copy wrap it, as the path tracer does).
+#[inline]
 pub fn power_heuristic2<M>(n_f: f32, pdf_f: Pdf<M>, n_g: f32, pdf_g: Pdf<M>) -> f32 {
     power_heuristic(Technique::new(n_f, pdf_f), &[Technique::new(n_g, pdf_g)])
 }

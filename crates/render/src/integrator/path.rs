@@ -19,7 +19,7 @@
 
 use glam::Vec3;
 use sampling::PixelSample;
-use sampling::mis::power_heuristic2;
+use sampling::mis;
 use sampling::pdf::{Pdf, SolidAngle};
 
 use super::Estimate;
@@ -319,7 +319,7 @@ fn next_event(
         return Some((ray, f_cos * sample.radiance / pick.value()));
     }
     let light_pdf = pick * sample.pdf;
-    let weight = power_heuristic2(1.0, light_pdf, 1.0, settings.bounce.pdf(shading, wi));
+    let weight = power_heuristic(light_pdf, settings.bounce.pdf(shading, wi));
     Some((ray, f_cos * sample.radiance * (weight / light_pdf.value())))
 }
 
@@ -341,5 +341,14 @@ fn emission_weight(
     let (point, normal) = surface.unwrap_or((Vec3::ZERO, Vec3::ZERO));
     let light_pdf = world.light_probability_with(settings.light_pick, light)
         * world.lights()[light].pdf(previous, point, normal, settings.light_sampling);
-    power_heuristic2(1.0, bounce_pdf, 1.0, light_pdf)
+    power_heuristic(bounce_pdf, light_pdf)
+}
+
+/// The power heuristic weight of one sample of density `this` against one of
+/// density `other` ([`mis::power_heuristic2`] with counts 1). Never inlined:
+/// one folded copy, called; inlined into the shading, it cost more (spills)
+/// than the call.
+#[inline(never)]
+fn power_heuristic(this: Pdf<SolidAngle>, other: Pdf<SolidAngle>) -> f32 {
+    mis::power_heuristic2(1.0, this, 1.0, other)
 }
