@@ -287,8 +287,9 @@ impl AreaLight {
         }
         let distance = d2.sqrt();
         let wi = to / distance;
-        let normal = if self.flipped { -normal } else { normal };
-        let cos_q = -normal.dot(wi);
+        // −n̂·wi with n̂ the emitting face's normal, the flip as a factor ±1 of
+        // the product (exact; a flipped vector was a vector select).
+        let cos_q = normal.dot(wi) * if self.flipped { 1.0 } else { -1.0 };
         let pdf = pdf
             .unwrap_or_else(|| area_to_solid_angle(Pdf::<Area>::new(self.inverse_area), d2, cos_q));
         if !pdf.is_positive() {
