@@ -130,14 +130,16 @@ impl Material {
         if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided) {
             return None;
         }
-        let front_wo = if wo.z > 0.0 { wo } else { flip(wo) };
+        // The side as a factor ±1 of z (exact), not a select of vectors.
+        let side = if wo.z > 0.0 { 1.0 } else { -1.0 };
+        let front_wo = z_times(wo, side);
         let front_wi = match self.model {
             MaterialModel::Phong { exponent, .. } if lobe() >= self.diffuse_probability => {
                 warp::sample_blinn_phong_reflection(u, front_wo, exponent)
             }
             _ => warp::sample_cosine_hemisphere(u),
         };
-        let wi = if wo.z > 0.0 { front_wi } else { flip(front_wi) };
+        let wi = z_times(front_wi, side);
         let pdf = self.pdf(wo, wi);
         pdf.is_positive().then_some((wi, pdf))
     }
@@ -162,6 +164,12 @@ impl Material {
 #[inline]
 fn flip(w: Vec3) -> Vec3 {
     Vec3::new(w.x, w.y, -w.z)
+}
+
+/// `w` with its z multiplied by `factor`.
+#[inline]
+fn z_times(w: Vec3, factor: f32) -> Vec3 {
+    Vec3::new(w.x, w.y, w.z * factor)
 }
 
 #[inline]
