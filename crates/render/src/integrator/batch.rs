@@ -85,16 +85,16 @@ impl Batch {
 #[derive(Default)]
 pub(super) struct ShadowQueue {
     rays: Vec<Ray>,
-    pixels: Vec<u32>,
-    contributions: Vec<Rgb>,
+    /// Each ray's pixel and contribution, together: one push (capacity
+    /// test) less per ray than two arrays.
+    entries: Vec<(u32, Rgb)>,
     occluded: Vec<bool>,
 }
 
 impl ShadowQueue {
     pub(super) fn clear(&mut self) {
         self.rays.clear();
-        self.pixels.clear();
-        self.contributions.clear();
+        self.entries.clear();
     }
 
     /// Queue `ray`, which adds `contribution` to pixel `pixel` if unblocked.
@@ -102,8 +102,7 @@ impl ShadowQueue {
     #[inline]
     pub(super) fn push(&mut self, ray: Ray, pixel: usize, contribution: Rgb) {
         self.rays.push(ray);
-        self.pixels.push(pixel as u32);
-        self.contributions.push(contribution);
+        self.entries.push((pixel as u32, contribution));
     }
 
     /// Trace the queued rays as one batch.
@@ -115,12 +114,11 @@ impl ShadowQueue {
     /// The pixel and contribution of each unblocked ray, in queue order
     /// (after [`ShadowQueue::trace`]).
     pub(super) fn unoccluded(&self) -> impl Iterator<Item = (usize, Rgb)> + '_ {
-        self.pixels
+        self.entries
             .iter()
-            .zip(&self.contributions)
             .zip(&self.occluded)
             .filter(|&(_, &occluded)| !occluded)
-            .map(|((&pixel, &contribution), _)| (pixel as usize, contribution))
+            .map(|(&(pixel, contribution), _)| (pixel as usize, contribution))
     }
 
     /// Add the contribution of every unblocked ray to its pixel's `sums`.
