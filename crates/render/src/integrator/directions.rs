@@ -77,6 +77,9 @@ impl DirectionSampler {
     }
 
     /// The density with which [`DirectionSampler::sample`] returns the local `wi`.
+    /// Always inlined: `#[inline]` alone left it a call in the path tracer's
+    /// light sample, around which the shading frame was spilled.
+    #[inline(always)]
     pub fn pdf(self, shading: &Shading, wi: Vec3) -> Pdf<SolidAngle> {
         if self == Self::Bsdf {
             return shading.material.pdf(shading.wo, wi);
