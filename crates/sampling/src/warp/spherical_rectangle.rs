@@ -136,7 +136,9 @@ impl Rectangle {
     /// distances `r(x0, y0)`, `r(x0, y1)` to the corners at `x0`: the two
     /// triangles `(x0, y0) (x1, y0) (x1, y1)` and `(x0, y0) (x1, y1) (x0, y1)`
     /// by Van Oosterom–Strackee (module documentation), one `atan2`.
-    #[inline]
+    /// Always inlined: with two callers LLVM kept it out of line, and the
+    /// call cost the light sample 20 instructions (docs/performance.md).
+    #[inline(always)]
     fn solid_angle(&self, e: &Extent) -> (f64, f64, f64) {
         let Extent { x0, x1, y0, y1, z0 } = *e;
         let zz = z0 * z0;
