@@ -414,8 +414,11 @@ impl Light {
 /// A point on `shape` sampled uniformly in the solid angle it subtends from
 /// `p`, its front normal and the solid-angle density, or `None` in the rare
 /// configurations where solid-angle sampling does not apply and the caller
-/// should fall back to area sampling (the inner `Option`).
+/// should fall back to area sampling (the inner `Option`). Always inlined:
+/// out of line it kept [`Light::sample`] out of line too, and the callers
+/// spilled around both calls (docs/performance.md).
 #[allow(clippy::type_complexity)]
+#[inline(always)]
 fn sample_solid_angle(
     light: &AreaLight,
     p: Vec3,
