@@ -78,13 +78,19 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 
 /// `atan2(y, x)` for finite `(x, y) ≠ 0` (NaN otherwise), in `[−π, π]`:
 /// `atan(min/max)` of the magnitudes in `[0, π/4]`, reflected to the octant.
-#[inline]
+/// One `atan_unit` for both cases, always inlined into the one caller (the
+/// spherical rectangle's solid angle): out of line, the call cost 3–4
+/// instructions per light sample.
+#[inline(always)]
 pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     let (ay, ax) = (y.abs(), x.abs());
-    let angle = if ay <= ax {
-        atan_unit(ay / ax)
+    let below = ay <= ax;
+    let t = if below { ay / ax } else { ax / ay };
+    let angle = atan_unit(t);
+    let angle = if below {
+        angle
     } else {
-        (FRAC_PI_2.0 - atan_unit(ax / ay)) + FRAC_PI_2.1
+        (FRAC_PI_2.0 - angle) + FRAC_PI_2.1
     };
     let angle = if x < 0.0 {
         (PI.0 - angle) + PI.1
