@@ -366,6 +366,9 @@ impl Light {
 
     /// The density with which [`Light::sample`] from `p` would return the
     /// direction to the light point `q` whose front normal is `normal`.
+    /// Inline: since `sample_solid_angle` is, it costs fewer instructions
+    /// in both integrators (docs/performance.md).
+    #[inline]
     pub fn pdf(&self, p: Vec3, q: Vec3, normal: Vec3, strategy: LightSampling) -> Pdf<SolidAngle> {
         match *self {
             Self::Point { .. } => Pdf::ZERO,
