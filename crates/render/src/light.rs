@@ -366,6 +366,9 @@ impl Light {
 
     /// The density with which [`Light::sample`] from `p` would return the
     /// direction to the light point `q` whose front normal is `normal`.
+    /// Inline: since `sample_solid_angle` is, it costs fewer instructions
+    /// in both integrators (docs/performance.md).
+    #[inline]
     pub fn pdf(&self, p: Vec3, q: Vec3, normal: Vec3, strategy: LightSampling) -> Pdf<SolidAngle> {
         match *self {
             Self::Point { .. } => Pdf::ZERO,
@@ -414,8 +417,11 @@ impl Light {
 /// A point on `shape` sampled uniformly in the solid angle it subtends from
 /// `p`, its front normal and the solid-angle density, or `None` in the rare
 /// configurations where solid-angle sampling does not apply and the caller
-/// should fall back to area sampling (the inner `Option`).
+/// should fall back to area sampling (the inner `Option`). Always inlined:
+/// out of line it kept [`Light::sample`] out of line too, and the callers
+/// spilled around both calls (docs/performance.md).
 #[allow(clippy::type_complexity)]
+#[inline(always)]
 fn sample_solid_angle(
     light: &AreaLight,
     p: Vec3,
