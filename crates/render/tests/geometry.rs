@@ -971,7 +971,7 @@ fn embree_and_bvh8_report_the_same_hits() {
         .map(|k| {
             let origin = rng.point_in(bounds.min - z, bounds.max + z);
             let direction = rng.direction();
-            let t_max = if k.is_multiple_of(2) {
+            let t_max = if k % 2 == 0 {
                 f32::INFINITY
             } else {
                 rng.range(0.0, 5.0)
