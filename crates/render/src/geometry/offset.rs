@@ -60,8 +60,9 @@ fn offset_to_side(p: Vec3, n: Vec3, back: bool) -> Vec3 {
 
 /// The origins of the rays leaving one surface point: [`offset_ray_origin`]
 /// depends only on the side a ray leaves to, so the last side's origin is
-/// kept and reused (a path vertex's shadow ray and bounce, or the direct
-/// integrator's light and BSDF samples, mostly leave to the same side).
+/// kept and reused (a path vertex's shadow ray and bounce mostly leave to
+/// the same side). The direct integrator offsets each ray afresh: carrying
+/// one across its light and direction loops measured slower.
 #[derive(Clone, Copy, Debug)]
 pub struct SpawnOrigins {
     position: Vec3,
