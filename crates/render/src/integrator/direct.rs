@@ -163,7 +163,6 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
         direction_sums,
         ..
     } = batch;
-    let pixel_count = pixels.len();
     shadows.clear();
     emissions.clear();
     let light_sampling = match settings.strategy {
@@ -210,28 +209,51 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
         }
     }
 
+    // Each half is the mean of its samples (none: it adds nothing); the
+    // light half's first, as one pixel at a time adds them.
     shadows.trace(world, Coherence::Coherent);
-    light_sums.clear();
-    light_sums.resize(pixel_count, Rgb::ZERO);
-    shadows.add_unoccluded(light_sums);
+    if light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty() {
+        let per_pixel = match settings.allocation {
+            LightAllocation::PerLight => world.lights().len() as u32 * settings.light_samples,
+            LightAllocation::Total => settings.light_samples,
+        };
+        add_means(
+            shadows,
+            per_pixel,
+            settings.light_samples,
+            estimates,
+            light_sums,
+        );
+    }
     emissions.trace(world, Coherence::Incoherent);
-    direction_sums.clear();
-    direction_sums.resize(pixel_count, Rgb::ZERO);
-    emissions.add_unoccluded(direction_sums);
+    if direction_sampler.is_some() && settings.bsdf_samples > 0 {
+        let n = settings.bsdf_samples;
+        add_means(emissions, n, n, estimates, direction_sums);
+    }
+}
 
-    // Each half is the mean of its samples (none: it adds nothing).
-    let light_half =
-        light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty();
-    let direction_half = direction_sampler.is_some() && settings.bsdf_samples > 0;
-    for ((estimate, &light), &direction) in
-        estimates.iter_mut().zip(&*light_sums).zip(&*direction_sums)
-    {
-        if light_half {
-            estimate.radiance += light / settings.light_samples as f32;
+/// Add to each pixel's estimate the sum of its unblocked contributions in
+/// `queue` divided by `count`; `per_pixel`: how many each pixel queued at
+/// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
+/// and `count` is 1), added without a buffer of sums.
+fn add_means(
+    queue: &ShadowQueue,
+    per_pixel: u32,
+    count: u32,
+    estimates: &mut [super::Estimate],
+    sums: &mut Vec<Rgb>,
+) {
+    if per_pixel == 1 {
+        for (pixel, contribution) in queue.unoccluded() {
+            estimates[pixel].radiance += contribution;
         }
-        if direction_half {
-            estimate.radiance += direction / settings.bsdf_samples as f32;
-        }
+        return;
+    }
+    sums.clear();
+    sums.resize(estimates.len(), Rgb::ZERO);
+    queue.add_unoccluded(sums);
+    for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
+        estimate.radiance += sum / count as f32;
     }
 }
 
