@@ -187,7 +187,7 @@ impl NodeRay {
 }
 
 /// Where a ray reads a block's rows: `[vertex][role]` for its axes `kx, ky, kz`.
-type Rows = [[usize; 3]; 3];
+pub(super) type Rows = [[usize; 3]; 3];
 
 #[inline(always)]
 fn rows(axes: [usize; 3]) -> Rows {
@@ -201,7 +201,7 @@ fn rows(axes: [usize; 3]) -> Rows {
 
 /// The constants of the leaf tests of `ray`: the prepared ray and its rows.
 #[inline(always)]
-fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
+pub(super) fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
     let prepared = PreparedRay::new(ray);
     (prepared, rows(prepared.axes))
 }
@@ -419,11 +419,34 @@ impl Bvh8 {
         }
     }
 
+    /// Number of leaves (blocks of up to four primitives).
+    #[cfg(feature = "embree")]
+    pub(super) fn leaf_count(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// The primitives (indices in the list) of leaf `block`.
+    #[cfg(feature = "embree")]
+    pub(super) fn leaf_primitives(&self, block: usize) -> impl Iterator<Item = u32> + '_ {
+        let lanes = self.lanes[block];
+        (0..WIDTH)
+            .filter(move |lane| (lanes | lanes >> 4) & (1 << lane) != 0)
+            .map(move |lane| self.slot_primitives[WIDTH * block + lane])
+    }
+
+    /// The primitive (index in the list) in `slot` of a leaf (the slots of
+    /// [`Bvh8::intersect_leaf`]'s hits).
+    #[cfg(feature = "embree")]
+    #[inline]
+    pub(super) fn slot_primitive(&self, slot: usize) -> u32 {
+        self.slot_primitives[slot]
+    }
+
     /// The hits of `ray` in leaf `block` before `t_max`, through `found(slot,
     /// hit)`: the triangles' nearest (if any), then each other primitive's.
     /// Returns the new end of the ray.
     #[inline(always)]
-    fn intersect_leaf(
+    pub(super) fn intersect_leaf(
         &self,
         primitives: &[Primitive],
         block: usize,

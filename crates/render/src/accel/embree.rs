@@ -1,7 +1,8 @@
 //! The Embree 3 backend (cargo feature `embree`, linking the system's
 //! `libembree3` through the `embree` crate's raw bindings): Embree builds and
-//! traverses its BVH over all our primitives as user geometry, and calls back
-//! into our own intersection tests for them.
+//! traverses its BVH over the leaves of a [`Bvh8`] — blocks of up to four
+//! primitives — as user geometry, and calls back into `bvh8`'s leaf test for
+//! them (the four triangles of a block in one SIMD test).
 //!
 //! Why user geometry rather than Embree's triangles: Embree's triangle test
 //! is not watertight even with `RTC_SCENE_FLAG_ROBUST` (Embree issue #387),
@@ -16,6 +17,13 @@
 //! fell through and rays in the plane of an axis-aligned triangle missed it,
 //! so the boxes Embree gets are widened (see `bounds`). Spheres and disks,
 //! which Embree lacks, come for free the same way.
+//!
+//! Why leaves rather than single primitives: a callback per primitive and
+//! lane cost more than Embree's traversal itself (a Cornell-box camera ray:
+//! ~690 of ~1 150 instructions in the callbacks); a block of four is one
+//! callback and one four-wide test per lane. The `Bvh8` is built in full
+//! (its inner nodes go unused here): its SAH collapse is what groups the
+//! primitives into leaves.
 //!
 //! Batches go to Embree in 16-ray packets (`rtcIntersect16`, `rtcOccluded16`,
 //! coherent context), single rays through `rtcIntersect1`/`rtcOccluded1`
@@ -38,6 +46,7 @@ use embree::sys::{
 use glam::Vec3;
 
 use super::AccelError;
+use super::bvh8::{Bvh8, Rows, prepare_leaf_ray};
 use crate::geometry::{Bounds3, Hit, PreparedRay, Primitive, PrimitiveHit, Ray};
 
 /// Relative widening of the primitives' boxes (see `bounds`).
@@ -54,16 +63,19 @@ const INVALID_ID: u32 = u32::MAX;
 #[repr(C, align(64))]
 struct Valid([i32; PACKET]);
 
-/// Embree's scene over the primitives.
+/// Embree's scene over the leaves of a [`Bvh8`] of the primitives.
 pub(super) struct EmbreeScene {
     device: RTCDevice,
     scene: RTCScene,
+    /// The leaves Embree's user primitives are (primitive `i` = leaf `i`).
+    leaves: Bvh8,
 }
 
 // SAFETY: the scene is committed in `build` and never changed afterwards;
 // Embree's query functions may be called on a committed scene from any number
-// of threads at once (Embree 3 API, "Thread safety"), our callbacks only read,
-// and the handles are released only by `drop`, which has the value to itself.
+// of threads at once (Embree 3 API, "Thread safety"), our callbacks only read
+// (the leaves, through each query's context), and the handles are released
+// only by `drop`, which has the value to itself.
 unsafe impl Send for EmbreeScene {}
 unsafe impl Sync for EmbreeScene {}
 
@@ -80,16 +92,19 @@ impl Drop for EmbreeScene {
 }
 
 /// The intersection context our callbacks receive: Embree's, first (Embree
-/// passes a pointer to it), followed by the primitives the query traces and
-/// its rays prepared for our tests once, not once per primitive met. A
+/// passes a pointer to it), followed by the primitives and leaves the query
+/// traces and its rays prepared for our tests once, not once per leaf met. A
 /// callback finds a lane's prepared ray by the ray's `id`, its lane in the
 /// packet (0 for a single ray), which Embree carries to the callbacks
-/// whichever way it traverses.
+/// whichever way it traverses. (Preparing a shadow ray only when it first
+/// meets a leaf, as `bvh8` does, measured slower here: most shadow rays meet
+/// one of Embree's leaf boxes.)
 #[repr(C)]
 struct Context<'a> {
     rtc: RTCIntersectContext,
     primitives: &'a [Primitive],
-    prepared: &'a [PreparedRay],
+    leaves: &'a Bvh8,
+    prepared: &'a [(PreparedRay, Rows)],
 }
 
 impl<'a> Context<'a> {
@@ -97,7 +112,8 @@ impl<'a> Context<'a> {
     fn new(
         flags: RTCIntersectContextFlags,
         primitives: &'a [Primitive],
-        prepared: &'a [PreparedRay],
+        leaves: &'a Bvh8,
+        prepared: &'a [(PreparedRay, Rows)],
     ) -> Self {
         Self {
             // `rtcInitIntersectContext`: no filter, not inside an instance.
@@ -107,22 +123,24 @@ impl<'a> Context<'a> {
                 instID: [INVALID_ID],
             },
             primitives,
+            leaves,
             prepared,
         }
     }
 
-    /// Our test of `primitive` on lane `lane` of the `n`-wide ray at `words`.
+    /// The nearest hit, as (primitive, hit), of leaf `leaf` on lane `lane` of
+    /// the `n`-wide ray at `words`, before the lane's `tfar`.
     ///
     /// # Safety
     /// `words` must point at an `RTCRayN` of `n` lanes of this context's query.
     #[inline(always)]
     unsafe fn intersect_lane(
         &self,
-        primitive: &Primitive,
+        leaf: usize,
         words: *const f32,
         n: usize,
         lane: usize,
-    ) -> Option<PrimitiveHit> {
+    ) -> Option<(u32, PrimitiveHit)> {
         // SAFETY: forwarded to the caller; both words lie within the ray part.
         let (id, t_max) = unsafe {
             (
@@ -130,7 +148,14 @@ impl<'a> Context<'a> {
                 *words.add(field::TFAR * n + lane),
             )
         };
-        primitive.intersect_prepared(&self.prepared[id as usize], t_max)
+        let (prepared, rows) = &self.prepared[id as usize];
+        // Each hit the leaf reports is nearer than the one before.
+        let mut nearest = None;
+        self.leaves
+            .intersect_leaf(self.primitives, leaf, prepared, rows, t_max, |slot, hit| {
+                nearest = Some((slot, hit));
+            });
+        nearest.map(|(slot, hit)| (self.leaves.slot_primitive(slot), hit))
     }
 
     fn as_rtc(&mut self) -> *mut RTCIntersectContext {
@@ -138,13 +163,23 @@ impl<'a> Context<'a> {
     }
 }
 
+/// What the bounds callback reads during `build`'s commit (the geometry's
+/// user data).
+struct BuildData<'a> {
+    primitives: &'a [Primitive],
+    leaves: &'a Bvh8,
+}
+
 impl EmbreeScene {
-    /// Build over `primitives`: one user geometry of as many primitives,
-    /// high build quality, robust traversal.
+    /// Build over `primitives`: a [`Bvh8`] for its leaves, then one user
+    /// geometry of as many primitives (the leaves), high build quality,
+    /// robust traversal.
     pub(super) fn build(primitives: &[Primitive]) -> Result<Self, AccelError> {
+        let all: Vec<u32> = (0..primitives.len() as u32).collect();
+        let leaves = Bvh8::build(primitives, &all);
         // SAFETY: plain Embree API use: every handle is checked before use;
-        // the bounds callback reads `primitives` only during `rtcCommitScene`,
-        // while the slice is borrowed here.
+        // the bounds callback reads `data` only during `rtcCommitScene`,
+        // while it lives here.
         unsafe {
             let device = rtcNewDevice(ptr::null());
             if device.is_null() {
@@ -153,21 +188,26 @@ impl EmbreeScene {
             let built = Self {
                 device,
                 scene: rtcNewScene(device),
+                leaves,
             };
             if built.scene.is_null() {
                 return Err(error_message(rtcGetDeviceError(device)));
             }
             rtcSetSceneFlags(built.scene, RTCSceneFlags::ROBUST);
             rtcSetSceneBuildQuality(built.scene, RTCBuildQuality::HIGH);
-            if !primitives.is_empty() {
+            let data = BuildData {
+                primitives,
+                leaves: &built.leaves,
+            };
+            if built.leaves.leaf_count() > 0 {
                 let geometry = rtcNewGeometry(device, RTCGeometryType::USER);
                 if geometry.is_null() {
                     return Err(error_message(rtcGetDeviceError(device)));
                 }
-                rtcSetGeometryUserPrimitiveCount(geometry, primitives.len() as u32);
-                // The bounds callback finds the primitives as the geometry's
-                // user data (only then: queries pass them in their context).
-                let user = primitives.as_ptr().cast_mut().cast();
+                rtcSetGeometryUserPrimitiveCount(geometry, built.leaves.leaf_count() as u32);
+                // The bounds callback finds the leaves as the geometry's user
+                // data (only then: queries pass them in their context).
+                let user = ptr::from_ref(&data).cast_mut().cast();
                 rtcSetGeometryUserData(geometry, user);
                 rtcSetGeometryBoundsFunction(geometry, Some(bounds), user);
                 rtcSetGeometryIntersectFunction(geometry, Some(intersect));
@@ -200,8 +240,13 @@ impl EmbreeScene {
                 instID: [INVALID_ID],
             },
         };
-        let prepared = [PreparedRay::new(ray)];
-        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives, &prepared);
+        let prepared = [prepare_leaf_ray(ray)];
+        let mut context = Context::new(
+            RTCIntersectContextFlags::INCOHERENT,
+            primitives,
+            &self.leaves,
+            &prepared,
+        );
         // SAFETY: a committed scene, our context, a valid ray.
         unsafe { rtcIntersect1(self.scene, context.as_rtc(), &mut ray_hit) };
         (ray_hit.hit.geomID != INVALID_ID).then_some(Hit {
@@ -216,8 +261,13 @@ impl EmbreeScene {
     #[inline]
     pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         let mut rtc = rtc_ray(ray);
-        let prepared = [PreparedRay::new(ray)];
-        let mut context = Context::new(RTCIntersectContextFlags::INCOHERENT, primitives, &prepared);
+        let prepared = [prepare_leaf_ray(ray)];
+        let mut context = Context::new(
+            RTCIntersectContextFlags::INCOHERENT,
+            primitives,
+            &self.leaves,
+            &prepared,
+        );
         // SAFETY: a committed scene, our context, a valid ray.
         unsafe { rtcOccluded1(self.scene, context.as_rtc(), &mut rtc) };
         // An occluded ray has `tfar = −∞`.
@@ -233,8 +283,12 @@ impl EmbreeScene {
     ) {
         for (rays, hits) in rays.chunks(PACKET).zip(hits.chunks_mut(PACKET)) {
             let prepared = prepare16(rays);
-            let mut context =
-                Context::new(RTCIntersectContextFlags::COHERENT, primitives, &prepared);
+            let mut context = Context::new(
+                RTCIntersectContextFlags::COHERENT,
+                primitives,
+                &self.leaves,
+                &prepared,
+            );
             let (packet, valid) = rtc_ray16(rays);
             let mut ray_hit = RTCRayHit16 {
                 ray: packet,
@@ -272,8 +326,12 @@ impl EmbreeScene {
     ) {
         for (rays, flags) in rays.chunks(PACKET).zip(occluded.chunks_mut(PACKET)) {
             let prepared = prepare16(rays);
-            let mut context =
-                Context::new(RTCIntersectContextFlags::COHERENT, primitives, &prepared);
+            let mut context = Context::new(
+                RTCIntersectContextFlags::COHERENT,
+                primitives,
+                &self.leaves,
+                &prepared,
+            );
             let (mut packet, valid) = rtc_ray16(rays);
             // SAFETY: as in `closest_hits`.
             unsafe { rtcOccluded16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut packet) };
@@ -297,20 +355,22 @@ mod field {
     pub(super) const INST_ID: usize = 19;
 }
 
-/// Embree's bounds callback: the box of primitive `primID`.
+/// Embree's bounds callback: the box of leaf `primID`.
 ///
 /// # Safety
 /// Called by Embree during `build`'s commit, with the geometry's user data
-/// pointing at the primitives.
+/// pointing at its [`BuildData`].
 unsafe extern "C" fn bounds(args: *const RTCBoundsFunctionArguments) {
-    // SAFETY: Embree passes valid arguments; the user pointer is the slice's start.
+    // SAFETY: Embree passes valid arguments; the user pointer is `build`'s data.
     unsafe {
         let args = &*args;
-        let primitive = &*args
-            .geometryUserPtr
-            .cast::<Primitive>()
-            .add(args.primID as usize);
-        let b = primitive.bounds();
+        let data = &*args.geometryUserPtr.cast::<BuildData>();
+        let b = data
+            .leaves
+            .leaf_primitives(args.primID as usize)
+            .fold(Bounds3::EMPTY, |b, p| {
+                b.union(data.primitives[p as usize].bounds())
+            });
         // Widened by 2⁻²⁰ of the largest coordinate: Embree's box test, robust
         // mode or not, drops rays in the plane of a flat box (an axis-aligned
         // triangle) and some that graze its edges; no box is flat after this.
@@ -333,8 +393,8 @@ unsafe extern "C" fn bounds(args: *const RTCBoundsFunctionArguments) {
     }
 }
 
-/// Embree's intersection callback: our test of primitive `primID` on each
-/// valid lane, recording a hit nearer than the lane's `tfar`.
+/// Embree's intersection callback: our test of leaf `primID` on each valid
+/// lane, recording the nearest hit before the lane's `tfar`.
 ///
 /// # Safety
 /// Called by Embree during a query with our [`Context`].
@@ -344,20 +404,20 @@ unsafe extern "C" fn intersect(args: *const RTCIntersectFunctionNArguments) {
     unsafe {
         let args = &*args;
         let context = &*args.context.cast::<Context>();
-        let primitive = &context.primitives[args.primID as usize];
+        let leaf = args.primID as usize;
         let n = args.N as usize;
         let words = args.rayhit.cast::<f32>();
         for lane in 0..n {
             if *args.valid.add(lane) == 0 {
                 continue;
             }
-            if let Some(hit) = context.intersect_lane(primitive, words, n, lane) {
+            if let Some((primitive, hit)) = context.intersect_lane(leaf, words, n, lane) {
                 let set = |f: usize, value: f32| *words.add(f * n + lane) = value;
                 let set_id = |f: usize, value: u32| *words.add(f * n + lane).cast::<u32>() = value;
                 set(field::TFAR, hit.t);
                 set(field::U, hit.b1);
                 set(field::V, hit.b2);
-                set_id(field::PRIM_ID, args.primID);
+                set_id(field::PRIM_ID, primitive);
                 set_id(field::GEOM_ID, args.geomID);
                 set_id(field::INST_ID, context.rtc.instID[0]);
             }
@@ -365,8 +425,8 @@ unsafe extern "C" fn intersect(args: *const RTCIntersectFunctionNArguments) {
     }
 }
 
-/// Embree's occlusion callback: marks each valid lane that primitive
-/// `primID` blocks by `tfar = −∞`.
+/// Embree's occlusion callback: marks each valid lane that leaf `primID`
+/// blocks by `tfar = −∞`.
 ///
 /// # Safety
 /// As [`intersect`].
@@ -375,12 +435,11 @@ unsafe extern "C" fn occluded(args: *const RTCOccludedFunctionNArguments) {
     unsafe {
         let args = &*args;
         let context = &*args.context.cast::<Context>();
-        let primitive = &context.primitives[args.primID as usize];
+        let leaf = args.primID as usize;
         let n = args.N as usize;
         let words = args.ray.cast::<f32>();
         for lane in 0..n {
-            if *args.valid.add(lane) != 0
-                && context.intersect_lane(primitive, words, n, lane).is_some()
+            if *args.valid.add(lane) != 0 && context.intersect_lane(leaf, words, n, lane).is_some()
             {
                 *words.add(field::TFAR * n + lane) = f32::NEG_INFINITY;
             }
@@ -441,9 +500,9 @@ fn rtc_ray16(rays: &[Ray]) -> (RTCRay16, Valid) {
 
 /// Up to 16 rays prepared for our tests (unused lanes: the first ray again).
 #[inline]
-fn prepare16(rays: &[Ray]) -> [PreparedRay; PACKET] {
-    let first = PreparedRay::new(&rays[0]);
-    std::array::from_fn(|lane| rays.get(lane).map_or(first, PreparedRay::new))
+fn prepare16(rays: &[Ray]) -> [(PreparedRay, Rows); PACKET] {
+    let first = prepare_leaf_ray(&rays[0]);
+    std::array::from_fn(|lane| rays.get(lane).map_or(first, prepare_leaf_ray))
 }
 
 /// The error for an Embree error code.
