@@ -71,9 +71,33 @@ impl Material {
     /// The BSDF value fr(wo, wi) (without the cosine).
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
-        let Some((wo, wi)) = self.oriented(wo, wi) else {
-            return Rgb::ZERO;
-        };
+        self.oriented(wo, wi)
+            .map_or(Rgb::ZERO, |(wo, wi)| self.front_eval(wo, wi))
+    }
+
+    /// The density with which [`Material::sample`] returns `wi` given `wo`.
+    // Always inlined, for the same reason as `sample_direction`.
+    #[inline(always)]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> Pdf<SolidAngle> {
+        self.oriented(wo, wi)
+            .map_or(Pdf::ZERO, |(wo, wi)| self.front_pdf(wo, wi))
+    }
+
+    /// [`Material::eval`] and [`Material::pdf`] together, orienting the
+    /// directions once (next-event estimation needs both).
+    #[inline(always)]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Rgb, Pdf<SolidAngle>) {
+        self.oriented(wo, wi)
+            .map_or((Rgb::ZERO, Pdf::ZERO), |(wo, wi)| {
+                (self.front_eval(wo, wi), self.front_pdf(wo, wi))
+            })
+    }
+
+    /// fr of front-facing directions (both `z > 0`, as [`Material::oriented`]
+    /// returns them). Always inlined: `#[inline]` left it a call in the
+    /// path tracer's bounce.
+    #[inline(always)]
+    fn front_eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
         match self.model {
             MaterialModel::Diffuse { reflectance } => reflectance * std::f32::consts::FRAC_1_PI,
             MaterialModel::Phong {
@@ -90,13 +114,9 @@ impl Material {
         }
     }
 
-    /// The density with which [`Material::sample`] returns `wi` given `wo`.
-    // Always inlined, for the same reason as `sample_direction`.
+    /// The sampling density of front-facing directions.
     #[inline(always)]
-    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> Pdf<SolidAngle> {
-        let Some((wo, wi)) = self.oriented(wo, wi) else {
-            return Pdf::ZERO;
-        };
+    fn front_pdf(&self, wo: Vec3, wi: Vec3) -> Pdf<SolidAngle> {
         let diffuse = warp::cosine_hemisphere_pdf(wi);
         match self.model {
             MaterialModel::Diffuse { .. } => diffuse,
@@ -127,6 +147,42 @@ impl Material {
         lobe: impl FnOnce() -> f32,
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>)> {
+        let (side, _, front_wi) = self.sample_front(wo, lobe, u)?;
+        let wi = z_times(front_wi, side);
+        let pdf = self.pdf(wo, wi);
+        pdf.is_positive().then_some((wi, pdf))
+    }
+
+    /// [`Material::sample_direction`] with fr(wo, wi) as well, both taken on
+    /// the front where the sample is drawn: no second orientation.
+    #[inline(always)]
+    pub fn sample_eval(
+        &self,
+        wo: Vec3,
+        lobe: impl FnOnce() -> f32,
+        u: Vec2,
+    ) -> Option<(Vec3, Pdf<SolidAngle>, Rgb)> {
+        let (side, front_wo, front_wi) = self.sample_front(wo, lobe, u)?;
+        // `oriented`'s test (the factors ±1 leave the product's magnitude and
+        // sign alone); past it, `oriented` would return these front directions.
+        if front_wo.z * front_wi.z <= 0.0 {
+            return None;
+        }
+        let wi = z_times(front_wi, side);
+        let pdf = self.front_pdf(front_wo, front_wi);
+        let f = self.front_eval(front_wo, front_wi);
+        pdf.is_positive().then_some((wi, pdf, f))
+    }
+
+    /// The sampling on the front: the side of `wo` as a factor ±1 of z, and
+    /// `wo` and the sampled `wi` mirrored to the front by it.
+    #[inline(always)]
+    fn sample_front(
+        &self,
+        wo: Vec3,
+        lobe: impl FnOnce() -> f32,
+        u: Vec2,
+    ) -> Option<(f32, Vec3, Vec3)> {
         if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided) {
             return None;
         }
@@ -139,9 +195,7 @@ impl Material {
             }
             _ => warp::sample_cosine_hemisphere(u),
         };
-        let wi = z_times(front_wi, side);
-        let pdf = self.pdf(wo, wi);
-        pdf.is_positive().then_some((wi, pdf))
+        Some((side, front_wo, front_wi))
     }
 
     /// The directional-hemispherical reflectance of the diffuse part plus the

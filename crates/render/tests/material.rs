@@ -709,6 +709,44 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
     }
 }
 
+/// The fused calls the path tracer makes are the separate ones, bit for bit:
+/// `sample_eval` is `sample_direction` plus `eval` at its direction, and
+/// `eval_pdf` is `eval` and `pdf`, for every material, both kinds, `wo` on
+/// either side and `wi` on either side of it (the image check's equality
+/// rests on this).
+#[test]
+fn fused_calls_equal_the_separate_ones_bit_for_bit() {
+    let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+    let mut rng = Rng::new(13);
+    for &(name, model) in &MATERIALS {
+        for m in [material(model, false), material(model, true)] {
+            for _ in 0..PAIRS {
+                let (side_o, side_i) = (rng.next_f32() < 0.5, rng.next_f32() < 0.3);
+                let wo = rng.hemisphere(if side_o { 1.0 } else { -1.0 });
+                let wi = rng.hemisphere(if side_o == side_i { -1.0 } else { 1.0 });
+                let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
+                let fused = m.sample_eval(wo, || u_lobe, u);
+                let separate = m
+                    .sample_direction(wo, || u_lobe, u)
+                    .map(|(wi, pdf)| (wi, pdf, m.eval(wo, wi)));
+                assert_eq!(
+                    fused.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
+                    separate.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
+                    "{name}, two-sided {}: wo {wo}",
+                    m.is_two_sided()
+                );
+                let (f, pdf) = m.eval_pdf(wo, wi);
+                assert_eq!(
+                    (bits(f), pdf.value().to_bits()),
+                    (bits(m.eval(wo, wi)), m.pdf(wo, wi).value().to_bits()),
+                    "{name}, two-sided {}: {wo} → {wi}",
+                    m.is_two_sided()
+                );
+            }
+        }
+    }
+}
+
 /// `albedo()` is what the albedo integrator shows: `kd` for diffuse (the
 /// true directional albedo) and `kd + ks` for Phong.
 #[test]

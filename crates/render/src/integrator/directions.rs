@@ -76,6 +76,32 @@ impl DirectionSampler {
         pdf.is_positive().then_some((w, pdf))
     }
 
+    /// [`DirectionSampler::sample`] with fr(wo, wi) as well (the material's
+    /// own sampling gets it without orienting the directions again).
+    #[inline(always)]
+    pub fn sample_eval(
+        self,
+        shading: &Shading,
+        lobe: impl FnOnce() -> f32,
+        u: Vec2,
+    ) -> Option<(Vec3, Pdf<SolidAngle>, Rgb)> {
+        if self == Self::Bsdf {
+            return shading.material.sample_eval(shading.wo, lobe, u);
+        }
+        let (w, pdf) = self.sample(shading, lobe, u)?;
+        Some((w, pdf, shading.material.eval(shading.wo, w)))
+    }
+
+    /// fr(wo, wi) and the density [`DirectionSampler::pdf`] of the local `wi`,
+    /// orienting the directions once for the material's own sampling.
+    #[inline(always)]
+    pub fn eval_pdf(self, shading: &Shading, wi: Vec3) -> (Rgb, Pdf<SolidAngle>) {
+        if self == Self::Bsdf {
+            return shading.material.eval_pdf(shading.wo, wi);
+        }
+        (shading.material.eval(shading.wo, wi), self.pdf(shading, wi))
+    }
+
     /// The density with which [`DirectionSampler::sample`] returns the local `wi`.
     /// Always inlined: `#[inline]` alone left it a call in the path tracer's
     /// light sample, around which the shading frame was spilled.

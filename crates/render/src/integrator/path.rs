@@ -231,10 +231,10 @@ impl Tracer<'_> {
         // Continue the path.
         let u_dir = dimensions::direction(sample, vertex);
         let lobe = || dimensions::lobe(sample, vertex);
-        let Some((wi, pdf)) = settings.bounce.sample(&shading, lobe, u_dir) else {
+        let Some((wi, pdf, f)) = settings.bounce.sample_eval(&shading, lobe, u_dir) else {
             return;
         };
-        let f_cos = shading.material.eval(shading.wo, wi) * wi.z.abs();
+        let f_cos = f * wi.z.abs();
         if f_cos == Rgb::ZERO {
             return;
         }
@@ -310,7 +310,9 @@ fn next_event(
     if sample.radiance == Rgb::ZERO {
         return None;
     }
-    let (f_cos, wi) = shading.eval(sample.wi);
+    let wi = shading.frame.to_local(sample.wi);
+    let (f, bounce_pdf) = settings.bounce.eval_pdf(shading, wi);
+    let f_cos = f * wi.z.abs();
     if f_cos == Rgb::ZERO {
         return None;
     }
@@ -319,7 +321,7 @@ fn next_event(
         return Some((ray, f_cos * sample.radiance / pick.value()));
     }
     let light_pdf = pick * sample.pdf;
-    let weight = power_heuristic(light_pdf, settings.bounce.pdf(shading, wi));
+    let weight = power_heuristic(light_pdf, bounce_pdf);
     Some((ray, f_cos * sample.radiance * (weight / light_pdf.value())))
 }
 
