@@ -198,6 +198,14 @@ impl Material {
         Some((side, front_wo, front_wi))
     }
 
+    /// Whether fr, the pdf or the sampling read the directions' azimuths
+    /// (x and y): a diffuse material reads cos θ alone, so its callers may
+    /// leave x and y zero (and skip computing them).
+    #[inline]
+    pub fn depends_on_azimuth(&self) -> bool {
+        matches!(self.model, MaterialModel::Phong { .. })
+    }
+
     /// The directional-hemispherical reflectance of the diffuse part plus the
     /// specular reflectance: what the `albedo` debug integrator shows.
     pub fn albedo(&self) -> Rgb {

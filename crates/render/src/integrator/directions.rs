@@ -30,7 +30,9 @@ pub struct Shading<'a> {
     pub material: &'a Material,
     /// The shading frame (z = shading normal).
     pub frame: Frame,
-    /// The outgoing direction, local.
+    /// The outgoing direction, local, as far as the material reads it: whole
+    /// where the material depends on the azimuth, else its z alone (x = y = 0;
+    /// see [`Material::depends_on_azimuth`]).
     pub wo: Vec3,
 }
 
@@ -41,15 +43,38 @@ impl<'a> Shading<'a> {
         Self {
             material,
             frame,
-            wo: frame.to_local(wo_world),
+            wo: local(&frame, wo_world, material.depends_on_azimuth()),
         }
     }
 
-    /// fr |cos θi| for the world direction `wi`, and `wi` in the local frame.
+    /// fr |cos θi| for the world direction `wi`, and `wi` in the local frame
+    /// as far as the material reads it (as [`Shading::wo`]).
     #[inline]
     pub fn eval(&self, wi: Vec3) -> (Rgb, Vec3) {
-        let local = self.frame.to_local(wi);
+        let local = local(&self.frame, wi, self.material.depends_on_azimuth());
         (self.material.eval(self.wo, local) * local.z.abs(), local)
+    }
+
+    /// fr |cos θi| for the world direction `wi` and the density with which
+    /// `sampler` draws it, computing only the local coordinates that they read.
+    #[inline(always)]
+    pub fn eval_pdf(&self, sampler: DirectionSampler, wi: Vec3) -> (Rgb, Pdf<SolidAngle>) {
+        let whole = self.material.depends_on_azimuth() || sampler == DirectionSampler::ThetaPhi;
+        let local = local(&self.frame, wi, whole);
+        let (f, pdf) = sampler.eval_pdf(self, local);
+        (f * local.z.abs(), pdf)
+    }
+}
+
+/// `v` in `frame`: whole where `whole`, else its z alone, `v · n` (the last
+/// of [`Frame::to_local`]'s dot products, so the same bits), for readers of
+/// cos θ alone: the x and y would be computed for nothing.
+#[inline(always)]
+fn local(frame: &Frame, v: Vec3, whole: bool) -> Vec3 {
+    if whole {
+        frame.to_local(v)
+    } else {
+        Vec3::new(0.0, 0.0, v.dot(frame.n))
     }
 }
 
@@ -124,4 +149,93 @@ impl DirectionSampler {
 #[inline]
 fn flip(w: Vec3) -> Vec3 {
     Vec3::new(w.x, w.y, -w.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use sampling::rng::SampleStream;
+
+    use super::*;
+    use crate::scene::{MaterialDescription, MaterialModel};
+
+    /// A unit vector from two uniform numbers (uniform on the sphere).
+    fn unit(u: Vec2) -> Vec3 {
+        let z = 1.0 - 2.0 * u.x;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
+        Vec3::new(r * c, r * s, z)
+    }
+
+    /// Shading with the partial local directions gives every technique's
+    /// samples, values and densities bit for bit as with the whole ones, for
+    /// a diffuse and a Phong material, one- and two-sided, `wo` and `wi` on
+    /// any side of random frames.
+    #[test]
+    fn partial_local_directions_change_no_bit() {
+        let models = [
+            MaterialModel::Diffuse {
+                reflectance: Vec3::new(0.2, 0.5, 0.8),
+            },
+            MaterialModel::Phong {
+                diffuse: Vec3::splat(0.3),
+                specular: Vec3::splat(0.5),
+                exponent: 12.0,
+            },
+        ];
+        let samplers = [
+            DirectionSampler::UniformHemisphere,
+            DirectionSampler::ThetaPhi,
+            DirectionSampler::Cosine,
+            DirectionSampler::Bsdf,
+        ];
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let mut rng = SampleStream::new(21, 0, 0);
+        for model in models {
+            for two_sided in [false, true] {
+                let material = Material::new(&MaterialDescription {
+                    name: "test".to_owned(),
+                    model,
+                    two_sided,
+                });
+                for _ in 0..4000 {
+                    let frame = Frame::from_z(unit(rng.next_2d()));
+                    let (wo_world, wi_world) = (unit(rng.next_2d()), unit(rng.next_2d()));
+                    let whole = Shading {
+                        material: &material,
+                        frame,
+                        wo: frame.to_local(wo_world),
+                    };
+                    let partial = Shading {
+                        wo: local(&frame, wo_world, material.depends_on_azimuth()),
+                        ..whole
+                    };
+                    let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
+                    for sampler in samplers {
+                        let sampled = |shading: &Shading| {
+                            sampler
+                                .sample_eval(shading, || u_lobe, u)
+                                .map(|(w, pdf, f)| (bits(w), pdf.value().to_bits(), bits(f)))
+                        };
+                        assert_eq!(sampled(&partial), sampled(&whole), "{model:?}, {sampler:?}");
+                        let wi = frame.to_local(wi_world);
+                        let (f, pdf) = sampler.eval_pdf(&whole, wi);
+                        let (f_cos, pdf_partial) = partial.eval_pdf(sampler, wi_world);
+                        assert_eq!(
+                            (bits(f_cos), pdf_partial.value().to_bits()),
+                            (bits(f * wi.z.abs()), pdf.value().to_bits()),
+                            "{model:?}, {sampler:?}"
+                        );
+                        let (f_cos, wi_partial) = partial.eval(wi_world);
+                        let f_cos_whole = material.eval(whole.wo, wi) * wi.z.abs();
+                        assert_eq!(bits(f_cos), bits(f_cos_whole), "{model:?}");
+                        assert_eq!(
+                            material.pdf(partial.wo, wi_partial).value().to_bits(),
+                            material.pdf(whole.wo, wi).value().to_bits(),
+                            "{model:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

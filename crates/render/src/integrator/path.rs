@@ -310,9 +310,7 @@ fn next_event(
     if sample.radiance == Rgb::ZERO {
         return None;
     }
-    let wi = shading.frame.to_local(sample.wi);
-    let (f, bounce_pdf) = settings.bounce.eval_pdf(shading, wi);
-    let f_cos = f * wi.z.abs();
+    let (f_cos, bounce_pdf) = shading.eval_pdf(settings.bounce, sample.wi);
     if f_cos == Rgb::ZERO {
         return None;
     }
