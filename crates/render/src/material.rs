@@ -25,6 +25,9 @@ pub struct BsdfSample {
 /// A material ready for shading.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// The diffuse lobe's fr, kd / π (the reflectance of a diffuse material,
+    /// the `diffuse` of a Phong one), computed once.
+    diffuse_fr: Rgb,
     model: MaterialModel,
     two_sided: bool,
     /// Probability of sampling the diffuse lobe of a Phong material.
@@ -34,6 +37,10 @@ pub struct Material {
 impl Material {
     /// The render-time form of a described material.
     pub fn new(description: &MaterialDescription) -> Self {
+        let diffuse = match description.model {
+            MaterialModel::Diffuse { reflectance } => reflectance,
+            MaterialModel::Phong { diffuse, .. } => diffuse,
+        };
         let diffuse_probability = match description.model {
             MaterialModel::Diffuse { .. } => 1.0,
             // Lobe choice ∝ the lobes' albedos (their mean over channels).
@@ -45,6 +52,7 @@ impl Material {
             }
         };
         Self {
+            diffuse_fr: diffuse * std::f32::consts::FRAC_1_PI,
             model: description.model,
             two_sided: description.two_sided,
             diffuse_probability,
@@ -99,17 +107,15 @@ impl Material {
     #[inline(always)]
     fn front_eval(&self, wo: Vec3, wi: Vec3) -> Rgb {
         match self.model {
-            MaterialModel::Diffuse { reflectance } => reflectance * std::f32::consts::FRAC_1_PI,
+            MaterialModel::Diffuse { .. } => self.diffuse_fr,
             MaterialModel::Phong {
-                diffuse,
-                specular,
-                exponent,
+                specular, exponent, ..
             } => {
                 let h = (wo + wi).normalize();
                 // Normalised Blinn-Phong: ks (m + 8)/(8π) cos^m θh.
                 let glossy =
                     (exponent + 8.0) / (8.0 * std::f32::consts::PI) * h.z.max(0.0).powf(exponent);
-                diffuse * std::f32::consts::FRAC_1_PI + specular * glossy
+                self.diffuse_fr + specular * glossy
             }
         }
     }
