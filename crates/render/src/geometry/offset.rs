@@ -51,11 +51,58 @@ fn leaves_to_back(n: Vec3, direction: Vec3) -> bool {
 fn offset_to_side(p: Vec3, n: Vec3, back: bool) -> Vec3 {
     // A product rather than a conditional negation (a vector select).
     let n = n * if back { -1.0 } else { 1.0 };
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        offset_lanes(p, n)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        offset_coordinates(p, n)
+    }
+}
+
+/// [`offset_coordinate`] of each coordinate (the definition; on x86-64 the
+/// build computes it by [`offset_lanes`]).
+#[cfg(any(test, not(all(target_arch = "x86_64", target_feature = "sse2"))))]
+#[inline]
+fn offset_coordinates(p: Vec3, n: Vec3) -> Vec3 {
     Vec3::new(
         offset_coordinate(p.x, n.x),
         offset_coordinate(p.y, n.y),
         offset_coordinate(p.z, n.z),
     )
+}
+
+/// [`offset_coordinates`] in the lanes of one SSE2 register, bit for bit:
+/// both branches of each coordinate computed and one selected, the ulps
+/// negated by `(u ^ m) − m` with `m` the all-ones mask of negative `p`, the
+/// bits added as integers (wrapping, as `wrapping_add_signed`), and the
+/// truncation `cvttps2dq`, lane by lane `truncate_small`'s `cvttss2si`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline]
+fn offset_lanes(p: Vec3, n: Vec3) -> Vec3 {
+    use std::arch::x86_64::{
+        _mm_add_epi32, _mm_add_ps, _mm_and_ps, _mm_andnot_ps, _mm_castps_si128, _mm_castsi128_ps,
+        _mm_cmplt_ps, _mm_cvttps_epi32, _mm_mul_ps, _mm_or_ps, _mm_set_ps, _mm_set1_ps,
+        _mm_setzero_ps, _mm_storeu_ps, _mm_sub_epi32, _mm_xor_si128,
+    };
+    let mut out = [0.0f32; 4];
+    // SAFETY: the intrinsics need SSE2, enabled in this build (the cfg); the
+    // store writes the four floats of `out`.
+    unsafe {
+        let p4 = _mm_set_ps(0.0, p.z, p.y, p.x);
+        let n4 = _mm_set_ps(0.0, n.z, n.y, n.x);
+        let magnitude = _mm_andnot_ps(_mm_set1_ps(-0.0), p4);
+        let near = _mm_cmplt_ps(magnitude, _mm_set1_ps(ABSOLUTE_BELOW));
+        let absolute = _mm_add_ps(p4, _mm_mul_ps(_mm_set1_ps(ABSOLUTE_OFFSET), n4));
+        let ulps = _mm_cvttps_epi32(_mm_mul_ps(_mm_set1_ps(ULP_OFFSET), n4));
+        let negative = _mm_castps_si128(_mm_cmplt_ps(p4, _mm_setzero_ps()));
+        let signed = _mm_sub_epi32(_mm_xor_si128(ulps, negative), negative);
+        let moved = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(p4), signed));
+        let origin = _mm_or_ps(_mm_and_ps(near, absolute), _mm_andnot_ps(near, moved));
+        _mm_storeu_ps(out.as_mut_ptr(), origin);
+    }
+    Vec3::new(out[0], out[1], out[2])
 }
 
 /// The origins of the rays leaving one surface point: [`offset_ray_origin`]
@@ -106,6 +153,7 @@ impl SpawnOrigins {
 /// One coordinate of [`offset_ray_origin`]: `n·2⁻¹⁶` near zero, else
 /// `256·n` ulps added to the float's bits (away from zero when `n` and `p`
 /// share their sign).
+#[cfg(any(test, not(all(target_arch = "x86_64", target_feature = "sse2"))))]
 #[inline]
 fn offset_coordinate(p: f32, n: f32) -> f32 {
     if p.abs() < ABSOLUTE_BELOW {
@@ -124,6 +172,7 @@ fn offset_coordinate(p: f32, n: f32) -> f32 {
 /// `cvttss2si`: `as` adds the saturation of out-of-range and NaN values (six
 /// instructions), where the instruction gives `i32::MIN` instead. Other
 /// targets' conversions (AArch64's `fcvtzs`) saturate by themselves.
+#[cfg(any(test, not(all(target_arch = "x86_64", target_feature = "sse2"))))]
 #[inline]
 fn truncate_small(x: f32) -> i32 {
     #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
@@ -163,7 +212,57 @@ pub fn spawn_ray_to(p: Vec3, n: Vec3, target: Vec3, target_normal: Vec3) -> Ray 
 
 #[cfg(test)]
 mod tests {
-    use super::truncate_small;
+    use glam::Vec3;
+
+    use super::{offset_coordinates, offset_to_side, truncate_small};
+
+    /// The offset as the build computes it (SSE2 lanes on x86-64) equals the
+    /// coordinate-by-coordinate definition bit for bit: on random points and
+    /// normals of every scale, both signs and both sides, with coordinates
+    /// at and around the absolute-offset threshold, zeros of both signs, and
+    /// non-finite values.
+    #[test]
+    fn the_offset_lanes_equal_the_coordinates() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let special = [
+            0.0,
+            -0.0,
+            1.0 / 32.0,
+            -1.0 / 32.0,
+            f32::from_bits((1.0f32 / 32.0).to_bits() - 1),
+            1e-30,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let bits = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        for k in 0..200_000 {
+            let mut coordinate = |scale: f32| {
+                let x = (next() - 0.5) * scale;
+                if k % 7 == 0 {
+                    special[(next() * 8.0) as usize % 8]
+                } else {
+                    x
+                }
+            };
+            let scale = 10f32.powi((k % 9) as i32 - 4);
+            let p = Vec3::new(coordinate(scale), coordinate(scale), coordinate(scale));
+            let n = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            for back in [false, true] {
+                let reference = offset_coordinates(p, n * if back { -1.0 } else { 1.0 });
+                assert_eq!(
+                    bits(offset_to_side(p, n, back)),
+                    bits(reference),
+                    "{p} {n} {back}"
+                );
+            }
+        }
+    }
 
     /// `truncate_small` is `as i32` on every 61st float of [−2³¹, 2³¹)
     /// (both signs, integers and halves included: the multiples of 1/256
