@@ -54,7 +54,8 @@ use rayon::prelude::*;
 
 use super::Coherence;
 use crate::geometry::{
-    Hit, PreparedRay, Primitive, PrimitiveHit, Ray, Triangles4, intersect_triangles4,
+    Hit, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, Triangles4,
+    intersect_triangle_lanes,
 };
 
 /// Primitives of a leaf: the SIMD width.
@@ -155,15 +156,34 @@ impl Node {
     }
 }
 
+/// Per octant of a direction (bit `a` set where `1/d[a] < 0`), the indices in
+/// [`Node::planes`] of the planes met first and last on each axis
+/// ([`NodeRay::near`], [`NodeRay::far`]).
+const OCTANT_PLANES: [([usize; 3], [usize; 3]); 8] = {
+    let mut planes = [([0; 3], [0; 3]); 8];
+    let mut octant = 0;
+    while octant < 8 {
+        let mut axis = 0;
+        while axis < 3 {
+            let negative = (octant >> axis) & 1;
+            planes[octant].0[axis] = 2 * axis + negative;
+            planes[octant].1[axis] = 2 * axis + 1 - negative;
+            axis += 1;
+        }
+        octant += 1;
+    }
+    planes
+};
+
 impl NodeRay {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
         let d = ray.direction;
         // 1/±0 = ±∞ (see the module notes on NaN).
         let inv = Vec4::ONE / Vec4::new(d.x, d.y, d.z, 1.0);
+        let (near, far) = OCTANT_PLANES[inv.cmplt(Vec4::ZERO).bitmask() as usize & 7];
         let inv_far = (inv * ROBUST).to_array();
         let inv = inv.to_array();
-        let negative = |axis: usize| usize::from(inv[axis] < 0.0);
         Self {
             origin: [
                 Vec4::splat(ray.origin.x),
@@ -180,8 +200,8 @@ impl NodeRay {
                 Vec4::splat(inv_far[1]),
                 Vec4::splat(inv_far[2]),
             ],
-            near: [negative(0), 2 + negative(1), 4 + negative(2)],
-            far: [1 - negative(0), 3 - negative(1), 5 - negative(2)],
+            near,
+            far,
         }
     }
 }
@@ -199,11 +219,25 @@ fn rows(axes: [usize; 3]) -> Rows {
     ]
 }
 
-/// The constants of the leaf tests of `ray`: the prepared ray and its rows.
-#[inline(always)]
-fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
-    let prepared = PreparedRay::new(ray);
-    (prepared, rows(prepared.axes))
+/// The constants of the triangle tests of `ray` in the leaves: the prepared
+/// ray in every lane and the rows its axes read. The other primitives of a
+/// leaf prepare the ray themselves (rare), so that the whole [`PreparedRay`]
+/// is never kept in memory for them.
+#[derive(Clone, Copy)]
+struct LeafRay {
+    rays: PreparedRays4,
+    rows: Rows,
+}
+
+impl LeafRay {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Self {
+        let prepared = PreparedRay::new(ray);
+        Self {
+            rays: PreparedRays4::splat(&prepared),
+            rows: rows(prepared.axes),
+        }
+    }
 }
 
 /// A block's triangles as the test reads them.
@@ -427,16 +461,17 @@ impl Bvh8 {
         &self,
         primitives: &[Primitive],
         block: usize,
-        ray: &PreparedRay,
-        rows: &Rows,
+        ray: &Ray,
+        leaf_ray: &LeafRay,
         mut t_max: f32,
         mut found: impl FnMut(usize, PrimitiveHit),
     ) -> f32 {
         let lanes = u32::from(self.lanes[block]);
         let triangles = lanes & 0xf;
         if triangles != 0 {
-            let four = load(&self.blocks[block], rows);
-            let hits = intersect_triangles4(&four, ray, t_max, triangles);
+            let four = load(&self.blocks[block], &leaf_ray.rows);
+            let hits =
+                intersect_triangle_lanes(&four, &leaf_ray.rays, Vec4::splat(t_max), triangles);
             if hits.mask != 0 {
                 let lane = hits.nearest();
                 let hit = hits.lane(lane);
@@ -445,18 +480,21 @@ impl Bvh8 {
             }
         }
         let mut others = lanes >> 4;
-        while others != 0 {
-            let slot = WIDTH * block + others.trailing_zeros() as usize;
-            others &= others - 1;
-            let primitive = &primitives[self.slot_primitives[slot] as usize];
-            if let Some(hit) = primitive.intersect_prepared(ray, t_max) {
-                t_max = hit.t;
-                found(slot, hit);
+        if others != 0 {
+            // The other primitives prepare the ray themselves (rare).
+            let prepared = PreparedRay::new(ray);
+            while others != 0 {
+                let slot = WIDTH * block + others.trailing_zeros() as usize;
+                others &= others - 1;
+                let primitive = &primitives[self.slot_primitives[slot] as usize];
+                if let Some(hit) = primitive.intersect_prepared(&prepared, t_max) {
+                    t_max = hit.t;
+                    found(slot, hit);
+                }
             }
         }
         t_max
     }
-
     /// The nearest hit of `ray` in `0 < t < ray.t_max`; `primitives` is the
     /// list the tree was built from.
     #[inline]
@@ -519,7 +557,7 @@ impl Bvh8 {
         stack: &mut Stack<(u32, f32), N>,
     ) -> Option<Hit> {
         let root = self.root?;
-        let (prepared, rows) = prepare_leaf_ray(ray);
+        let leaf_ray = LeafRay::new(ray);
         let node_ray = NodeRay::new(ray);
         let mut t_max = ray.t_max;
         let mut closest: Option<(usize, PrimitiveHit)> = None;
@@ -528,7 +566,7 @@ impl Bvh8 {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
                 t_max =
-                    self.intersect_leaf(primitives, block, &prepared, &rows, t_max, |slot, hit| {
+                    self.intersect_leaf(primitives, block, ray, &leaf_ray, t_max, |slot, hit| {
                         closest = Some((slot, hit));
                     });
             } else {
@@ -646,15 +684,15 @@ impl Bvh8 {
         let node_ray = NodeRay::new(ray);
         // The triangle test's constants, once a leaf is reached: most shadow
         // rays leave the tree without meeting one.
-        let mut leaf_ray: Option<(PreparedRay, Rows)> = None;
+        let mut leaf_ray: Option<LeafRay> = None;
         let t_max = ray.t_max;
         let mut next = root;
         loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                let (prepared, rows) = leaf_ray.get_or_insert_with(|| prepare_leaf_ray(ray));
+                let leaf_ray = leaf_ray.get_or_insert_with(|| LeafRay::new(ray));
                 let mut hit = false;
-                self.intersect_leaf(primitives, block, prepared, rows, t_max, |_, _| hit = true);
+                self.intersect_leaf(primitives, block, ray, leaf_ray, t_max, |_, _| hit = true);
                 if hit {
                     return true;
                 }

@@ -28,6 +28,5 @@ pub(crate) use ray::{PreparedRay, PreparedRays4, axes_of, axes4};
 pub(crate) use surface::triangle_surface_point;
 pub use surface::{SurfacePoint, surface_point};
 pub(crate) use triangle::{
-    Hits4, Triangles4, intersect_lanes as intersect_triangle_lanes,
-    intersect4 as intersect_triangles4, normal as triangle_normal,
+    Hits4, Triangles4, intersect_lanes as intersect_triangle_lanes, normal as triangle_normal,
 };

@@ -9,9 +9,9 @@
 //! A ray through a shared edge or vertex therefore never misses both.
 //!
 //! The test runs on four (triangle, ray) pairs at once, one per lane of a
-//! [`Vec4`] ([`intersect_lanes`]): four triangles against one ray
-//! ([`intersect4`], the ray in every lane; the BVH's leaves store their
-//! triangles as structure of arrays), four rays against one triangle (the
+//! [`Vec4`] ([`intersect_lanes`]): four triangles against one ray (the ray
+//! in every lane; the BVH's leaves store their triangles as structure of
+//! arrays), four rays against one triangle (the
 //! BVH's ray packets, the triangle in every lane), or one pair (the triangle
 //! and the ray in every lane). Each lane does exactly the operations of a
 //! scalar test in the same order, without fused multiply-adds, so a pair gives
@@ -63,13 +63,15 @@ impl Hits4 {
         nearest
     }
 
-    /// The hit in lane `lane`.
+    /// The hit in lane `lane` (through arrays: `Vec4`'s own indexing
+    /// branches on the lane).
     #[inline(always)]
     pub(crate) fn lane(&self, lane: usize) -> PrimitiveHit {
+        let lanes = |v: &Vec4| -> f32 { AsRef::<[f32; 4]>::as_ref(v)[lane] };
         PrimitiveHit {
-            t: self.t[lane],
-            b1: self.b1[lane],
-            b2: self.b2[lane],
+            t: lanes(&self.t),
+            b1: lanes(&self.b1),
+            b2: lanes(&self.b2),
         }
     }
 }
@@ -80,15 +82,9 @@ impl Hits4 {
 pub(super) fn intersect(p: [Vec3; 3], ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
     let [kx, ky, kz] = ray.axes;
     let splat = |v: Vec3| [Vec4::splat(v[kx]), Vec4::splat(v[ky]), Vec4::splat(v[kz])];
-    let hits = intersect4(&[splat(p[0]), splat(p[1]), splat(p[2])], ray, t_max, 1);
+    let p = [splat(p[0]), splat(p[1]), splat(p[2])];
+    let hits = intersect_lanes(&p, &PreparedRays4::splat(ray), Vec4::splat(t_max), 1);
     (hits.mask != 0).then(|| hits.lane(0))
-}
-
-/// The hits of `ray` in `0 < t < t_max` on the lanes of `p` whose bit is set
-/// in `active` (bits 0–3); the other lanes may hold anything, NaN included.
-#[inline(always)]
-pub(crate) fn intersect4(p: &Triangles4, ray: &PreparedRay, t_max: f32, active: u32) -> Hits4 {
-    intersect_lanes(p, &PreparedRays4::splat(ray), Vec4::splat(t_max), active)
 }
 
 /// The hits in `0 < t < t_max[i]` of lane `i` of `rays` on lane `i` of `p`,
