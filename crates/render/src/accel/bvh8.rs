@@ -45,7 +45,7 @@ mod packet;
 
 use std::mem::MaybeUninit;
 
-use glam::{BVec4A, Vec4};
+use glam::{BVec4A, Vec3, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
@@ -221,8 +221,8 @@ fn rows(axes: [usize; 3]) -> Rows {
 
 /// The constants of the triangle tests of `ray` in the leaves: the prepared
 /// ray in every lane and the rows its axes read. The other primitives of a
-/// leaf prepare the ray themselves (rare), so that the whole [`PreparedRay`]
-/// is never kept in memory for them.
+/// leaf get the [`PreparedRay`] rebuilt from them ([`LeafRay::prepared`],
+/// rare), so that it is not kept in memory for every ray.
 #[derive(Clone, Copy)]
 struct LeafRay {
     rays: PreparedRays4,
@@ -236,6 +236,20 @@ impl LeafRay {
         Self {
             rays: PreparedRays4::splat(&prepared),
             rows: rows(prepared.axes),
+        }
+    }
+
+    /// The [`PreparedRay`] of `ray` (the one [`LeafRay::new`] was made from),
+    /// from lane 0 of the splats: the bits of `PreparedRay::new(ray)`.
+    #[inline(always)]
+    fn prepared(&self, ray: &Ray) -> PreparedRay {
+        let lane0 = |v: &[Vec4; 3]| Vec3::new(v[0].x, v[1].x, v[2].x);
+        PreparedRay {
+            origin: ray.origin,
+            direction: ray.direction,
+            axes: self.rows[0],
+            axis_origin: lane0(&self.rays.axis_origin),
+            shear: lane0(&self.rays.shear),
         }
     }
 }
@@ -481,8 +495,7 @@ impl Bvh8 {
         }
         let mut others = lanes >> 4;
         if others != 0 {
-            // The other primitives prepare the ray themselves (rare).
-            let prepared = PreparedRay::new(ray);
+            let prepared = leaf_ray.prepared(ray);
             while others != 0 {
                 let slot = WIDTH * block + others.trailing_zeros() as usize;
                 others &= others - 1;
