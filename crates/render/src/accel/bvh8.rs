@@ -239,6 +239,14 @@ impl LeafRay {
         }
     }
 
+    /// [`LeafRay::new`] as a call, for the queries that need it only for
+    /// some rays (occlusion): inlined, the compiler would compute parts of it
+    /// for every ray.
+    #[inline(never)]
+    fn new_out_of_line(ray: &Ray) -> Self {
+        Self::new(ray)
+    }
+
     /// The [`PreparedRay`] of `ray` (the one [`LeafRay::new`] was made from),
     /// from lane 0 of the splats: the bits of `PreparedRay::new(ray)`.
     #[inline(always)]
@@ -703,7 +711,7 @@ impl Bvh8 {
         loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                let leaf_ray = leaf_ray.get_or_insert_with(|| LeafRay::new(ray));
+                let leaf_ray = leaf_ray.get_or_insert_with(|| LeafRay::new_out_of_line(ray));
                 let mut hit = false;
                 self.intersect_leaf(primitives, block, ray, leaf_ray, t_max, |_, _| hit = true);
                 if hit {
