@@ -547,24 +547,22 @@ impl Bvh8 {
             (Coherence::Coherent, false) => {
                 self.closest_hits_packets(primitives, rays, hits, &mut Stack::<_, 32>::new());
             }
-            (Coherence::Incoherent, true) => {
-                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 16>::new());
-            }
-            (Coherence::Incoherent, false) => {
-                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 32>::new());
-            }
+            (Coherence::Incoherent, true) => self.closest_hits_with::<16>(primitives, rays, hits),
+            (Coherence::Incoherent, false) => self.closest_hits_with::<32>(primitives, rays, hits),
         }
     }
 
-    // Out of line: one call per batch, which profiles then show.
+    // Out of line: one call per batch, which profiles then show. The stack
+    // is this function's own, not the caller's: the compiler can then keep
+    // its length in a register rather than in memory.
     #[inline(never)]
     fn closest_hits_with<const N: usize>(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
-        stack: &mut Stack<(u32, f32), N>,
     ) {
+        let stack = &mut Stack::<_, N>::new();
         for (ray, hit) in rays.iter().zip(hits) {
             *hit = self.closest_hit_with(primitives, ray, stack);
         }
@@ -670,21 +668,21 @@ impl Bvh8 {
         occluded: &mut [bool],
     ) {
         if self.stack_size <= 16 {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 16>::new());
+            self.occluded_batch_with::<16>(primitives, rays, occluded);
         } else {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 32>::new());
+            self.occluded_batch_with::<32>(primitives, rays, occluded);
         }
     }
 
-    // Out of line: one call per batch, which profiles then show.
+    // Out of line, with its own stack: as `closest_hits_with`.
     #[inline(never)]
     fn occluded_batch_with<const N: usize>(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         occluded: &mut [bool],
-        stack: &mut Stack<(u32, f32), N>,
     ) {
+        let stack = &mut Stack::<_, N>::new();
         for (ray, flag) in rays.iter().zip(occluded) {
             *flag = self.occluded_with(primitives, ray, stack);
         }
