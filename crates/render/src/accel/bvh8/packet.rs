@@ -44,8 +44,8 @@
 use glam::{BVec4A, Vec4};
 
 use super::{
-    ARITY, Bvh8, LEAF, Node, NodeRay, ROBUST, Rows, Stack, WIDTH, intersect_boxes, intersect_node,
-    rows,
+    ARITY, Bvh8, LEAF, Node, NodeRay, OCTANT_PLANES, PlaneOffset, ROBUST, Rows, Stack, WIDTH,
+    intersect_boxes, intersect_node, rows,
 };
 use crate::geometry::{
     Hit, Hits4, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, axes_of, axes4,
@@ -112,8 +112,9 @@ impl<'a> Packet<'a> {
                 ],
                 inv_near: inv,
                 inv_far: [inv[0] * ROBUST, inv[1] * ROBUST, inv[2] * ROBUST],
-                near: [0, 2, 4],
-                far: [1, 3, 5],
+                // Set by `split` for each sub-packet.
+                near: OCTANT_PLANES[0].0,
+                far: OCTANT_PLANES[0].1,
             },
             negative: [
                 inv[0].cmplt(Vec4::ZERO).bitmask(),
@@ -134,8 +135,8 @@ impl<'a> Packet<'a> {
             let negative = (self.negative[axis] >> first) & 1;
             // The lanes whose sign bit equals the first lane's.
             same &= !(self.negative[axis] ^ 0u32.wrapping_sub(negative));
-            self.node_ray.near[axis] = 2 * axis + negative as usize;
-            self.node_ray.far[axis] = 2 * axis + 1 - negative as usize;
+            self.node_ray.near[axis] = PlaneOffset::new(2 * axis + negative as usize);
+            self.node_ray.far[axis] = PlaneOffset::new(2 * axis + 1 - negative as usize);
         }
         same
     }
@@ -188,8 +189,8 @@ impl<'a> Packet<'a> {
         let t_end = Vec4::select(LANE_MASKS[active as usize], t_end, Vec4::NEG_INFINITY);
         let (n, f) = (&self.node_ray.near, &self.node_ray.far);
         for (group, planes) in node.planes.iter().enumerate() {
-            let near = [planes[n[0]], planes[n[1]], planes[n[2]]];
-            let far = [planes[f[0]], planes[f[1]], planes[f[2]]];
+            let near = [*n[0].of(planes), *n[1].of(planes), *n[2].of(planes)];
+            let far = [*f[0].of(planes), *f[1].of(planes), *f[2].of(planes)];
             let children = &node.children[WIDTH * group..WIDTH * group + WIDTH];
             if !self.child::<0>(children, &near, &far, t_end, &mut visit)
                 || !self.child::<1>(children, &near, &far, t_end, &mut visit)
