@@ -27,9 +27,10 @@
 //! triangle test the same code with a triangle in every lane, so each ray gets
 //! the bits of its single-ray query (of two primitives hit at exactly the same
 //! `t`, the packet may name the other). On the 36-triangle Cornell box most
-//! of a single-ray query is fixed cost (the ray's constants, about 180
-//! instructions, against about 85 per node and 100–220 per leaf visited),
-//! which packets share, and that is what docs/performance.md tracks.
+//! of a single-ray query is fixed cost (the ray's constants and its hit
+//! record, about 150 instructions, against about 80 per node and 100–220 per
+//! leaf visited), which packets share, and that is what docs/performance.md
+//! tracks.
 //!
 //! Robustness of the box test (Ize 2013, "Robust BVH Ray Traversal";
 //! pbrt-v4 §6.8.8): the slab distances `(plane − o)·(1/d)` are each within γ₃
