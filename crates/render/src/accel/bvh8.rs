@@ -27,9 +27,10 @@
 //! triangle test the same code with a triangle in every lane, so each ray gets
 //! the bits of its single-ray query (of two primitives hit at exactly the same
 //! `t`, the packet may name the other). On the 36-triangle Cornell box most
-//! of a single-ray query is fixed cost (the ray's constants, about 180
-//! instructions, against about 85 per node and 100–220 per leaf visited),
-//! which packets share, and that is what docs/performance.md tracks.
+//! of a single-ray query is fixed cost (the ray's constants and its hit
+//! record, about 150 instructions, against about 80 per node and 100–220 per
+//! leaf visited), which packets share, and that is what docs/performance.md
+//! tracks.
 //!
 //! Robustness of the box test (Ize 2013, "Robust BVH Ray Traversal";
 //! pbrt-v4 §6.8.8): the slab distances `(plane − o)·(1/d)` are each within γ₃
@@ -45,7 +46,7 @@ mod packet;
 
 use std::mem::MaybeUninit;
 
-use glam::{BVec4A, Vec4};
+use glam::{BVec4A, Vec3, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
@@ -54,7 +55,8 @@ use rayon::prelude::*;
 
 use super::Coherence;
 use crate::geometry::{
-    Hit, PreparedRay, Primitive, PrimitiveHit, Ray, Triangles4, intersect_triangles4,
+    Hit, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, Triangles4,
+    intersect_triangle_lanes,
 };
 
 /// Primitives of a leaf: the SIMD width.
@@ -125,10 +127,35 @@ struct NodeRay {
     /// `(1/d)(1 + 2γ₃)` in magnitude, and scaling a far distance only matters
     /// when it is positive.
     inv_far: [Vec4; 3],
-    /// Per axis, the index in [`Node::planes`] of the plane met first (the max
-    /// plane when the direction is negative) and of the one met last.
-    near: [usize; 3],
-    far: [usize; 3],
+    /// Per axis, the plane of a group of [`Node::planes`] met first (the max
+    /// plane when the direction is negative) and the one met last.
+    near: [PlaneOffset; 3],
+    far: [PlaneOffset; 3],
+}
+
+/// One of the six planes of a group of [`Node::planes`], as its byte offset
+/// in the group: the box test then reads it without scaling an index (a
+/// shift per plane and ray, 0.5 % of a path-traced sample).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PlaneOffset(usize);
+
+impl PlaneOffset {
+    /// Plane `index`, which must be below 6 (checked: the only way to make
+    /// an offset, so every offset lies in the group).
+    #[inline(always)]
+    const fn new(index: usize) -> Self {
+        assert!(index < 6, "a group has six planes");
+        Self(index * size_of::<Vec4>())
+    }
+
+    /// This plane of `planes`.
+    #[inline(always)]
+    fn of(self, planes: &[Vec4; 6]) -> &Vec4 {
+        // SAFETY: `PlaneOffset::new` made the offset `index·16` with
+        // `index < 6`: it is inside `planes` and a multiple of `Vec4`'s size
+        // (so aligned, `planes` being an aligned array of `Vec4`).
+        unsafe { &*planes.as_ptr().byte_add(self.0) }
+    }
 }
 
 impl Node {
@@ -155,15 +182,34 @@ impl Node {
     }
 }
 
+/// Per octant of a direction (bit `a` set where `1/d[a] < 0`), the indices in
+/// [`Node::planes`] of the planes met first and last on each axis
+/// ([`NodeRay::near`], [`NodeRay::far`]).
+const OCTANT_PLANES: [([PlaneOffset; 3], [PlaneOffset; 3]); 8] = {
+    let mut planes = [([PlaneOffset(0); 3], [PlaneOffset(0); 3]); 8];
+    let mut octant = 0;
+    while octant < 8 {
+        let mut axis = 0;
+        while axis < 3 {
+            let negative = (octant >> axis) & 1;
+            planes[octant].0[axis] = PlaneOffset::new(2 * axis + negative);
+            planes[octant].1[axis] = PlaneOffset::new(2 * axis + 1 - negative);
+            axis += 1;
+        }
+        octant += 1;
+    }
+    planes
+};
+
 impl NodeRay {
     #[inline(always)]
     fn new(ray: &Ray) -> Self {
         let d = ray.direction;
         // 1/±0 = ±∞ (see the module notes on NaN).
         let inv = Vec4::ONE / Vec4::new(d.x, d.y, d.z, 1.0);
+        let (near, far) = OCTANT_PLANES[inv.cmplt(Vec4::ZERO).bitmask() as usize & 7];
         let inv_far = (inv * ROBUST).to_array();
         let inv = inv.to_array();
-        let negative = |axis: usize| usize::from(inv[axis] < 0.0);
         Self {
             origin: [
                 Vec4::splat(ray.origin.x),
@@ -180,14 +226,14 @@ impl NodeRay {
                 Vec4::splat(inv_far[1]),
                 Vec4::splat(inv_far[2]),
             ],
-            near: [negative(0), 2 + negative(1), 4 + negative(2)],
-            far: [1 - negative(0), 3 - negative(1), 5 - negative(2)],
+            near,
+            far,
         }
     }
 }
 
 /// Where a ray reads a block's rows: `[vertex][role]` for its axes `kx, ky, kz`.
-pub(super) type Rows = [[usize; 3]; 3];
+type Rows = [[usize; 3]; 3];
 
 #[inline(always)]
 fn rows(axes: [usize; 3]) -> Rows {
@@ -199,11 +245,47 @@ fn rows(axes: [usize; 3]) -> Rows {
     ]
 }
 
-/// The constants of the leaf tests of `ray`: the prepared ray and its rows.
-#[inline(always)]
-pub(super) fn prepare_leaf_ray(ray: &Ray) -> (PreparedRay, Rows) {
-    let prepared = PreparedRay::new(ray);
-    (prepared, rows(prepared.axes))
+/// The constants of the triangle tests of `ray` in the leaves: the prepared
+/// ray in every lane and the rows its axes read. The other primitives of a
+/// leaf get the [`PreparedRay`] rebuilt from them ([`LeafRay::prepared`],
+/// rare), so that it is not kept in memory for every ray.
+#[derive(Clone, Copy)]
+pub(super) struct LeafRay {
+    rays: PreparedRays4,
+    rows: Rows,
+}
+
+impl LeafRay {
+    #[inline(always)]
+    pub(super) fn new(ray: &Ray) -> Self {
+        let prepared = PreparedRay::new(ray);
+        Self {
+            rays: PreparedRays4::splat(&prepared),
+            rows: rows(prepared.axes),
+        }
+    }
+
+    /// [`LeafRay::new`] as a call, for the queries that need it only for
+    /// some rays (occlusion): inlined, the compiler would compute parts of it
+    /// for every ray.
+    #[inline(never)]
+    fn new_out_of_line(ray: &Ray) -> Self {
+        Self::new(ray)
+    }
+
+    /// The [`PreparedRay`] of `ray` (the one [`LeafRay::new`] was made from),
+    /// from lane 0 of the splats: the bits of `PreparedRay::new(ray)`.
+    #[inline(always)]
+    fn prepared(&self, ray: &Ray) -> PreparedRay {
+        let lane0 = |v: &[Vec4; 3]| Vec3::new(v[0].x, v[1].x, v[2].x);
+        PreparedRay {
+            origin: ray.origin,
+            direction: ray.direction,
+            axes: self.rows[0],
+            axis_origin: lane0(&self.rays.axis_origin),
+            shear: lane0(&self.rays.shear),
+        }
+    }
 }
 
 /// A block's triangles as the test reads them.
@@ -216,7 +298,7 @@ fn load(block: &Block, rows: &Rows) -> Triangles4 {
 /// The slab test of four (box, ray) pairs, one per lane, for `t` in
 /// `[0, t_end]` (`t_end`: the ray's end times `ROBUST`): `near` and `far`
 /// hold the boxes' planes that the ray meets first and last on each axis
-/// (`ray.near`, `ray.far` of [`Node::planes`]), a box per lane or one box in
+/// (`ray.near`, `ray.far` of a group of [`Node::planes`]), a box per lane or one box in
 /// every lane, and `ray` is one ray in every lane or (a packet) a ray per
 /// lane. The lanes where the ray meets the box, and the entry distance in
 /// each lane (never NaN).
@@ -254,8 +336,8 @@ fn intersect_node(node: &Node, ray: &NodeRay, t_end: f32) -> (u32, [Vec4; GROUPS
     let mut entry = [Vec4::ZERO; GROUPS];
     let (n, f) = (&ray.near, &ray.far);
     for (group, p) in node.planes.iter().enumerate() {
-        let near = [&p[n[0]], &p[n[1]], &p[n[2]]];
-        let far = [&p[f[0]], &p[f[1]], &p[f[2]]];
+        let near = [n[0].of(p), n[1].of(p), n[2].of(p)];
+        let far = [f[0].of(p), f[1].of(p), f[2].of(p)];
         let (hit, t_near) = intersect_boxes(near, far, ray, Vec4::splat(t_end));
         mask |= hit.bitmask() << (WIDTH * group);
         entry[group] = t_near;
@@ -450,16 +532,17 @@ impl Bvh8 {
         &self,
         primitives: &[Primitive],
         block: usize,
-        ray: &PreparedRay,
-        rows: &Rows,
+        ray: &Ray,
+        leaf_ray: &LeafRay,
         mut t_max: f32,
         mut found: impl FnMut(usize, PrimitiveHit),
     ) -> f32 {
         let lanes = u32::from(self.lanes[block]);
         let triangles = lanes & 0xf;
         if triangles != 0 {
-            let four = load(&self.blocks[block], rows);
-            let hits = intersect_triangles4(&four, ray, t_max, triangles);
+            let four = load(&self.blocks[block], &leaf_ray.rows);
+            let hits =
+                intersect_triangle_lanes(&four, &leaf_ray.rays, Vec4::splat(t_max), triangles);
             if hits.mask != 0 {
                 let lane = hits.nearest();
                 let hit = hits.lane(lane);
@@ -468,18 +551,20 @@ impl Bvh8 {
             }
         }
         let mut others = lanes >> 4;
-        while others != 0 {
-            let slot = WIDTH * block + others.trailing_zeros() as usize;
-            others &= others - 1;
-            let primitive = &primitives[self.slot_primitives[slot] as usize];
-            if let Some(hit) = primitive.intersect_prepared(ray, t_max) {
-                t_max = hit.t;
-                found(slot, hit);
+        if others != 0 {
+            let prepared = leaf_ray.prepared(ray);
+            while others != 0 {
+                let slot = WIDTH * block + others.trailing_zeros() as usize;
+                others &= others - 1;
+                let primitive = &primitives[self.slot_primitives[slot] as usize];
+                if let Some(hit) = primitive.intersect_prepared(&prepared, t_max) {
+                    t_max = hit.t;
+                    found(slot, hit);
+                }
             }
         }
         t_max
     }
-
     /// The nearest hit of `ray` in `0 < t < ray.t_max`; `primitives` is the
     /// list the tree was built from.
     #[inline]
@@ -511,24 +596,22 @@ impl Bvh8 {
             (Coherence::Coherent, false) => {
                 self.closest_hits_packets(primitives, rays, hits, &mut Stack::<_, 32>::new());
             }
-            (Coherence::Incoherent, true) => {
-                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 16>::new());
-            }
-            (Coherence::Incoherent, false) => {
-                self.closest_hits_with(primitives, rays, hits, &mut Stack::<_, 32>::new());
-            }
+            (Coherence::Incoherent, true) => self.closest_hits_with::<16>(primitives, rays, hits),
+            (Coherence::Incoherent, false) => self.closest_hits_with::<32>(primitives, rays, hits),
         }
     }
 
-    // Out of line: one call per batch, which profiles then show.
+    // Out of line: one call per batch, which profiles then show. The stack
+    // is this function's own, not the caller's: the compiler can then keep
+    // its length in a register rather than in memory.
     #[inline(never)]
     fn closest_hits_with<const N: usize>(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
-        stack: &mut Stack<(u32, f32), N>,
     ) {
+        let stack = &mut Stack::<_, N>::new();
         for (ray, hit) in rays.iter().zip(hits) {
             *hit = self.closest_hit_with(primitives, ray, stack);
         }
@@ -542,7 +625,7 @@ impl Bvh8 {
         stack: &mut Stack<(u32, f32), N>,
     ) -> Option<Hit> {
         let root = self.root?;
-        let (prepared, rows) = prepare_leaf_ray(ray);
+        let leaf_ray = LeafRay::new(ray);
         let node_ray = NodeRay::new(ray);
         let mut t_max = ray.t_max;
         let mut closest: Option<(usize, PrimitiveHit)> = None;
@@ -551,7 +634,7 @@ impl Bvh8 {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
                 t_max =
-                    self.intersect_leaf(primitives, block, &prepared, &rows, t_max, |slot, hit| {
+                    self.intersect_leaf(primitives, block, ray, &leaf_ray, t_max, |slot, hit| {
                         closest = Some((slot, hit));
                     });
             } else {
@@ -634,21 +717,21 @@ impl Bvh8 {
         occluded: &mut [bool],
     ) {
         if self.stack_size <= 16 {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 16>::new());
+            self.occluded_batch_with::<16>(primitives, rays, occluded);
         } else {
-            self.occluded_batch_with(primitives, rays, occluded, &mut Stack::<_, 32>::new());
+            self.occluded_batch_with::<32>(primitives, rays, occluded);
         }
     }
 
-    // Out of line: one call per batch, which profiles then show.
+    // Out of line, with its own stack: as `closest_hits_with`.
     #[inline(never)]
     fn occluded_batch_with<const N: usize>(
         &self,
         primitives: &[Primitive],
         rays: &[Ray],
         occluded: &mut [bool],
-        stack: &mut Stack<(u32, f32), N>,
     ) {
+        let stack = &mut Stack::<_, N>::new();
         for (ray, flag) in rays.iter().zip(occluded) {
             *flag = self.occluded_with(primitives, ray, stack);
         }
@@ -669,15 +752,15 @@ impl Bvh8 {
         let node_ray = NodeRay::new(ray);
         // The triangle test's constants, once a leaf is reached: most shadow
         // rays leave the tree without meeting one.
-        let mut leaf_ray: Option<(PreparedRay, Rows)> = None;
+        let mut leaf_ray: Option<LeafRay> = None;
         let t_max = ray.t_max;
         let mut next = root;
         loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
-                let (prepared, rows) = leaf_ray.get_or_insert_with(|| prepare_leaf_ray(ray));
+                let leaf_ray = leaf_ray.get_or_insert_with(|| LeafRay::new_out_of_line(ray));
                 let mut hit = false;
-                self.intersect_leaf(primitives, block, prepared, rows, t_max, |_, _| hit = true);
+                self.intersect_leaf(primitives, block, ray, leaf_ray, t_max, |_, _| hit = true);
                 if hit {
                     return true;
                 }
@@ -905,7 +988,36 @@ impl<T: Copy, const N: usize> Stack<T, N> {
 
 #[cfg(test)]
 mod tests {
-    use super::Stack;
+    use super::{Node, OCTANT_PLANES, PlaneOffset, Stack};
+    use glam::Vec4;
+
+    #[test]
+    fn plane_offsets_read_the_planes_they_name() {
+        let mut planes = [Vec4::ZERO; 6];
+        for (i, p) in planes.iter_mut().enumerate() {
+            *p = Vec4::splat(i as f32);
+        }
+        for i in 0..6 {
+            assert_eq!(*PlaneOffset::new(i).of(&planes), planes[i]);
+        }
+        // Octant bit `a`: the direction is negative on axis `a`, so the max
+        // plane `2a + 1` is met first.
+        for (octant, (near, far)) in OCTANT_PLANES.iter().enumerate() {
+            for axis in 0..3 {
+                let negative = (octant >> axis) & 1;
+                assert_eq!(near[axis], PlaneOffset::new(2 * axis + negative));
+                assert_eq!(far[axis], PlaneOffset::new(2 * axis + 1 - negative));
+            }
+        }
+        let node = Node::EMPTY;
+        assert_eq!(*OCTANT_PLANES[0].0[0].of(&node.planes[1]), Vec4::INFINITY);
+    }
+
+    #[test]
+    #[should_panic(expected = "six planes")]
+    fn a_plane_offset_past_the_group_is_refused() {
+        let _ = PlaneOffset::new(6);
+    }
 
     #[test]
     fn the_stack_spills_to_the_heap_and_pops_in_order() {

@@ -46,8 +46,8 @@ use embree::sys::{
 use glam::Vec3;
 
 use super::AccelError;
-use super::bvh8::{Bvh8, Rows, prepare_leaf_ray};
-use crate::geometry::{Bounds3, Hit, PreparedRay, Primitive, PrimitiveHit, Ray};
+use super::bvh8::{Bvh8, LeafRay};
+use crate::geometry::{Bounds3, Hit, Primitive, PrimitiveHit, Ray};
 
 /// Relative widening of the primitives' boxes (see `bounds`).
 const BOX_PAD: f32 = 1.0 / 1_048_576.0;
@@ -93,10 +93,10 @@ impl Drop for EmbreeScene {
 
 /// The intersection context our callbacks receive: Embree's, first (Embree
 /// passes a pointer to it), followed by the primitives and leaves the query
-/// traces and its rays prepared for our tests once, not once per leaf met. A
-/// callback finds a lane's prepared ray by the ray's `id`, its lane in the
-/// packet (0 for a single ray), which Embree carries to the callbacks
-/// whichever way it traverses. (Preparing a shadow ray only when it first
+/// traces, its rays, and each ray prepared for `bvh8`'s leaf test once, not
+/// once per leaf met. A callback finds a lane's ray by the ray's `id`, its
+/// lane in the packet (0 for a single ray), which Embree carries to the
+/// callbacks whichever way it traverses. (Preparing a shadow ray only when it first
 /// meets a leaf, as `bvh8` does, measured slower here: most shadow rays meet
 /// one of Embree's leaf boxes.)
 #[repr(C)]
@@ -104,16 +104,19 @@ struct Context<'a> {
     rtc: RTCIntersectContext,
     primitives: &'a [Primitive],
     leaves: &'a Bvh8,
-    prepared: &'a [(PreparedRay, Rows)],
+    rays: &'a [Ray],
+    prepared: &'a [LeafRay],
 }
 
 impl<'a> Context<'a> {
-    /// The context of a query of the rays `prepared` (one, or a packet's).
+    /// The context of a query of `rays` (one, or a packet's), `prepared`
+    /// lane by lane.
     fn new(
         flags: RTCIntersectContextFlags,
         primitives: &'a [Primitive],
         leaves: &'a Bvh8,
-        prepared: &'a [(PreparedRay, Rows)],
+        rays: &'a [Ray],
+        prepared: &'a [LeafRay],
     ) -> Self {
         Self {
             // `rtcInitIntersectContext`: no filter, not inside an instance.
@@ -124,6 +127,7 @@ impl<'a> Context<'a> {
             },
             primitives,
             leaves,
+            rays,
             prepared,
         }
     }
@@ -148,11 +152,12 @@ impl<'a> Context<'a> {
                 *words.add(field::TFAR * n + lane),
             )
         };
-        let (prepared, rows) = &self.prepared[id as usize];
+        let id = id as usize;
         // Each hit the leaf reports is nearer than the one before.
         let mut nearest = None;
+        let (ray, prepared) = (&self.rays[id], &self.prepared[id]);
         self.leaves
-            .intersect_leaf(self.primitives, leaf, prepared, rows, t_max, |slot, hit| {
+            .intersect_leaf(self.primitives, leaf, ray, prepared, t_max, |slot, hit| {
                 nearest = Some((slot, hit));
             });
         nearest.map(|(slot, hit)| (self.leaves.slot_primitive(slot), hit))
@@ -240,11 +245,12 @@ impl EmbreeScene {
                 instID: [INVALID_ID],
             },
         };
-        let prepared = [prepare_leaf_ray(ray)];
+        let prepared = [LeafRay::new(ray)];
         let mut context = Context::new(
             RTCIntersectContextFlags::INCOHERENT,
             primitives,
             &self.leaves,
+            std::slice::from_ref(ray),
             &prepared,
         );
         // SAFETY: a committed scene, our context, a valid ray.
@@ -261,11 +267,12 @@ impl EmbreeScene {
     #[inline]
     pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         let mut rtc = rtc_ray(ray);
-        let prepared = [prepare_leaf_ray(ray)];
+        let prepared = [LeafRay::new(ray)];
         let mut context = Context::new(
             RTCIntersectContextFlags::INCOHERENT,
             primitives,
             &self.leaves,
+            std::slice::from_ref(ray),
             &prepared,
         );
         // SAFETY: a committed scene, our context, a valid ray.
@@ -287,6 +294,7 @@ impl EmbreeScene {
                 RTCIntersectContextFlags::COHERENT,
                 primitives,
                 &self.leaves,
+                rays,
                 &prepared,
             );
             let (packet, valid) = rtc_ray16(rays);
@@ -330,6 +338,7 @@ impl EmbreeScene {
                 RTCIntersectContextFlags::COHERENT,
                 primitives,
                 &self.leaves,
+                rays,
                 &prepared,
             );
             let (mut packet, valid) = rtc_ray16(rays);
@@ -500,9 +509,9 @@ fn rtc_ray16(rays: &[Ray]) -> (RTCRay16, Valid) {
 
 /// Up to 16 rays prepared for our tests (unused lanes: the first ray again).
 #[inline]
-fn prepare16(rays: &[Ray]) -> [(PreparedRay, Rows); PACKET] {
-    let first = prepare_leaf_ray(&rays[0]);
-    std::array::from_fn(|lane| rays.get(lane).map_or(first, prepare_leaf_ray))
+fn prepare16(rays: &[Ray]) -> [LeafRay; PACKET] {
+    let first = LeafRay::new(&rays[0]);
+    std::array::from_fn(|lane| rays.get(lane).map_or(first, LeafRay::new))
 }
 
 /// The error for an Embree error code.

@@ -250,7 +250,7 @@ mod tests {
                     x
                 }
             };
-            let scale = 10f32.powi((k % 9) as i32 - 4);
+            let scale = 10f32.powi(k % 9 - 4);
             let p = Vec3::new(coordinate(scale), coordinate(scale), coordinate(scale));
             let n = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
             for back in [false, true] {
