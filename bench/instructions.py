@@ -52,10 +52,15 @@ CASES = {
 # spends besides the integrator, the camera rays and the film (ray
 # generation, sample streams, batch set-up).
 TILE = "render::renderer::render_tile"
-INTERSECT = "render::world::World::intersect_batch"
-OCCLUDED = "render::accel::Accel::occluded_batch"
-EMITTER = "render::world::World::emitter_hit"
-FILM = "render::film::FilmTile::add_samples"
+# Each service by the functions it may reach the profile as, outermost first
+# (the compiler inlines some of them into their callers, differently from
+# build to build); the outermost one present counts.
+INTERSECT = ["render::world::World::intersect_batch", "render::accel::Accel::closest_hits"]
+OCCLUDED = ["render::integrator::batch::ShadowQueue::trace",
+            "render::world::World::occluded_batch", "render::accel::Accel::occluded_batch",
+            "render::accel::bvh8::Bvh8::occluded_batch_with"]
+EMITTER = ["render::world::World::emitter_hit"]
+FILM = ["render::film::FilmTile::add_samples"]
 COLUMNS = ["camera rays", "bounce rays", "occlusion", "emitter-only rays", "film", "shading",
            "camera & streams"]
 
@@ -84,10 +89,14 @@ def call_tree(report):
     return tree
 
 
-def calls(tree, function, caller=None):
-    """Inclusive instructions of `function`'s calls from `caller` (or all)."""
-    callers = tree.get(function, {})
-    return sum(c for name, c in callers.items() if caller is None or name == caller)
+def calls(tree, functions, caller=None):
+    """Inclusive instructions of the calls from `caller` (or all) of the
+    outermost of `functions` (a name, or nested candidates) in the profile."""
+    for function in [functions] if isinstance(functions, str) else functions:
+        if function in tree:
+            callers = tree[function]
+            return sum(c for name, c in callers.items() if caller is None or name == caller)
+    return 0
 
 
 def profile(binary, args, accel, sampler):
