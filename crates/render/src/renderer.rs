@@ -191,8 +191,10 @@ fn render_tile(
 ) -> u64 {
     let batch = &mut work.batch;
     batch.clear();
-    // Row-major, the order of the film tile's pixels.
-    for (x, y) in (rect.y0..rect.y1).flat_map(|y| (rect.x0..rect.x1).map(move |x| (x, y))) {
+    // Row-major, the order of the film tile's pixels: one counter for the
+    // pixels, the column and row stepped along (no nested iterators).
+    let (mut x, mut y) = (rect.x0, rect.y0);
+    for _ in 0..rect.pixel_count() {
         let mut sample = settings
             .sampler
             .pixel_sample(settings.seed, y * width + x, index);
@@ -204,6 +206,10 @@ fn render_tile(
             t_max: camera.t_max,
         };
         batch.push_pixel(sample, ray);
+        x += 1;
+        if x == rect.x1 {
+            (x, y) = (rect.x0, y + 1);
+        }
     }
     batch.trace_camera_rays(world);
     integrator.estimate_batch(world, batch);
