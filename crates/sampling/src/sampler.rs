@@ -140,7 +140,7 @@ impl Sampler {
                 grid: self.grid,
             },
             SamplerKind::Sobol if index < SOBOL_SAMPLES => Mode::Sobol {
-                reversed_index: index.reverse_bits(),
+                mixed_index: mixed_index(index),
             },
             _ => Mode::Independent,
         };
@@ -180,10 +180,10 @@ enum Mode {
         spp: u32,
         grid: (u32, u32),
     },
-    /// The sample index with its bits reversed (once per sample: every pair
+    /// [`mixed_index`] of the sample index (once per sample: every pair
     /// starts from it).
     Sobol {
-        reversed_index: u32,
+        mixed_index: u32,
     },
 }
 
@@ -225,7 +225,7 @@ impl PixelSample {
         match self.mode {
             Mode::Independent => self.stream.next_f32(),
             Mode::Stratified { spp, .. } => self.stratified_1d(spp),
-            Mode::Sobol { reversed_index } => self.sobol_1d(reversed_index),
+            Mode::Sobol { mixed_index } => self.sobol_1d(mixed_index),
         }
     }
 
@@ -241,13 +241,13 @@ impl PixelSample {
     /// [`Self::next_1d`]: the dimension's half of its Sobol pair, alone (the
     /// other half is often never drawn: the roulette's is padding).
     #[inline(never)]
-    fn sobol_1d(&mut self, reversed_index: u32) -> f32 {
+    fn sobol_1d(&mut self, mixed_index: u32) -> f32 {
         let d = self.stream.dimension();
         self.stream.set_dimension(d.wrapping_add(1));
         let seed = self.key(d >> 1, 0);
         let x = match self.pair_index.take() {
             Some((dimension, x)) if dimension == d => x,
-            _ => shuffled_dimension_0(reversed_index, seed),
+            _ => shuffled_dimension_0(mixed_index, seed),
         };
         if d & 1 == 0 {
             self.pair_index = Some((d.wrapping_add(1), x));
@@ -268,15 +268,15 @@ impl PixelSample {
         match self.mode {
             Mode::Independent => self.stream.next_2d(),
             Mode::Stratified { spp, grid } => self.stratified_2d(d, spp, grid),
-            Mode::Sobol { reversed_index } => self.sobol_2d(reversed_index, d),
+            Mode::Sobol { mixed_index } => self.sobol_2d(mixed_index, d),
         }
     }
 
     /// [`Self::next_2d`]: the Sobol pair at the even dimension `d`.
     #[inline(never)]
-    fn sobol_2d(&mut self, reversed_index: u32, d: u32) -> Vec2 {
+    fn sobol_2d(&mut self, mixed_index: u32, d: u32) -> Vec2 {
         self.stream.set_dimension(d.wrapping_add(2));
-        Vec2::from(sobol_pair(reversed_index, self.key(d >> 1, 0)))
+        Vec2::from(sobol_pair(mixed_index, self.key(d >> 1, 0)))
     }
 
     /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
@@ -303,16 +303,15 @@ impl PixelSample {
 }
 
 /// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
-/// index-shuffled under `seed`, given `reversed_index` = `index` with its
-/// bits reversed: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
+/// index-shuffled under `seed`, given [`mixed_index`]`(index)`: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
 /// a quarter of its work. sobol_burley computes in bit-reversed space; there
 /// dimension 0 is [`shuffled_dimension_0`], dimension 1 its [`pascal`]
 /// transform, each Owen-scrambled by [`owen_scramble`]; one 64-bit reversal
 /// brings both back: (y, x) → (rev x, rev y).
 #[inline]
-fn sobol_pair(reversed_index: u32, seed: u32) -> [f32; 2] {
+fn sobol_pair(mixed_index: u32, seed: u32) -> [f32; 2] {
     use sobol_burley::parts::u32_to_f32_norm;
-    let x = shuffled_dimension_0(reversed_index, seed);
+    let x = shuffled_dimension_0(mixed_index, seed);
     let (x, y) = (owen_scramble(x, seed, 0), owen_scramble(pascal(x), seed, 1));
     let reversed = (u64::from(y) << 32 | u64::from(x)).reverse_bits();
     [
@@ -328,14 +327,30 @@ fn sobol_value(value: u32, seed: u32, dimension: usize) -> f32 {
     sobol_burley::parts::u32_to_f32_norm(owen_scramble(value, seed, dimension).reverse_bits())
 }
 
-/// Sobol dimension 0 of the index shuffled under `seed`, in sobol_burley's
-/// bit-reversed space: the van der Corput sequence there is the shuffled
-/// (reversed) index's top 16 bits reversed into the low 16.
+/// The sample `index < 2^16` reversed, as sobol_burley shuffles it, after
+/// the first step of that shuffle's Owen scramble (`owen_scramble_rev`:
+/// n ⊕ n · 0x3d20adea), which depends on no seed: once per sample instead
+/// of once per pair.
 #[inline(always)]
-fn shuffled_dimension_0(reversed_index: u32, seed: u32) -> u32 {
-    use sobol_burley::parts::{hash, owen_scramble_rev};
-    debug_assert!(reversed_index.reverse_bits() < SOBOL_SAMPLES);
-    let shuffled = owen_scramble_rev(reversed_index, hash(seed ^ 0x79c6_8e4a));
+fn mixed_index(index: u32) -> u32 {
+    debug_assert!(index < SOBOL_SAMPLES);
+    let reversed = index.reverse_bits();
+    reversed ^ reversed.wrapping_mul(0x3d20_adea)
+}
+
+/// Sobol dimension 0 of the index shuffled under `seed`, in sobol_burley's
+/// bit-reversed space, given [`mixed_index`]`(index)`: the van der Corput
+/// sequence there is the shuffled (reversed) index's top 16 bits reversed
+/// into the low 16. The shuffle is the rest of `owen_scramble_rev` (the
+/// test against `sample_4d` checks the two agree).
+#[inline(always)]
+fn shuffled_dimension_0(mixed_index: u32, seed: u32) -> u32 {
+    use sobol_burley::parts::hash;
+    let scramble = hash(seed ^ 0x79c6_8e4a);
+    let mut shuffled = mixed_index.wrapping_add(scramble);
+    shuffled = shuffled.wrapping_mul((scramble >> 16) | 1);
+    shuffled ^= shuffled.wrapping_mul(0x0552_6c56);
+    shuffled ^= shuffled.wrapping_mul(0x53a2_2864);
     // The top 16 bits reversed, a byte at a time.
     let [high, next, _, _] = shuffled.to_be_bytes();
     u32::from(REVERSED_BYTES[usize::from(high)]) | u32::from(REVERSED_BYTES[usize::from(next)]) << 8
@@ -469,17 +484,13 @@ mod tests {
         for seed in [0, 1, 0x79c6_8e4a, 0xdead_beef, u32::MAX] {
             for index in 0..SOBOL_SAMPLES {
                 let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
-                let reversed = index.reverse_bits();
-                let digits = shuffled_dimension_0(reversed, seed);
+                let mixed = mixed_index(index);
+                let digits = shuffled_dimension_0(mixed, seed);
                 let alone = [
                     sobol_value(digits, seed, 0),
                     sobol_value(pascal(digits), seed, 1),
                 ];
-                assert_eq!(
-                    sobol_pair(reversed, seed),
-                    [x, y],
-                    "index {index} seed {seed}"
-                );
+                assert_eq!(sobol_pair(mixed, seed), [x, y], "index {index} seed {seed}");
                 assert_eq!(alone, [x, y], "index {index} seed {seed}");
             }
         }
