@@ -6,7 +6,9 @@
 //! Sample `i` of pixel `(x, y)` draws its random numbers from
 //! `sampler.pixel_sample(seed, y·width + x, i)`: dimensions 0–1 jitter the
 //! film position inside the pixel (box filter), the integrator uses the rest
-//! (`integrator::dimensions`).
+//! (`integrator::dimensions`). Each tile keeps its pixels' sampler keys
+//! (`sampling::sampler::PixelKeys`) across passes and starts each sample
+//! from them (`Sampler::start_sample`: the same numbers).
 //! Between passes the loop calls back with the film (where a caller saves
 //! checkpoints) and checks the time budget and the cancel flag; a pass cut
 //! short by cancellation is discarded, so the film only ever holds whole
@@ -18,6 +20,7 @@ use std::time::{Duration, Instant};
 use glam::Vec2;
 use rayon::prelude::*;
 use sampling::Sampler;
+use sampling::sampler::PixelKeys;
 
 use crate::film::{Film, FilmTile, TileRect};
 use crate::geometry::Ray;
@@ -109,7 +112,10 @@ pub fn render_into(
     let start = Instant::now();
     let width = film.width();
     let rects = film.tiles(TILE_SIZE);
-    let mut tiles: Vec<TileWork> = rects.iter().map(|&r| TileWork::new(r)).collect();
+    let mut tiles: Vec<TileWork> = rects
+        .iter()
+        .map(|&r| TileWork::new(r, width, settings))
+        .collect();
     let mut rays = 0u64;
     let mut spp_done = 0;
     let mut cancelled = false;
@@ -153,12 +159,15 @@ pub fn render_into(
     }
 }
 
-/// A tile's pass: its film tile and its batch (each pixel's sample, camera
-/// ray, first hit and the integrator's queues), kept across passes so that
-/// after the first pass a tile allocates nothing.
+/// A tile's pass: its film tile, its batch (each pixel's sample, camera
+/// ray, first hit and the integrator's queues) and its pixels' sampler keys
+/// (what every sample of a pixel shares), kept across passes so that after
+/// the first pass a tile allocates nothing, and no pass hashes the keys.
 struct TileWork {
     film: FilmTile,
     batch: Batch,
+    /// [`sampling::Sampler::pixel_keys`] of each pixel, row-major.
+    keys: Vec<PixelKeys>,
 }
 
 impl AsRef<FilmTile> for TileWork {
@@ -168,10 +177,15 @@ impl AsRef<FilmTile> for TileWork {
 }
 
 impl TileWork {
-    fn new(rect: TileRect) -> Self {
+    fn new(rect: TileRect, width: u32, settings: &RenderSettings) -> Self {
+        let keys = (rect.y0..rect.y1)
+            .flat_map(|y| (rect.x0..rect.x1).map(move |x| y * width + x))
+            .map(|pixel| settings.sampler.pixel_keys(settings.seed, pixel))
+            .collect();
         Self {
             film: FilmTile::new(rect),
             batch: Batch::new(),
+            keys,
         }
     }
 }
@@ -191,14 +205,14 @@ fn render_tile(
 ) -> u64 {
     let batch = &mut work.batch;
     batch.clear();
-    // Row-major, the order of the film tile's pixels: one counter for the
-    // pixels, the column and row stepped along (no nested iterators).
+    // Row-major, the order of the film tile's pixels (and of the keys): one
+    // counter for the pixels, the column and row stepped along (no nested
+    // iterators).
     let (mut x, mut y) = (rect.x0, rect.y0);
-    for _ in 0..rect.pixel_count() {
-        let mut sample = settings
-            .sampler
-            .pixel_sample(settings.seed, y * width + x, index);
-        let film_point = Vec2::new(x as f32, y as f32) + dimensions::film_jitter(&mut sample);
+    for keys in &work.keys {
+        let (sample, jitter) =
+            dimensions::film_jitter(&settings.sampler, keys, settings.seed, y * width + x, index);
+        let film_point = Vec2::new(x as f32, y as f32) + jitter;
         let camera = world.camera.generate_ray(film_point);
         let ray = Ray {
             origin: camera.origin,

@@ -35,6 +35,11 @@
 //! 2D requests start at an even dimension: a request at an odd dimension
 //! skips it (one dimension of padding), for every kind, so that a pair never
 //! straddles two Sobol seeds.
+//!
+//! What depends only on the pixel — its key, and the Sobol keys of the first
+//! pair, which every sample draws — a renderer hashes once per pixel
+//! ([`Sampler::pixel_keys`]) and starts every sample from
+//! ([`Sampler::start_sample`]).
 
 use glam::Vec2;
 
@@ -131,6 +136,23 @@ impl Sampler {
         self.grid
     }
 
+    /// What every sample of pixel `pixel` under `seed` shares (see
+    /// [`PixelKeys`]); each kind computes only what it uses.
+    pub fn pixel_keys(&self, seed: u64, pixel: u32) -> PixelKeys {
+        let pixel_key = match self.kind {
+            SamplerKind::Independent => 0,
+            SamplerKind::Stratified | SamplerKind::Sobol => pixel_key(seed, pixel),
+        };
+        let first_pair = match self.kind {
+            SamplerKind::Sobol => PairKeys::new(key(pixel_key, 0, 0)),
+            SamplerKind::Independent | SamplerKind::Stratified => PixelKeys::INDEPENDENT.first_pair,
+        };
+        PixelKeys {
+            pixel_key,
+            first_pair,
+        }
+    }
+
     /// The numbers of sample `index` of pixel `pixel` under `seed`.
     #[inline]
     pub fn pixel_sample(&self, seed: u64, pixel: u32, index: u32) -> PixelSample {
@@ -147,12 +169,13 @@ impl Sampler {
         // Each kind hashes only what it uses: independent numbers need no
         // pixel key (it keys permutations and Sobol seeds), and Sobol points
         // draw no independent numbers (only the stream's dimension counter).
-        let pixel_key =
-            || mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT));
         let (stream, pixel_key) = match mode {
             Mode::Independent => (SampleStream::new(seed, pixel, index), 0),
-            Mode::Stratified { .. } => (SampleStream::new(seed, pixel, index), pixel_key()),
-            Mode::Sobol { .. } => (SampleStream::counter_only(), pixel_key()),
+            Mode::Stratified { .. } => (
+                SampleStream::new(seed, pixel, index),
+                pixel_key(seed, pixel),
+            ),
+            Mode::Sobol { .. } => (SampleStream::counter_only(), pixel_key(seed, pixel)),
         };
         PixelSample {
             mode,
@@ -162,6 +185,115 @@ impl Sampler {
             pair_index: None,
         }
     }
+
+    /// [`Self::pixel_sample`] followed by its first [`PixelSample::next_2d`]
+    /// (dimensions 0–1, which a renderer draws in every sample: the film
+    /// jitter), given the pixel's `keys` ([`Self::pixel_keys`]`(seed,
+    /// pixel)`, computed once for all its samples): the same numbers,
+    /// without hashing the pixel key, nor, for Sobol, pair 0's keys. Returns
+    /// the sample, at dimension 2, and the point.
+    #[inline]
+    pub fn start_sample(
+        &self,
+        keys: &PixelKeys,
+        seed: u64,
+        pixel: u32,
+        index: u32,
+    ) -> (PixelSample, Vec2) {
+        // Each kind apart: the render loop's code for one kind holds no
+        // other's tests or stores.
+        match self.kind {
+            SamplerKind::Sobol if index < SOBOL_SAMPLES => {
+                let mixed_index = mixed_index(index);
+                let mut stream = SampleStream::counter_only();
+                stream.set_dimension(2);
+                let first = Vec2::from(sobol_pair(mixed_index, keys.first_pair));
+                let mode = Mode::Sobol { mixed_index };
+                (PixelSample::new(mode, stream, keys, index), first)
+            }
+            SamplerKind::Stratified if index < self.spp => {
+                let mode = Mode::Stratified {
+                    spp: self.spp,
+                    grid: self.grid,
+                };
+                let stream = SampleStream::new(seed, pixel, index);
+                let mut sample = PixelSample::new(mode, stream, keys, index);
+                let first = sample.next_2d();
+                (sample, first)
+            }
+            _ => {
+                let mut stream = SampleStream::new(seed, pixel, index);
+                let first = stream.next_2d();
+                // Independent numbers use no key (as in `pixel_sample`).
+                let keys = &PixelKeys::INDEPENDENT;
+                (
+                    PixelSample::new(Mode::Independent, stream, keys, index),
+                    first,
+                )
+            }
+        }
+    }
+}
+
+/// `hash(seed, pixel)`: the key of a pixel's permutations and Sobol seeds.
+#[inline]
+fn pixel_key(seed: u64, pixel: u32) -> u64 {
+    mix64(seed.wrapping_mul(GOLDEN_GAMMA) ^ mix64(pixel as u64 ^ PIXEL_SALT))
+}
+
+/// What every sample of one pixel shares, a pure function of the sampler,
+/// the seed and the pixel: the pixel's key and, for Sobol, the keys of its
+/// first pair (dimensions 0–1, which a renderer draws in every sample: the
+/// film jitter). A renderer computes it once per pixel and passes it to
+/// [`Sampler::start_sample`] for each sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelKeys {
+    /// `hash(seed, pixel)` (0, unused, for independent numbers).
+    pixel_key: u64,
+    /// Sobol: the [`PairKeys`] of pair 0 (unused otherwise).
+    first_pair: PairKeys,
+}
+
+impl PixelKeys {
+    /// The keys of every pixel under the independent sampler, which uses
+    /// none: [`Sampler::pixel_keys`] of any seed and pixel.
+    pub const INDEPENDENT: Self = Self {
+        pixel_key: 0,
+        first_pair: PairKeys {
+            shuffle: 0,
+            scramble: [0; 2],
+        },
+    };
+}
+
+/// The three 32-bit hashes that scramble one Sobol pair under its seed: the
+/// index shuffle's and each dimension's Owen scramble (the seeds of
+/// sobol_burley's `sample_4d`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct PairKeys {
+    shuffle: u32,
+    scramble: [u32; 2],
+}
+
+impl PairKeys {
+    /// The keys of the pair seeded `seed`.
+    #[inline(always)]
+    fn new(seed: u32) -> Self {
+        use sobol_burley::parts::hash;
+        const SALTS: [u32; 2] = [0x912f_69ba, 0x174f_18ab];
+        let scramble = seed.wrapping_mul(0x9c8f_2d3b);
+        Self {
+            shuffle: hash(seed ^ 0x79c6_8e4a),
+            scramble: SALTS.map(|salt| hash(scramble ^ salt)),
+        }
+    }
+}
+
+/// A 32-bit key of the pixel keyed `pixel_key`, `dimension` and `salt`.
+#[inline]
+fn key(pixel_key: u64, dimension: u32, salt: u64) -> u32 {
+    let k = pixel_key ^ salt ^ (dimension as u64 + 1).wrapping_mul(GOLDEN_GAMMA);
+    (mix64(k) >> 32) as u32
 }
 
 /// The 2D grid for `n` strata: `a × n/a` with `a` the largest divisor
@@ -206,6 +338,18 @@ pub struct PixelSample {
 }
 
 impl PixelSample {
+    /// A sample of `mode` drawing from `stream`, of the pixel keyed `keys`.
+    #[inline(always)]
+    fn new(mode: Mode, stream: SampleStream, keys: &PixelKeys, index: u32) -> Self {
+        Self {
+            mode,
+            stream,
+            pixel_key: keys.pixel_key,
+            index,
+            pair_index: None,
+        }
+    }
+
     /// The dimension the next request starts at.
     #[inline]
     pub fn dimension(&self) -> u32 {
@@ -234,7 +378,7 @@ impl PixelSample {
     fn stratified_1d(&mut self, spp: u32) -> f32 {
         let d = self.stream.dimension();
         let jitter = self.stream.next_f32();
-        let stratum = permute(self.index, spp, self.key(d, SALT_1D));
+        let stratum = permute(self.index, spp, key(self.pixel_key, d, SALT_1D));
         ((stratum as f32 + jitter) / spp as f32).min(ONE_MINUS_EPSILON)
     }
 
@@ -244,16 +388,16 @@ impl PixelSample {
     fn sobol_1d(&mut self, mixed_index: u32) -> f32 {
         let d = self.stream.dimension();
         self.stream.set_dimension(d.wrapping_add(1));
-        let seed = self.key(d >> 1, 0);
+        let keys = PairKeys::new(key(self.pixel_key, d >> 1, 0));
         let x = match self.pair_index.take() {
             Some((dimension, x)) if dimension == d => x,
-            _ => shuffled_dimension_0(mixed_index, seed),
+            _ => shuffled_dimension_0(mixed_index, keys.shuffle),
         };
         if d & 1 == 0 {
             self.pair_index = Some((d.wrapping_add(1), x));
-            sobol_value(x, seed, 0)
+            sobol_value(x, keys.scramble[0])
         } else {
-            sobol_value(pascal(x), seed, 1)
+            sobol_value(pascal(x), keys.scramble[1])
         }
     }
 
@@ -276,7 +420,8 @@ impl PixelSample {
     #[inline(never)]
     fn sobol_2d(&mut self, mixed_index: u32, d: u32) -> Vec2 {
         self.stream.set_dimension(d.wrapping_add(2));
-        Vec2::from(sobol_pair(mixed_index, self.key(d >> 1, 0)))
+        let keys = PairKeys::new(key(self.pixel_key, d >> 1, 0));
+        Vec2::from(sobol_pair(mixed_index, keys))
     }
 
     /// [`Self::next_2d`] at the even dimension `d` in cell `π_d(index)` of
@@ -284,7 +429,7 @@ impl PixelSample {
     #[inline(never)]
     fn stratified_2d(&mut self, d: u32, spp: u32, (columns, rows): (u32, u32)) -> Vec2 {
         let jitter = self.stream.next_2d();
-        let cell = permute(self.index, spp, self.key(d, SALT_2D));
+        let cell = permute(self.index, spp, key(self.pixel_key, d, SALT_2D));
         if cell >= columns * rows {
             return jitter;
         }
@@ -293,26 +438,24 @@ impl PixelSample {
         let v = (y as f32 + jitter.y) / rows as f32;
         Vec2::new(u.min(ONE_MINUS_EPSILON), v.min(ONE_MINUS_EPSILON))
     }
-
-    /// A 32-bit key of this pixel, `dimension` and `salt`.
-    #[inline]
-    fn key(&self, dimension: u32, salt: u64) -> u32 {
-        let k = self.pixel_key ^ salt ^ (dimension as u64 + 1).wrapping_mul(GOLDEN_GAMMA);
-        (mix64(k) >> 32) as u32
-    }
 }
 
 /// Point `index < 2^16` of Sobol dimensions 0 and 1, Owen-scrambled and
-/// index-shuffled under `seed`, given [`mixed_index`]`(index)`: exactly `sobol_burley::sample_4d(index, 0, seed)[..2]`, in
-/// a quarter of its work. sobol_burley computes in bit-reversed space; there
-/// dimension 0 is [`shuffled_dimension_0`], dimension 1 its [`pascal`]
-/// transform, each Owen-scrambled by [`owen_scramble`]; one 64-bit reversal
-/// brings both back: (y, x) → (rev x, rev y).
+/// index-shuffled by `keys` (those of a seed), given
+/// [`mixed_index`]`(index)`: exactly
+/// `sobol_burley::sample_4d(index, 0, seed)[..2]`, in a quarter of its work.
+/// sobol_burley computes in bit-reversed space; there dimension 0 is
+/// [`shuffled_dimension_0`], dimension 1 its [`pascal`] transform, each
+/// Owen-scrambled (`owen_scramble_rev`); one 64-bit reversal brings both
+/// back: (y, x) → (rev x, rev y).
 #[inline]
-fn sobol_pair(mixed_index: u32, seed: u32) -> [f32; 2] {
-    use sobol_burley::parts::u32_to_f32_norm;
-    let x = shuffled_dimension_0(mixed_index, seed);
-    let (x, y) = (owen_scramble(x, seed, 0), owen_scramble(pascal(x), seed, 1));
+fn sobol_pair(mixed_index: u32, keys: PairKeys) -> [f32; 2] {
+    use sobol_burley::parts::{owen_scramble_rev, u32_to_f32_norm};
+    let x = shuffled_dimension_0(mixed_index, keys.shuffle);
+    let (x, y) = (
+        owen_scramble_rev(x, keys.scramble[0]),
+        owen_scramble_rev(pascal(x), keys.scramble[1]),
+    );
     let reversed = (u64::from(y) << 32 | u64::from(x)).reverse_bits();
     [
         u32_to_f32_norm((reversed >> 32) as u32),
@@ -320,11 +463,12 @@ fn sobol_pair(mixed_index: u32, seed: u32) -> [f32; 2] {
     ]
 }
 
-/// One value of [`sobol_pair`] alone: Sobol `dimension` (0 or 1) from its
-/// unscrambled bit-reversed `value`.
+/// One value of [`sobol_pair`] alone: a Sobol dimension from its
+/// unscrambled bit-reversed `value` and its dimension's `scramble` key.
 #[inline(always)]
-fn sobol_value(value: u32, seed: u32, dimension: usize) -> f32 {
-    sobol_burley::parts::u32_to_f32_norm(owen_scramble(value, seed, dimension).reverse_bits())
+fn sobol_value(value: u32, scramble: u32) -> f32 {
+    use sobol_burley::parts::{owen_scramble_rev, u32_to_f32_norm};
+    u32_to_f32_norm(owen_scramble_rev(value, scramble).reverse_bits())
 }
 
 /// The sample `index < 2^16` reversed, as sobol_burley shuffles it, after
@@ -338,17 +482,15 @@ fn mixed_index(index: u32) -> u32 {
     reversed ^ reversed.wrapping_mul(0x3d20_adea)
 }
 
-/// Sobol dimension 0 of the index shuffled under `seed`, in sobol_burley's
-/// bit-reversed space, given [`mixed_index`]`(index)`: the van der Corput
+/// Sobol dimension 0 of the index shuffled by the key `shuffle`, in
+/// sobol_burley's bit-reversed space, given [`mixed_index`]`(index)`: the van der Corput
 /// sequence there is the shuffled (reversed) index's top 16 bits reversed
 /// into the low 16. The shuffle is the rest of `owen_scramble_rev` (the
 /// test against `sample_4d` checks the two agree).
 #[inline(always)]
-fn shuffled_dimension_0(mixed_index: u32, seed: u32) -> u32 {
-    use sobol_burley::parts::hash;
-    let scramble = hash(seed ^ 0x79c6_8e4a);
-    let mut shuffled = mixed_index.wrapping_add(scramble);
-    shuffled = shuffled.wrapping_mul((scramble >> 16) | 1);
+fn shuffled_dimension_0(mixed_index: u32, shuffle: u32) -> u32 {
+    let mut shuffled = mixed_index.wrapping_add(shuffle);
+    shuffled = shuffled.wrapping_mul((shuffle >> 16) | 1);
     shuffled ^= shuffled.wrapping_mul(0x0552_6c56);
     shuffled ^= shuffled.wrapping_mul(0x53a2_2864);
     // The top 16 bits reversed, a byte at a time.
@@ -378,16 +520,6 @@ fn pascal(mut x: u32) -> u32 {
     x ^= (x >> 4) & 0x0f0f;
     x ^= (x >> 8) & 0x00ff;
     x
-}
-
-/// sobol_burley's Owen scramble of Sobol `dimension` (0 or 1) of the point
-/// set `seed`, with `sample_4d`'s scramble seeds.
-#[inline(always)]
-fn owen_scramble(reversed_value: u32, seed: u32, dimension: usize) -> u32 {
-    use sobol_burley::parts::{hash, owen_scramble_rev};
-    const SALTS: [u32; 2] = [0x912f_69ba, 0x174f_18ab];
-    let scramble = seed.wrapping_mul(0x9c8f_2d3b) ^ SALTS[dimension];
-    owen_scramble_rev(reversed_value, hash(scramble))
 }
 
 /// A pseudo-random permutation of `0..n` chosen by `seed`, applied to `i < n`
@@ -485,13 +617,36 @@ mod tests {
             for index in 0..SOBOL_SAMPLES {
                 let [x, y, _, _] = sobol_burley::sample_4d(index, 0, seed);
                 let mixed = mixed_index(index);
-                let digits = shuffled_dimension_0(mixed, seed);
+                let keys = PairKeys::new(seed);
+                let digits = shuffled_dimension_0(mixed, keys.shuffle);
                 let alone = [
-                    sobol_value(digits, seed, 0),
-                    sobol_value(pascal(digits), seed, 1),
+                    sobol_value(digits, keys.scramble[0]),
+                    sobol_value(pascal(digits), keys.scramble[1]),
                 ];
-                assert_eq!(sobol_pair(mixed, seed), [x, y], "index {index} seed {seed}");
+                assert_eq!(sobol_pair(mixed, keys), [x, y], "index {index} seed {seed}");
                 assert_eq!(alone, [x, y], "index {index} seed {seed}");
+            }
+        }
+    }
+
+    #[test]
+    fn started_samples_equal_the_plain_ones() {
+        // Every kind, inside and past the stratified spp and the Sobol count.
+        for kind in SamplerKind::ALL {
+            let sampler = Sampler::new(kind, 8);
+            for (pixel, index) in [(0, 0), (17, 3), (5, 9), (2, SOBOL_SAMPLES + 1)] {
+                let keys = sampler.pixel_keys(11, pixel);
+                if kind == SamplerKind::Independent {
+                    assert_eq!(keys, PixelKeys::INDEPENDENT);
+                }
+                let (mut started, first) = sampler.start_sample(&keys, 11, pixel, index);
+                let mut plain = sampler.pixel_sample(11, pixel, index);
+                assert_eq!(first, plain.next_2d(), "{kind:?} {pixel} {index}");
+                assert_eq!(started, plain, "{kind:?} {pixel} {index}");
+                for _ in 0..5 {
+                    assert_eq!(started.next_2d(), plain.next_2d());
+                    assert_eq!(started.next_1d(), plain.next_1d());
+                }
             }
         }
     }

@@ -19,7 +19,8 @@
 //! out changes no other.
 
 use glam::Vec2;
-use sampling::PixelSample;
+use sampling::sampler::PixelKeys;
+use sampling::{PixelSample, Sampler};
 
 /// The first dimension of the vertex blocks (after the film jitter).
 const FIRST_BLOCK: u32 = 2;
@@ -31,11 +32,18 @@ const LIGHT_POINT: u32 = 2;
 const DIRECTION: u32 = 4;
 const ROULETTE: u32 = 6;
 
-/// The film jitter inside the pixel: dimensions 0–1.
+/// Sample `index` of pixel `pixel` under `seed`, and its film jitter inside
+/// the pixel: dimensions 0–1, drawn first, with the pixel's `keys`
+/// ([`Sampler::start_sample`]).
 #[inline]
-pub fn film_jitter(sample: &mut PixelSample) -> Vec2 {
-    sample.set_dimension(0);
-    sample.next_2d()
+pub fn film_jitter(
+    sampler: &Sampler,
+    keys: &PixelKeys,
+    seed: u64,
+    pixel: u32,
+    index: u32,
+) -> (PixelSample, Vec2) {
+    sampler.start_sample(keys, seed, pixel, index)
 }
 
 /// Dimension `offset` of block `k` (saturating, far past any real path).
