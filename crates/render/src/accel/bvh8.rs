@@ -572,9 +572,9 @@ impl Bvh8 {
         // A stack that holds what the tree can need in small trees, and spills
         // to the heap only in the rare deep traversals of large ones.
         if self.stack_size <= 16 {
-            self.closest_hit_with(primitives, ray, &mut Stack::<_, 16>::new())
+            self.closest_hit_with::<16, true>(primitives, ray, &mut Stack::new())
         } else {
-            self.closest_hit_with(primitives, ray, &mut Stack::<_, 32>::new())
+            self.closest_hit_with::<32, true>(primitives, ray, &mut Stack::new())
         }
     }
 
@@ -613,19 +613,23 @@ impl Bvh8 {
     ) {
         let stack = &mut Stack::<_, N>::new();
         for (ray, hit) in rays.iter().zip(hits) {
-            *hit = self.closest_hit_with(primitives, ray, stack);
+            *hit = self.closest_hit_with::<N, false>(primitives, ray, stack);
         }
     }
 
     #[inline(always)]
-    fn closest_hit_with<const N: usize>(
+    /// `LAZY`: prepare the leaf tests' constants only when the ray first
+    /// reaches a leaf — for single rays, mostly emitter-only rays, which most
+    /// often miss the small emitter tree (MIS −48 instructions per sample);
+    /// a batch's rays nearly all reach leaves, and the check cost them.
+    fn closest_hit_with<const N: usize, const LAZY: bool>(
         &self,
         primitives: &[Primitive],
         ray: &Ray,
         stack: &mut Stack<(u32, f32), N>,
     ) -> Option<Hit> {
         let root = self.root?;
-        let leaf_ray = LeafRay::new(ray);
+        let mut leaf_ray = (!LAZY).then(|| LeafRay::new(ray));
         let node_ray = NodeRay::new(ray);
         let mut t_max = ray.t_max;
         let mut closest: Option<(usize, PrimitiveHit)> = None;
@@ -633,8 +637,9 @@ impl Bvh8 {
         'traversal: loop {
             if next & LEAF != 0 {
                 let block = (next & !LEAF) as usize;
+                let leaf_ray = leaf_ray.get_or_insert_with(|| LeafRay::new_out_of_line(ray));
                 t_max =
-                    self.intersect_leaf(primitives, block, ray, &leaf_ray, t_max, |slot, hit| {
+                    self.intersect_leaf(primitives, block, ray, leaf_ray, t_max, |slot, hit| {
                         closest = Some((slot, hit));
                     });
             } else {
