@@ -12,10 +12,10 @@
 //!   packets of four rays (one per SIMD lane), everything else ray by ray,
 //!   with one traversal stack per batch; a packet gives each ray its
 //!   single-ray hit.
-//! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 traverses all
-//!   primitives as user geometry and calls our tests back; coherent batches
-//!   go in 16-ray packets, incoherent batches and single rays one at a time
-//!   ([`Coherence`]).
+//! - `embree` (`embree.rs`, cargo feature `embree`): Embree 3 traverses
+//!   `bvh8`'s leaves (blocks of up to four primitives) as user geometry and
+//!   calls `bvh8`'s leaf test back; coherent batches go in 16-ray packets,
+//!   incoherent batches and single rays one at a time ([`Coherence`]).
 
 mod bvh8;
 #[cfg(feature = "embree")]
