@@ -297,9 +297,10 @@ impl EmbreeScene {
                 rays,
                 &prepared,
             );
-            let (packet, valid) = rtc_ray16(rays);
+            // Built in place (returned from a function, the packet was
+            // copied into the ray-hit).
             let mut ray_hit = RTCRayHit16 {
-                ray: packet,
+                ray: EMPTY_PACKET,
                 hit: RTCHit16 {
                     Ng_x: [0.0; PACKET],
                     Ng_y: [0.0; PACKET],
@@ -311,6 +312,7 @@ impl EmbreeScene {
                     instID: [[INVALID_ID; PACKET]],
                 },
             };
+            let valid = fill16(&mut ray_hit.ray, rays);
             // SAFETY: a committed scene, our context, a 64-byte aligned mask
             // and packet (their types' alignment).
             unsafe { rtcIntersect16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut ray_hit) };
@@ -341,7 +343,8 @@ impl EmbreeScene {
                 rays,
                 &prepared,
             );
-            let (mut packet, valid) = rtc_ray16(rays);
+            let mut packet = EMPTY_PACKET;
+            let valid = fill16(&mut packet, rays);
             // SAFETY: as in `closest_hits`.
             unsafe { rtcOccluded16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut packet) };
             for (lane, flag) in flags.iter_mut().enumerate() {
@@ -475,23 +478,26 @@ fn rtc_ray(ray: &Ray) -> RTCRay {
     }
 }
 
-/// Up to 16 rays as a packet, with the mask of its used lanes.
+/// A packet of unused lanes ([`fill16`] fills the used ones).
+const EMPTY_PACKET: RTCRay16 = RTCRay16 {
+    org_x: [0.0; PACKET],
+    org_y: [0.0; PACKET],
+    org_z: [0.0; PACKET],
+    tnear: [0.0; PACKET],
+    dir_x: [0.0; PACKET],
+    dir_y: [0.0; PACKET],
+    dir_z: [1.0; PACKET],
+    time: [0.0; PACKET],
+    tfar: [0.0; PACKET],
+    mask: [u32::MAX; PACKET],
+    id: [0; PACKET],
+    flags: [0; PACKET],
+};
+
+/// Up to 16 rays into the lanes of `packet` (an [`EMPTY_PACKET`]), with the
+/// mask of its used lanes.
 #[inline]
-fn rtc_ray16(rays: &[Ray]) -> (RTCRay16, Valid) {
-    let mut packet = RTCRay16 {
-        org_x: [0.0; PACKET],
-        org_y: [0.0; PACKET],
-        org_z: [0.0; PACKET],
-        tnear: [0.0; PACKET],
-        dir_x: [0.0; PACKET],
-        dir_y: [0.0; PACKET],
-        dir_z: [1.0; PACKET],
-        time: [0.0; PACKET],
-        tfar: [0.0; PACKET],
-        mask: [u32::MAX; PACKET],
-        id: [0; PACKET],
-        flags: [0; PACKET],
-    };
+fn fill16(packet: &mut RTCRay16, rays: &[Ray]) -> Valid {
     let mut valid = Valid([0; PACKET]);
     for (lane, ray) in rays.iter().enumerate() {
         packet.org_x[lane] = ray.origin.x;
@@ -504,11 +510,13 @@ fn rtc_ray16(rays: &[Ray]) -> (RTCRay16, Valid) {
         packet.id[lane] = lane as u32;
         valid.0[lane] = -1;
     }
-    (packet, valid)
+    valid
 }
 
 /// Up to 16 rays prepared for our tests (unused lanes: the first ray again).
-#[inline]
+/// Inlined, so that the array is built where the caller keeps it, not
+/// copied there.
+#[inline(always)]
 fn prepare16(rays: &[Ray]) -> [LeafRay; PACKET] {
     let first = LeafRay::new(&rays[0]);
     std::array::from_fn(|lane| rays.get(lane).map_or(first, LeafRay::new))
