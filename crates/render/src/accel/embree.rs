@@ -364,7 +364,6 @@ mod field {
     pub(super) const V: usize = 16;
     pub(super) const PRIM_ID: usize = 17;
     pub(super) const GEOM_ID: usize = 18;
-    pub(super) const INST_ID: usize = 19;
 }
 
 /// Embree's bounds callback: the box of leaf `primID`.
@@ -430,8 +429,9 @@ unsafe extern "C" fn intersect(args: *const RTCIntersectFunctionNArguments) {
                 set(field::U, hit.b1);
                 set(field::V, hit.b2);
                 set_id(field::PRIM_ID, primitive);
+                // `instID` stays the `RTC_INVALID_GEOMETRY_ID` the query
+                // set: no query is inside an instance.
                 set_id(field::GEOM_ID, args.geomID);
-                set_id(field::INST_ID, context.rtc.instID[0]);
             }
         }
     }
