@@ -153,13 +153,13 @@ impl<'a> Context<'a> {
             )
         };
         let id = id as usize;
-        // Each hit the leaf reports is nearer than the one before.
-        let mut nearest = None;
         debug_assert!(id < self.rays.len() && id < self.prepared.len());
         // SAFETY: a lane's `id` is its lane in the query's packet (`fill16`;
         // 0 for a single ray), within both slices.
         let (ray, prepared) =
             unsafe { (self.rays.get_unchecked(id), self.prepared.get_unchecked(id)) };
+        // Each hit the leaf reports is nearer than the one before.
+        let mut nearest = None;
         self.leaves
             .intersect_leaf(self.primitives, leaf, ray, prepared, t_max, |slot, hit| {
                 nearest = Some((slot, hit));
