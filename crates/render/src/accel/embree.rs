@@ -233,6 +233,46 @@ impl EmbreeScene {
         }
     }
 
+    /// `query` (an Embree call) with the incoherent context of the single
+    /// ray `ray`, prepared for our tests.
+    #[inline(always)]
+    fn with_single_ray(
+        &self,
+        primitives: &[Primitive],
+        ray: &Ray,
+        query: impl FnOnce(*mut RTCIntersectContext),
+    ) {
+        let prepared = [LeafRay::new(ray)];
+        let mut context = Context::new(
+            RTCIntersectContextFlags::INCOHERENT,
+            primitives,
+            &self.leaves,
+            std::slice::from_ref(ray),
+            &prepared,
+        );
+        query(context.as_rtc());
+    }
+
+    /// `query` (an Embree call) with the coherent context of the packet
+    /// `rays` (up to 16), prepared for our tests.
+    #[inline(always)]
+    fn with_packet(
+        &self,
+        primitives: &[Primitive],
+        rays: &[Ray],
+        query: impl FnOnce(*mut RTCIntersectContext),
+    ) {
+        let prepared = prepare16(rays);
+        let mut context = Context::new(
+            RTCIntersectContextFlags::COHERENT,
+            primitives,
+            &self.leaves,
+            rays,
+            &prepared,
+        );
+        query(context.as_rtc());
+    }
+
     /// The nearest hit of `ray` among `primitives` (the list of `build`).
     #[inline]
     pub(super) fn closest_hit(&self, primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
@@ -249,16 +289,10 @@ impl EmbreeScene {
                 instID: [INVALID_ID],
             },
         };
-        let prepared = [LeafRay::new(ray)];
-        let mut context = Context::new(
-            RTCIntersectContextFlags::INCOHERENT,
-            primitives,
-            &self.leaves,
-            std::slice::from_ref(ray),
-            &prepared,
-        );
-        // SAFETY: a committed scene, our context, a valid ray.
-        unsafe { rtcIntersect1(self.scene, context.as_rtc(), &mut ray_hit) };
+        self.with_single_ray(primitives, ray, |context| {
+            // SAFETY: a committed scene, our context, a valid ray.
+            unsafe { rtcIntersect1(self.scene, context, &mut ray_hit) }
+        });
         (ray_hit.hit.geomID != INVALID_ID).then_some(Hit {
             t: ray_hit.ray.tfar,
             primitive: ray_hit.hit.primID,
@@ -271,16 +305,10 @@ impl EmbreeScene {
     #[inline]
     pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
         let mut rtc = rtc_ray(ray);
-        let prepared = [LeafRay::new(ray)];
-        let mut context = Context::new(
-            RTCIntersectContextFlags::INCOHERENT,
-            primitives,
-            &self.leaves,
-            std::slice::from_ref(ray),
-            &prepared,
-        );
-        // SAFETY: a committed scene, our context, a valid ray.
-        unsafe { rtcOccluded1(self.scene, context.as_rtc(), &mut rtc) };
+        self.with_single_ray(primitives, ray, |context| {
+            // SAFETY: a committed scene, our context, a valid ray.
+            unsafe { rtcOccluded1(self.scene, context, &mut rtc) }
+        });
         // An occluded ray has `tfar = −∞`.
         rtc.tfar < 0.0
     }
@@ -293,14 +321,6 @@ impl EmbreeScene {
         hits: &mut [Option<Hit>],
     ) {
         for (rays, hits) in rays.chunks(PACKET).zip(hits.chunks_mut(PACKET)) {
-            let prepared = prepare16(rays);
-            let mut context = Context::new(
-                RTCIntersectContextFlags::COHERENT,
-                primitives,
-                &self.leaves,
-                rays,
-                &prepared,
-            );
             // Built in place (returned from a function, the packet was
             // copied into the ray-hit).
             let mut ray_hit = RTCRayHit16 {
@@ -317,9 +337,11 @@ impl EmbreeScene {
                 },
             };
             let valid = fill16(&mut ray_hit.ray, rays);
-            // SAFETY: a committed scene, our context, a 64-byte aligned mask
-            // and packet (their types' alignment).
-            unsafe { rtcIntersect16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut ray_hit) };
+            self.with_packet(primitives, rays, |context| {
+                // SAFETY: a committed scene, our context, a 64-byte aligned
+                // mask and packet (their types' alignment).
+                unsafe { rtcIntersect16(valid.0.as_ptr(), self.scene, context, &mut ray_hit) }
+            });
             for (lane, hit) in hits.iter_mut().enumerate() {
                 *hit = (ray_hit.hit.geomID[lane] != INVALID_ID).then_some(Hit {
                     t: ray_hit.ray.tfar[lane],
@@ -339,18 +361,12 @@ impl EmbreeScene {
         occluded: &mut [bool],
     ) {
         for (rays, flags) in rays.chunks(PACKET).zip(occluded.chunks_mut(PACKET)) {
-            let prepared = prepare16(rays);
-            let mut context = Context::new(
-                RTCIntersectContextFlags::COHERENT,
-                primitives,
-                &self.leaves,
-                rays,
-                &prepared,
-            );
             let mut packet = EMPTY_PACKET;
             let valid = fill16(&mut packet, rays);
-            // SAFETY: as in `closest_hits`.
-            unsafe { rtcOccluded16(valid.0.as_ptr(), self.scene, context.as_rtc(), &mut packet) };
+            self.with_packet(primitives, rays, |context| {
+                // SAFETY: as in `closest_hits`.
+                unsafe { rtcOccluded16(valid.0.as_ptr(), self.scene, context, &mut packet) }
+            });
             for (lane, flag) in flags.iter_mut().enumerate() {
                 *flag = packet.tfar[lane] < 0.0;
             }
