@@ -77,8 +77,11 @@ pub enum LightShape {
 /// The closed set of lights.
 // Area lights carry their precomputed sampling setup inline: a box would cost
 // an indirection per light sample to save memory on a few point lights.
+// `repr(u8)`: a tag byte of its own, one compare per match, where the niche
+// the compiler chose otherwise (inside the area light) took several.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Light {
     /// A one-sided area emitter of uniform radiance.
     Area(AreaLight),
