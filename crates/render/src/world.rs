@@ -99,8 +99,9 @@ pub struct SurfaceHit {
     /// Unit shading normal (interpolated where the mesh has normals), on the
     /// same side as `geometric_normal`.
     pub shading_normal: Vec3,
-    /// The light this surface is, if it emits.
-    pub light: Option<usize>,
+    /// The index of the light this surface is, if it emits (32 bits, as the
+    /// primitive's: a smaller hit to copy through the queues).
+    pub light: Option<u32>,
     material: u32,
 }
 
@@ -400,7 +401,7 @@ impl World {
         match self.emitter_hit(ray) {
             Some((hit, distance)) => Some(SeenEmission {
                 radiance: self.emitted(&hit, -ray.direction),
-                light: hit.light?,
+                light: hit.light? as usize,
                 surface: Some((hit.position, hit.geometric_normal)),
                 distance,
             }),
@@ -445,7 +446,7 @@ impl World {
             position: surface.position,
             geometric_normal,
             shading_normal,
-            light: info.light.map(|l| l as usize),
+            light: info.light,
             material: info.material,
         }
     }
@@ -555,7 +556,7 @@ impl World {
     #[inline]
     pub fn emitted(&self, hit: &SurfaceHit, w: Vec3) -> Rgb {
         hit.light.map_or(Rgb::ZERO, |l| {
-            self.lights[l].emitted(hit.geometric_normal, w)
+            self.lights[l as usize].emitted(hit.geometric_normal, w)
         })
     }
 

@@ -26,7 +26,7 @@ fn scene(relative: &str) -> SceneDescription {
 }
 
 /// What the integrators read of a hit.
-fn seen(hit: &SurfaceHit) -> ([f32; 3], [f32; 3], Option<usize>) {
+fn seen(hit: &SurfaceHit) -> ([f32; 3], [f32; 3], Option<u32>) {
     (
         hit.position.to_array(),
         hit.geometric_normal.to_array(),

@@ -188,7 +188,7 @@ impl Tracer<'_> {
             }
             return;
         };
-        if let Some(light) = hit.light
+        if let Some(light) = hit.light.map(|l| l as usize)
             && counts
         {
             let emitted = world.emitted(&hit, -direction);
