@@ -108,6 +108,9 @@ pub struct AreaLight {
     shape: LightShape,
     radiance: Rgb,
     flipped: bool,
+    /// The factor of `n̂ · wi` that gives the emitting face's cosine
+    /// `−n̂_front · wi`: 1 if `flipped`, else −1 (chosen once, not per sample).
+    cos_sign: f32,
     /// `1 / area`.
     inverse_area: f32,
     /// The unit front normal of the unflipped shape (zero for spheres, whose
@@ -225,6 +228,7 @@ impl AreaLight {
             shape,
             radiance,
             flipped,
+            cos_sign: if flipped { 1.0 } else { -1.0 },
             inverse_area: 1.0 / shape.area(),
             normal: shape.flat_normal(),
             centroid,
@@ -292,7 +296,7 @@ impl AreaLight {
         let wi = to / distance;
         // −n̂·wi with n̂ the emitting face's normal, the flip as a factor ±1 of
         // the product (exact; a flipped vector was a vector select).
-        let cos_q = normal.dot(wi) * if self.flipped { 1.0 } else { -1.0 };
+        let cos_q = normal.dot(wi) * self.cos_sign;
         let pdf = pdf
             .unwrap_or_else(|| area_to_solid_angle(Pdf::<Area>::new(self.inverse_area), d2, cos_q));
         if !pdf.is_positive() {
