@@ -77,8 +77,11 @@ pub enum LightShape {
 /// The closed set of lights.
 // Area lights carry their precomputed sampling setup inline: a box would cost
 // an indirection per light sample to save memory on a few point lights.
+// `repr(u8)`: a tag byte of its own, one compare per match, where the niche
+// the compiler chose otherwise (inside the area light) took several.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Light {
     /// A one-sided area emitter of uniform radiance.
     Area(AreaLight),
@@ -105,6 +108,9 @@ pub struct AreaLight {
     shape: LightShape,
     radiance: Rgb,
     flipped: bool,
+    /// The factor of `n̂ · wi` that gives the emitting face's cosine
+    /// `−n̂_front · wi`: 1 if `flipped`, else −1 (chosen once, not per sample).
+    cos_sign: f32,
     /// `1 / area`.
     inverse_area: f32,
     /// The unit front normal of the unflipped shape (zero for spheres, whose
@@ -222,6 +228,7 @@ impl AreaLight {
             shape,
             radiance,
             flipped,
+            cos_sign: if flipped { 1.0 } else { -1.0 },
             inverse_area: 1.0 / shape.area(),
             normal: shape.flat_normal(),
             centroid,
@@ -289,7 +296,7 @@ impl AreaLight {
         let wi = to / distance;
         // −n̂·wi with n̂ the emitting face's normal, the flip as a factor ±1 of
         // the product (exact; a flipped vector was a vector select).
-        let cos_q = normal.dot(wi) * if self.flipped { 1.0 } else { -1.0 };
+        let cos_q = normal.dot(wi) * self.cos_sign;
         let pdf = pdf
             .unwrap_or_else(|| area_to_solid_angle(Pdf::<Area>::new(self.inverse_area), d2, cos_q));
         if !pdf.is_positive() {
