@@ -112,8 +112,9 @@ pub fn render_into(
     let start = Instant::now();
     let width = film.width();
     let rects = film.tiles(TILE_SIZE);
+    // In parallel: each tile hashes its pixels' sampler keys.
     let mut tiles: Vec<TileWork> = rects
-        .iter()
+        .par_iter()
         .map(|&r| TileWork::new(r, width, settings))
         .collect();
     let mut rays = 0u64;
