@@ -5,6 +5,8 @@
     python3 bench/compare_mitsuba.py --quick    # a quarter of the samples, 2 timing runs
     python3 bench/compare_mitsuba.py --sampler sobol   # mcrender with another sampler
     python3 bench/compare_mitsuba.py --backends bvh8 embree   # each mcrender row per backend
+    python3 bench/compare_mitsuba.py --binary target/release/mcrender target/pgo/mcrender
+                                        # each mcrender row per binary, runs interleaved
 
 The first run creates bench/.venv (mitsuba 3.9.1, drjit 1.5.0, numpy from
 bench/requirements.txt) and re-runs itself in it. Mitsuba's fast variant
@@ -26,6 +28,9 @@ mcrender runs alternate, and each run records the 1-minute load average.
 --backends runs every mcrender configuration once per acceleration backend
 (`--accel`); asking for embree builds the binary with `--features embree`
 (needs Debian's libembree-dev, see the README), which has both backends.
+--binary with several binaries (`[LABEL=]PATH`, the label defaulting to the
+binary's folder: `release`, `pgo`, `native`) runs every row once per binary,
+interleaved, so that builds are compared in the same minutes.
 
 relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + 1e-2).
 Progress goes to stderr; the Markdown report goes to stdout and to
@@ -204,18 +209,18 @@ class Mitsuba:
 
 
 class McRender:
-    def __init__(self, binary, tmp, sampler, backends):
-        self.bin = binary
+    def __init__(self, binaries, tmp, sampler, backends):
+        self.binaries = binaries  # label -> frozen path
         self.tmp = tmp
         self.sampler = sampler
         self.backends = backends
         self.n = 0
 
-    def render(self, extra, spp, seed):
+    def render(self, binary, extra, spp, seed):
         self.n += 1
         out = os.path.join(self.tmp, f"mc{self.n}.pfm")
         st = os.path.join(self.tmp, f"mc{self.n}.json")
-        cmd = [self.bin, "render", SCENE, *extra, "--spp", str(spp), "--seed", str(seed),
+        cmd = [self.binaries[binary], "render", SCENE, *extra, "--spp", str(spp), "--seed", str(seed),
                "--sampler", self.sampler, "-o", out, "--stats", st]
         load = loadavg()
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -278,14 +283,16 @@ def run_case(case, mits, mc, refs, keep, spp_scale, reps):
             f"relMSE {m['relmse']:.3e}  load {m['load']:.2f}")
 
     fit_spp = sorted({max(1, int(round(S * f))) for f in case.get("fit", FIT_FRACTIONS)})
-    mcs = [dict(label=f"{lab} [{backend}]", args=[*args, "--accel", backend], fit=[], nstar_runs=[])
-           for lab, args in case["mc"] for backend in mc.backends]
+    several = len(mc.binaries) > 1
+    mcs = [dict(label=f"{lab} [{backend}{', ' + binary if several else ''}]", binary=binary,
+                args=[*args, "--accel", backend], fit=[], nstar_runs=[])
+           for lab, args in case["mc"] for backend in mc.backends for binary in mc.binaries]
 
     # phase 1: mcrender at the fit points (one run each), after one Mitsuba run
     mi_run()
     for i, n in enumerate(fit_spp):
         for m in mcs:
-            r, img = mc.render(m["args"], n, seed + 100 + i)
+            r, img = mc.render(m["binary"], m["args"], n, seed + 100 + i)
             r.update(metrics(img, ref, keep))
             r["spp"] = n
             m["fit"].append(r)
@@ -309,7 +316,7 @@ def run_case(case, mits, mc, refs, keep, spp_scale, reps):
     for k in range(reps):
         mi_run()
         for m in mcs:
-            r, img = mc.render(m["args"], m["nstar"], seed + 200 + k)
+            r, img = mc.render(m["binary"], m["args"], m["nstar"], seed + 200 + k)
             r.update(metrics(img, ref, keep))
             r["spp"] = m["nstar"]
             m["nstar_runs"].append(r)
@@ -392,7 +399,7 @@ def report(results, info):
           f"- Load average (1/5/15 min) at start: {info['load_start']}; at end: {info['load_end']}",
           f"- Mitsuba {info['mitsuba']} (drjit {info['drjit']}), variant `{info['variant']}`"
           + (f" — {info['variant_note']}" if info.get("variant_note") else ""),
-          f"- {info['mcrender_version']} (git {info['git']}), `{info['binary_profile']}` build, "
+          f"- {info['mcrender_version']} (git {info['git']}), binaries `{info['binary_profile']}`, "
           f"{info['mc_threads']} threads, sampler `{info.get('sampler', 'independent')}`",
           f"- Mode: {'quick' if info['quick'] else 'full'}; timings: Mitsuba min of {info['mi_reps']} warm "
           f"runs (scene load and first JIT render excluded), mcrender min of {info['reps']} runs at N* "
@@ -477,8 +484,9 @@ def main():
     ap.add_argument("--variant", default="auto", help="Mitsuba variant: auto (llvm_ad_rgb if libllvm19 "
                     "is there, else scalar_rgb), llvm_ad_rgb or scalar_rgb")
     ap.add_argument("--only", nargs="*", default=None, help="cases to run: " + ", ".join(c["key"] for c in CASES))
-    ap.add_argument("--binary", default=None, help="mcrender binary (default: target/release/mcrender, "
-                    "built first unless --no-build)")
+    ap.add_argument("--binary", nargs="+", default=None, metavar="[LABEL=]PATH",
+                    help="mcrender binaries, each row run once per binary (default: "
+                    "target/release/mcrender, built first unless --no-build)")
     ap.add_argument("--sampler", default="independent", choices=["independent", "stratified", "sobol"],
                     help="mcrender's --sampler (Mitsuba keeps its independent sampler)")
     ap.add_argument("--no-build", action="store_true", help="do not run cargo build --release first")
@@ -497,18 +505,27 @@ def main():
     load_start = " / ".join(f"{x:.2f}" for x in os.getloadavg())
 
     # ---- mcrender binary (copied so that a concurrent build cannot swap it mid-run)
-    binary = args.binary or os.path.join(ROOT, "target", "release", "mcrender")
     if not args.binary and not args.no_build:
         features = ["--features", "embree"] if "embree" in args.backends else []
         log(" ".join(["cargo build --release -p mcrender-cli", *features]))
         subprocess.run(["cargo", "build", "--release", "-p", "mcrender-cli", *features], cwd=ROOT,
                        check=True)
-    if not os.path.exists(binary):
-        sys.exit(f"no mcrender binary at {binary}: run `cargo build --release` first")
+    binaries = {}
+    for entry in args.binary or [os.path.join(ROOT, "target", "release", "mcrender")]:
+        label, _, path = entry.rpartition("=")
+        label = label or os.path.basename(os.path.dirname(os.path.abspath(path)))
+        if not os.path.exists(path):
+            sys.exit(f"no mcrender binary at {path}: run `cargo build --release` first")
+        if label in binaries:
+            sys.exit(f"two binaries labelled `{label}`: name them, e.g. --binary a={path}")
+        binaries[label] = path
     tmp = tempfile.mkdtemp(prefix="mcrender_bench_")
-    frozen = os.path.join(tmp, "mcrender")
-    shutil.copy2(binary, frozen)
-    mc_version = subprocess.run([frozen, "--version"], capture_output=True, text=True).stdout.strip()
+    frozen = {}
+    for label, path in binaries.items():
+        frozen[label] = os.path.join(tmp, f"mcrender-{label}")
+        shutil.copy2(path, frozen[label])
+    mc_version = subprocess.run([next(iter(frozen.values())), "--version"], capture_output=True,
+                                text=True).stdout.strip()
 
     # ---- Mitsuba variant
     variant, note = args.variant, ""
@@ -567,7 +584,7 @@ def main():
                 load_start=load_start, load_end=" / ".join(f"{x:.2f}" for x in os.getloadavg()),
                 mitsuba=mi.__version__, drjit=dr.__version__, variant=variant, variant_note=note,
                 mcrender_version=mc_version, git=git_state(),
-                binary_profile="release" if not args.binary else args.binary,
+                binary_profile=", ".join(f"{label}: {path}" for label, path in binaries.items()),
                 mc_threads=results[0]["mcrender"][0]["threads"] if results else "?",
                 quick=quick, reps=reps, mi_reps=1 + reps, sampler=args.sampler,
                 emitter_px=int((~keep).sum()), total_seconds=time.perf_counter() - t_start)
