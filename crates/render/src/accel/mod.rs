@@ -246,7 +246,10 @@ impl Accel {
     ///
     /// # Panics
     /// If `hit.primitive ≥ len()`.
-    #[inline]
+    ///
+    /// Always inlined (into [`crate::world::World`]'s surface hits, which
+    /// are inlined into their batch loop; left to the compiler it stays a call).
+    #[inline(always)]
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let i = hit.primitive as usize;
         match self.primitives[i] {
