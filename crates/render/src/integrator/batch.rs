@@ -164,11 +164,11 @@ impl BounceQueue {
 
     /// Each ray's pixel, ray and closest hit, in queue order (after
     /// [`BounceQueue::trace`]).
-    pub(super) fn results(&self) -> impl Iterator<Item = (usize, &Ray, Option<SurfaceHit>)> + '_ {
+    pub(super) fn results(&self) -> impl Iterator<Item = (usize, &Ray, Option<&SurfaceHit>)> + '_ {
         self.pixels
             .iter()
             .zip(&self.rays)
             .zip(&self.hits)
-            .map(|((&pixel, ray), &hit)| (pixel as usize, ray, hit))
+            .map(|((&pixel, ray), hit)| (pixel as usize, ray, hit.as_ref()))
     }
 }

@@ -123,8 +123,8 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         shadows,
         next: next_bounces,
     };
-    for (pixel, (ray, &hit)) in camera_rays.iter().zip(&*first_hits).enumerate() {
-        tracer.shade(&mut round, pixel, ray.direction, hit);
+    for (pixel, (ray, hit)) in camera_rays.iter().zip(&*first_hits).enumerate() {
+        tracer.shade(&mut round, pixel, ray.direction, hit.as_ref());
     }
     loop {
         round.shadows.trace(world, Coherence::Incoherent);
@@ -164,8 +164,9 @@ struct Round<'a> {
 impl Tracer<'_> {
     /// Shade the vertex where pixel `pixel`'s current ray (along `direction`)
     /// meets `hit`: count emission, queue next-event estimation's shadow ray,
-    /// and queue the bounce ray unless the path ends here.
-    fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<SurfaceHit>) {
+    /// and queue the bounce ray unless the path ends here. The hit by
+    /// reference: a copy of it per call cost more than the loads.
+    fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<&SurfaceHit>) {
         let &Self {
             settings,
             world,
@@ -191,7 +192,7 @@ impl Tracer<'_> {
         if let Some(light) = hit.light.map(|l| l as usize)
             && counts
         {
-            let emitted = world.emitted(&hit, -direction);
+            let emitted = world.emitted(hit, -direction);
             if emitted != Rgb::ZERO {
                 let surface = Some((hit.position, hit.geometric_normal));
                 let weight = emission_weight(
@@ -209,20 +210,13 @@ impl Tracer<'_> {
             return;
         }
 
-        let shading = Shading::new(world.material(&hit), &hit, -direction);
+        let shading = Shading::new(world.material(hit), hit, -direction);
         let mut origins = hit.spawn_origins();
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
         if settings.nee
-            && let Some((ray, value)) = next_event(
-                settings,
-                world,
-                &hit,
-                &shading,
-                &mut origins,
-                sample,
-                vertex,
-            )
+            && let Some((ray, value)) =
+                next_event(settings, world, hit, &shading, &mut origins, sample, vertex)
         {
             estimate.rays += 1;
             round.shadows.push(ray, pixel, path.throughput * value);
