@@ -18,7 +18,8 @@ use crate::world::{Coherence, SurfaceHit, World};
 /// One sample of every pixel of a tile, and the integrators' queues.
 #[derive(Default)]
 pub struct Batch {
-    /// Each pixel's random numbers, camera ray and first hit, in pixel order.
+    /// Each pixel's random numbers, camera ray and first hit, in pixel order
+    /// (the path tracer swaps the rays and hits into its bounce queue).
     pub(super) pixels: Vec<PixelSample>,
     pub(super) camera_rays: Vec<Ray>,
     pub(super) first_hits: Vec<Option<SurfaceHit>>,
@@ -154,6 +155,16 @@ impl BounceQueue {
     pub(super) fn push(&mut self, ray: Ray, pixel: usize) {
         self.rays.push(ray);
         self.pixels.push(pixel as u32);
+    }
+
+    /// Make `rays` with their `hits` (ray i from pixel i) the traced rays,
+    /// swapping buffers with them (no copy): `rays` and `hits` are left with
+    /// this queue's old buffers, to be refilled.
+    pub(super) fn swap_in(&mut self, rays: &mut Vec<Ray>, hits: &mut Vec<Option<SurfaceHit>>) {
+        std::mem::swap(&mut self.rays, rays);
+        std::mem::swap(&mut self.hits, hits);
+        self.pixels.clear();
+        self.pixels.extend(0..self.rays.len() as u32);
     }
 
     /// Trace the queued rays as one batch.

@@ -123,10 +123,14 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         shadows,
         next: next_bounces,
     };
-    for (pixel, (ray, hit)) in camera_rays.iter().zip(&*first_hits).enumerate() {
-        tracer.shade(&mut round, pixel, ray.direction, hit.as_ref());
-    }
+    // The camera rays and their hits, swapped into the bounce queue, are the
+    // first round: one loop shades every round, with the shading inlined
+    // once (a second inlined copy left next-event estimation a call).
+    bounces.swap_in(camera_rays, first_hits);
     loop {
+        for (pixel, ray, hit) in bounces.results() {
+            tracer.shade(&mut round, pixel, ray.direction, hit);
+        }
         round.shadows.trace(world, Coherence::Incoherent);
         for (pixel, contribution) in round.shadows.unoccluded() {
             round.estimates[pixel].radiance += contribution;
@@ -138,9 +142,6 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         bounces.trace(world, Coherence::Incoherent);
         round.shadows.clear();
         round.next.clear();
-        for (pixel, ray, hit) in bounces.results() {
-            tracer.shade(&mut round, pixel, ray.direction, hit);
-        }
     }
 }
 
@@ -165,7 +166,10 @@ impl Tracer<'_> {
     /// Shade the vertex where pixel `pixel`'s current ray (along `direction`)
     /// meets `hit`: count emission, queue next-event estimation's shadow ray,
     /// and queue the bounce ray unless the path ends here. The hit by
-    /// reference: a copy of it per call cost more than the loads.
+    /// reference: a copy of it per call cost more than the loads. Always
+    /// inlined into [`estimate_batch`]'s one loop, as a profile-guided build
+    /// does.
+    #[inline(always)]
     fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<&SurfaceHit>) {
         let &Self {
             settings,
