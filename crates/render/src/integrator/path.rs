@@ -343,10 +343,9 @@ fn emission_weight(
 }
 
 /// The power heuristic weight of one sample of density `this` against one of
-/// density `other` ([`mis::power_heuristic2`] with counts 1). Never inlined:
-/// one folded copy, called; inlined into the shading, it cost more (spills)
-/// than the call.
-#[inline(never)]
+/// density `other` ([`mis::power_heuristic2`] with counts 1). Left to the
+/// compiler, which inlines it since the shading is one inlined copy (as a
+/// call it cost more there).
 fn power_heuristic(this: Pdf<SolidAngle>, other: Pdf<SolidAngle>) -> f32 {
     mis::power_heuristic2(1.0, this, 1.0, other)
 }
