@@ -18,7 +18,8 @@ use crate::world::{Coherence, SurfaceHit, World};
 /// One sample of every pixel of a tile, and the integrators' queues.
 #[derive(Default)]
 pub struct Batch {
-    /// Each pixel's random numbers, camera ray and first hit, in pixel order.
+    /// Each pixel's random numbers, camera ray and first hit, in pixel order
+    /// (the path tracer swaps the rays and hits into its bounce queue).
     pub(super) pixels: Vec<PixelSample>,
     pub(super) camera_rays: Vec<Ray>,
     pub(super) first_hits: Vec<Option<SurfaceHit>>,
@@ -156,6 +157,16 @@ impl BounceQueue {
         self.pixels.push(pixel as u32);
     }
 
+    /// Make `rays` with their `hits` (ray i from pixel i) the traced rays,
+    /// swapping buffers with them (no copy): `rays` and `hits` are left with
+    /// this queue's old buffers, to be refilled.
+    pub(super) fn swap_in(&mut self, rays: &mut Vec<Ray>, hits: &mut Vec<Option<SurfaceHit>>) {
+        std::mem::swap(&mut self.rays, rays);
+        std::mem::swap(&mut self.hits, hits);
+        self.pixels.clear();
+        self.pixels.extend(0..self.rays.len() as u32);
+    }
+
     /// Trace the queued rays as one batch.
     pub(super) fn trace(&mut self, world: &World, coherence: Coherence) {
         self.hits.resize(self.rays.len(), None);
@@ -164,11 +175,11 @@ impl BounceQueue {
 
     /// Each ray's pixel, ray and closest hit, in queue order (after
     /// [`BounceQueue::trace`]).
-    pub(super) fn results(&self) -> impl Iterator<Item = (usize, &Ray, Option<SurfaceHit>)> + '_ {
+    pub(super) fn results(&self) -> impl Iterator<Item = (usize, &Ray, Option<&SurfaceHit>)> + '_ {
         self.pixels
             .iter()
             .zip(&self.rays)
             .zip(&self.hits)
-            .map(|((&pixel, ray), &hit)| (pixel as usize, ray, hit))
+            .map(|((&pixel, ray), hit)| (pixel as usize, ray, hit.as_ref()))
     }
 }

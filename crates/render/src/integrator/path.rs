@@ -123,10 +123,14 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         shadows,
         next: next_bounces,
     };
-    for (pixel, (ray, &hit)) in camera_rays.iter().zip(&*first_hits).enumerate() {
-        tracer.shade(&mut round, pixel, ray.direction, hit);
-    }
+    // The camera rays and their hits, swapped into the bounce queue, are the
+    // first round: one loop shades every round, with the shading inlined
+    // once (a second inlined copy left next-event estimation a call).
+    bounces.swap_in(camera_rays, first_hits);
     loop {
+        for (pixel, ray, hit) in bounces.results() {
+            tracer.shade(&mut round, pixel, ray.direction, hit);
+        }
         round.shadows.trace(world, Coherence::Incoherent);
         for (pixel, contribution) in round.shadows.unoccluded() {
             round.estimates[pixel].radiance += contribution;
@@ -138,9 +142,6 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         bounces.trace(world, Coherence::Incoherent);
         round.shadows.clear();
         round.next.clear();
-        for (pixel, ray, hit) in bounces.results() {
-            tracer.shade(&mut round, pixel, ray.direction, hit);
-        }
     }
 }
 
@@ -164,8 +165,12 @@ struct Round<'a> {
 impl Tracer<'_> {
     /// Shade the vertex where pixel `pixel`'s current ray (along `direction`)
     /// meets `hit`: count emission, queue next-event estimation's shadow ray,
-    /// and queue the bounce ray unless the path ends here.
-    fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<SurfaceHit>) {
+    /// and queue the bounce ray unless the path ends here. The hit by
+    /// reference: a copy of it per call cost more than the loads. Always
+    /// inlined into [`estimate_batch`]'s one loop, as a profile-guided build
+    /// does.
+    #[inline(always)]
+    fn shade(&self, round: &mut Round, pixel: usize, direction: Vec3, hit: Option<&SurfaceHit>) {
         let &Self {
             settings,
             world,
@@ -191,7 +196,7 @@ impl Tracer<'_> {
         if let Some(light) = hit.light.map(|l| l as usize)
             && counts
         {
-            let emitted = world.emitted(&hit, -direction);
+            let emitted = world.emitted(hit, -direction);
             if emitted != Rgb::ZERO {
                 let surface = Some((hit.position, hit.geometric_normal));
                 let weight = emission_weight(
@@ -209,20 +214,13 @@ impl Tracer<'_> {
             return;
         }
 
-        let shading = Shading::new(world.material(&hit), &hit, -direction);
+        let shading = Shading::new(world.material(hit), hit, -direction);
         let mut origins = hit.spawn_origins();
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
         if settings.nee
-            && let Some((ray, value)) = next_event(
-                settings,
-                world,
-                &hit,
-                &shading,
-                &mut origins,
-                sample,
-                vertex,
-            )
+            && let Some((ray, value)) =
+                next_event(settings, world, hit, &shading, &mut origins, sample, vertex)
         {
             estimate.rays += 1;
             round.shadows.push(ray, pixel, path.throughput * value);
@@ -345,10 +343,9 @@ fn emission_weight(
 }
 
 /// The power heuristic weight of one sample of density `this` against one of
-/// density `other` ([`mis::power_heuristic2`] with counts 1). Never inlined:
-/// one folded copy, called; inlined into the shading, it cost more (spills)
-/// than the call.
-#[inline(never)]
+/// density `other` ([`mis::power_heuristic2`] with counts 1). Left to the
+/// compiler, which inlines it since the shading is one inlined copy (as a
+/// call it cost more there).
 fn power_heuristic(this: Pdf<SolidAngle>, other: Pdf<SolidAngle>) -> f32 {
     mis::power_heuristic2(1.0, this, 1.0, other)
 }
