@@ -22,11 +22,14 @@ if [ ! -x "$profdata" ]; then
     exit 1
 fi
 
+# Train Embree too when the build has it (`--features embree`, `-F embree`, `--features=...`).
 accels=(bvh8)
+previous=""
 for arg in "$@"; do
-    case "$arg" in
-        *embree*) accels+=(embree) ;;
+    case "$previous $arg" in
+        "--features "*embree* | "-F "*embree* | *" --features="*embree*) accels=(bvh8 embree) ;;
     esac
+    previous=$arg
 done
 
 profiles="$PWD/$out/profiles"
