@@ -5,33 +5,14 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use glam::Vec3;
-use render::load::{LoadedScene, load_scene};
 use render::scene::{Geometry, SceneDescription};
 use render::world::World;
 
-use crate::SceneArgs;
-
-/// Load the scene named by `args` (the built-in Cornell box without a file).
-pub fn load(args: &SceneArgs) -> Result<LoadedScene> {
-    let loaded = load_scene(args.scene.as_deref(), &args.define, args.camera.as_deref())?;
-    if loaded.degenerate_triangles > 0 {
-        eprintln!(
-            "mcrender: warning: {}: skipped {} degenerate triangle{}",
-            loaded.scene.source,
-            loaded.degenerate_triangles,
-            if loaded.degenerate_triangles == 1 {
-                ""
-            } else {
-                "s"
-            }
-        );
-    }
-    Ok(loaded)
-}
+use crate::scene_args::SceneArgs;
 
 /// Run `mcrender info`.
 pub fn run(args: &SceneArgs) -> Result<ExitCode> {
-    let loaded = load(args)?;
+    let loaded = args.load()?;
     let scene = &loaded.scene;
     let world = World::build(scene)?;
     print!("{}", describe(scene, &world));

@@ -10,13 +10,15 @@ mod lab;
 mod merge_command;
 mod output;
 mod render_command;
+mod scene_args;
 mod state_file;
 mod workers;
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Parser, Subcommand};
+
+use crate::scene_args::SceneArgs;
 
 /// A physically based Monte Carlo renderer and estimator lab.
 #[derive(Parser)]
@@ -45,29 +47,6 @@ enum Command {
     /// Draw a warp from the unit square: its sample points, and its
     /// histogram next to the pdf it should match.
     Warp(lab::warp::WarpArgs),
-}
-
-/// Which scene, and how to read it.
-#[derive(Args, Clone, Debug)]
-pub struct SceneArgs {
-    /// Scene file: Mitsuba 3 `.xml` (which may reference `.obj` and `.ply`
-    /// meshes) or Wavefront `.obj` (+ `.mtl`). Without one, the built-in
-    /// Cornell box.
-    pub scene: Option<PathBuf>,
-    /// Set a scene `<default>` parameter, e.g. `-D spp=16` (repeatable; XML
-    /// scenes only).
-    #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = parse_define)]
-    pub define: Vec<(String, String)>,
-    /// Camera from an orbiter text file (for OBJ/PLY scenes).
-    #[arg(long, value_name = "FILE")]
-    pub camera: Option<PathBuf>,
-}
-
-fn parse_define(text: &str) -> Result<(String, String), String> {
-    match text.split_once('=') {
-        Some((name, value)) if !name.is_empty() => Ok((name.to_owned(), value.to_owned())),
-        _ => Err(format!("expected NAME=VALUE, got `{text}`")),
-    }
 }
 
 fn main() -> ExitCode {

@@ -28,8 +28,8 @@ use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 use sampling::{Sampler, SamplerKind};
 
-use crate::SceneArgs;
 use crate::output::{check_output, write_film_images};
+use crate::scene_args::SceneArgs;
 use crate::state_file::{read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
 
@@ -351,7 +351,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let loaded = crate::info::load(&args.scene)?;
+    let loaded = args.scene.load()?;
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;

@@ -27,7 +27,7 @@ use super::{
     LabArgs, Progressive, Reference, ReferenceSource, Session, Technique, preview_scale,
     write_exr_and_png,
 };
-use crate::SceneArgs;
+use crate::scene_args::SceneArgs;
 
 /// Options of `mcrender compare`.
 #[derive(Args, Debug)]

@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 use super::compare::{reference_json, write_text};
 use super::plots::{Measure, Series, slope, write_convergence};
 use super::{LabArgs, ReferenceSource, Snapshot, Technique, write_exr_and_png};
-use crate::SceneArgs;
+use crate::scene_args::SceneArgs;
 
 /// Options of `mcrender convergence`.
 #[derive(Args, Debug)]

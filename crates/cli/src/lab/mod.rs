@@ -40,8 +40,8 @@ use render::scene::IntegratorKind;
 use render::world::World;
 use sampling::{Sampler, SamplerKind};
 
-use crate::SceneArgs;
 use crate::output::create_output_dir;
+use crate::scene_args::SceneArgs;
 use crate::workers::{cancel_flag, thread_pool};
 
 /// The reference is rendered with this many times the compared budget.
@@ -195,8 +195,7 @@ impl LabScene {
     /// Load `args`' scene and build it with `threads` workers (all cores when `None`).
     pub fn load(args: &SceneArgs, threads: Option<usize>) -> Result<Self> {
         let pool = thread_pool(threads)?;
-        let loaded = crate::info::load(args)?;
-        let mut scene = loaded.scene;
+        let mut scene = args.load()?.scene;
         scene.integrator.kind = IntegratorKind::Direct;
         let world = pool.install(|| World::build(&scene))?;
         let integrator = Integrator::new(&scene.integrator)
