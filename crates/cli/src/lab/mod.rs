@@ -739,25 +739,6 @@ pub fn base64(bytes: &[u8]) -> String {
     out
 }
 
-/// The least-squares slope of `log y` against `log x` over the points with
-/// positive coordinates; `None` with fewer than two distinct x.
-pub fn log_log_slope(points: impl IntoIterator<Item = (f64, f64)>) -> Option<f64> {
-    let logs: Vec<(f64, f64)> = points
-        .into_iter()
-        .filter(|&(x, y)| x > 0.0 && y > 0.0 && x.is_finite() && y.is_finite())
-        .map(|(x, y)| (x.ln(), y.ln()))
-        .collect();
-    let n = logs.len() as f64;
-    if logs.len() < 2 {
-        return None;
-    }
-    let mx = logs.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = logs.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = logs.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
-    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -775,17 +756,6 @@ mod tests {
         ] {
             assert_eq!(base64(input.as_bytes()), output);
         }
-    }
-
-    #[test]
-    fn slope_of_a_power_law() {
-        let points = (0..7).map(|k| {
-            let x = f64::from(1 << k);
-            (x, 3.0 * x.powf(-0.5))
-        });
-        assert!((log_log_slope(points).unwrap() + 0.5).abs() < 1e-12);
-        assert_eq!(log_log_slope([(1.0, 1.0)]), None);
-        assert_eq!(log_log_slope([(1.0, 1.0), (1.0, 2.0)]), None);
     }
 
     #[test]

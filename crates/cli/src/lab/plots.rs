@@ -10,8 +10,9 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use sampling::stats::log_log_slope;
 
-use super::{Picture, Snapshot, log_log_slope, register_font};
+use super::{Picture, Snapshot, register_font};
 
 /// One strategy's convergence series.
 pub struct Series<'a> {
@@ -55,9 +56,22 @@ impl Measure {
     }
 }
 
-/// The fitted log-log slope of `measure` against spp over `snapshots`.
+/// The fitted log-log slope of `measure` against spp over the points the
+/// plot shows; `None` without two of them at distinct spp.
 pub fn slope(snapshots: &[Snapshot], measure: Measure) -> Option<f64> {
-    log_log_slope(snapshots.iter().map(|s| (f64::from(s.spp), measure.of(s))))
+    let (spp, errors): (Vec<f64>, Vec<f64>) =
+        plotted_points(snapshots, measure).into_iter().unzip();
+    log_log_slope(&spp, &errors).ok()
+}
+
+/// `(spp, measure)` of the snapshots with a positive, finite measure: what a
+/// log axis can show (every snapshot holds at least one sample per pixel).
+fn plotted_points(snapshots: &[Snapshot], measure: Measure) -> Vec<(f64, f64)> {
+    snapshots
+        .iter()
+        .map(|s| (f64::from(s.spp), measure.of(s)))
+        .filter(|&(_, y)| y > 0.0 && y.is_finite())
+        .collect()
 }
 
 /// Distinct colours (Tableau 10), one per strategy.
@@ -169,13 +183,7 @@ fn panel<DB: DrawingBackend>(
     series: &[Series<'_>],
     measure: Measure,
 ) -> DrawResult<DB> {
-    let points = |s: &Series<'_>| -> Vec<(f64, f64)> {
-        s.snapshots
-            .iter()
-            .map(|p| (f64::from(p.spp), measure.of(p)))
-            .filter(|&(_, y)| y > 0.0 && y.is_finite())
-            .collect()
-    };
+    let points = |s: &Series<'_>| plotted_points(s.snapshots, measure);
     let all: Vec<(f64, f64)> = series.iter().flat_map(points).collect();
     let max_spp = all.iter().map(|p| p.0).fold(2.0f64, f64::max);
     let (mut lo, mut hi) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
