@@ -18,15 +18,16 @@ use serde_json::json;
 
 use super::colormap::LogScale;
 use super::convergence::series_csv;
+use super::files::write_exr_and_png;
 use super::grid::{Column, grid};
 use super::heatmap::heatmap;
+use super::picture::{Picture, preview_scale};
 use super::plots::{Measure, Series, slope, write_convergence};
+use super::progressive::Progressive;
+use super::reference::{Reference, ReferenceSource};
 use super::report::{Figure, Report};
+use super::session::{LabArgs, Session, Technique};
 use super::table::{self, Row};
-use super::{
-    LabArgs, Progressive, Reference, ReferenceSource, Session, Technique, preview_scale,
-    write_exr_and_png,
-};
 use crate::scene_args::SceneArgs;
 
 /// Options of `mcrender compare`.
@@ -205,8 +206,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
         picture.write_png(&path)?;
         figures.push(Figure {
             caption: name.to_owned(),
-            render_png: super::Picture::from_image(&outcome.image, args.exposure, magnify)
-                .png_bytes()?,
+            render_png: Picture::from_image(&outcome.image, args.exposure, magnify).png_bytes()?,
             error_png: Some(picture.png_bytes()?),
         });
     }
@@ -325,7 +325,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
                 .with_context(|| format!("{}: cannot read", svg.display()))?,
         ),
         reference_png: Some(
-            super::Picture::from_image(&reference.image, args.exposure, magnify).png_bytes()?,
+            Picture::from_image(&reference.image, args.exposure, magnify).png_bytes()?,
         ),
         figures,
     };

@@ -11,8 +11,11 @@ use sampling::SamplerKind;
 use serde_json::{Value, json};
 
 use super::compare::{reference_json, write_text};
+use super::files::write_exr_and_png;
 use super::plots::{Measure, Series, slope, write_convergence};
-use super::{LabArgs, ReferenceSource, Snapshot, Technique, write_exr_and_png};
+use super::progressive::Snapshot;
+use super::reference::ReferenceSource;
+use super::session::{LabArgs, Technique};
 use crate::scene_args::SceneArgs;
 
 /// Options of `mcrender convergence`.

@@ -12,7 +12,7 @@ use render::metrics::{self, MetricsError};
 
 use super::colormap::LogScale;
 use super::heatmap::heatmap;
-use super::preview_scale;
+use super::picture::preview_scale;
 use crate::output::check_directory_exists;
 
 /// Options of `mcrender diff`.

@@ -7,7 +7,7 @@ use render::image_io::Image;
 
 use super::colormap::LogScale;
 use super::heatmap::{colour_bar, map_picture};
-use super::{Label, Picture, preview_scale};
+use super::picture::{Label, Picture, preview_scale};
 
 /// One column of the grid.
 pub struct Column<'a> {

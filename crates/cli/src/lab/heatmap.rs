@@ -4,7 +4,7 @@
 use anyhow::Result;
 
 use super::colormap::{LogScale, tick_label, viridis};
-use super::{Anchor, Label, Picture};
+use super::picture::{Anchor, Label, Picture};
 
 /// Space around everything.
 const MARGIN: u32 = 8;

@@ -12,7 +12,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use sampling::stats::log_log_slope;
 
-use super::{Picture, Snapshot, register_font};
+use super::picture::{Picture, register_font};
+use super::progressive::Snapshot;
 
 /// One strategy's convergence series.
 pub struct Series<'a> {

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use super::base64;
+use super::files::base64;
 
 /// One strategy's pictures.
 pub struct Figure {

@@ -17,7 +17,7 @@ use sampling::SampleStream;
 use sampling::warp;
 
 use super::colormap::viridis;
-use super::{Label, Picture};
+use super::picture::{Label, Picture};
 
 /// Every warp `mcrender warp` knows, with its one-line description.
 pub const WARPS: &[(&str, &str)] = &[
