@@ -5,7 +5,6 @@
 //! scale, the side-by-side grid, the convergence plot, the table (CSV,
 //! Markdown, JSON) and a self-contained HTML report.
 
-use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
@@ -18,13 +17,13 @@ use serde_json::json;
 
 use super::colormap::LogScale;
 use super::convergence::series_csv;
-use super::files::write_exr_and_png;
+use super::files::{write_exr_and_png, write_text};
 use super::grid::{Column, grid};
 use super::heatmap::heatmap;
 use super::picture::{Picture, preview_scale};
 use super::plots::{Measure, Series, slope, write_convergence};
 use super::progressive::Progressive;
-use super::reference::{Reference, ReferenceSource};
+use super::reference::ReferenceSource;
 use super::report::{Figure, Report};
 use super::session::{LabArgs, Session, Technique};
 use super::table::{self, Row};
@@ -157,28 +156,6 @@ fn rows(outcomes: &[Outcome]) -> Vec<Row> {
     rows
 }
 
-/// The reference as JSON.
-pub fn reference_json(reference: &Reference) -> serde_json::Value {
-    match &reference.source {
-        ReferenceSource::File(path) => json!({
-            "source": "file",
-            "path": path.display().to_string(),
-        }),
-        ReferenceSource::Rendered {
-            strategy,
-            spp,
-            seconds,
-            seed,
-        } => json!({
-            "source": "rendered",
-            "strategy": strategy.name(),
-            "spp": spp,
-            "seconds": seconds,
-            "seed": seed,
-        }),
-    }
-}
-
 /// Writes every file of the comparison; returns the table.
 fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) -> Result<Vec<Row>> {
     let (scene, budget, reference) = (&session.scene, session.budget, &session.reference);
@@ -284,7 +261,7 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
         "budget": budget.describe(),
         "spp": budget.time.is_none().then_some(budget.spp),
         "time_seconds": budget.time.map(|t| t.as_secs_f64()),
-        "reference": reference_json(reference),
+        "reference": reference.json(),
         "reference_note": reference.describe(),
         "rows": table::json(&rows),
         "convergence": convergence,
@@ -331,9 +308,4 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
     };
     write_text(&dir.join("index.html"), &super::report::html(&report))?;
     Ok(rows)
-}
-
-/// Writes `text` to `path`, naming the file on failure.
-pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
 }

@@ -10,8 +10,7 @@ use render::integrator::Strategy;
 use sampling::SamplerKind;
 use serde_json::{Value, json};
 
-use super::compare::{reference_json, write_text};
-use super::files::write_exr_and_png;
+use super::files::{write_exr_and_png, write_text};
 use super::plots::{Measure, Series, slope, write_convergence};
 use super::progressive::Snapshot;
 use super::reference::ReferenceSource;
@@ -107,7 +106,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<ExitCode> {
         "seed": args.lab.seed,
         "strategy": args.strategy.name(),
         "sampler": technique.sampler.name(),
-        "reference": reference_json(reference),
+        "reference": reference.json(),
         "reference_note": reference.describe(),
         "series": series_json(&render.snapshots),
     });

@@ -1,9 +1,9 @@
 //! What the lab writes besides pictures: an image as an EXR and its PNG
-//! preview, and base64 for the report's data URIs.
+//! preview, text files, and base64 for the report's data URIs.
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use render::image_io::{Image, WriteOptions, write_image};
 
 /// Writes `image` as `stem.exr` and `stem.png` in `dir`.
@@ -14,6 +14,11 @@ pub fn write_exr_and_png(dir: &Path, stem: &str, image: &Image, exposure: f32) -
     write_image(&dir.join(format!("{stem}.exr")), image, &options)?;
     write_image(&dir.join(format!("{stem}.png")), image, &options)?;
     Ok(())
+}
+
+/// Writes `text` to `path`, naming the file on failure.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
 }
 
 /// Standard base64 (RFC 4648, with padding) of `bytes`, for data URIs.

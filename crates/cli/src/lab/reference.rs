@@ -9,6 +9,7 @@ use anyhow::{Result, bail};
 use render::image_io::{Image, read_image};
 use render::integrator::Strategy;
 use sampling::SamplerKind;
+use serde_json::json;
 
 use super::budget::Budget;
 use super::progressive::render_progressive;
@@ -66,6 +67,28 @@ impl Reference {
                  its own noise is included in every error",
                 strategy.name()
             ),
+        }
+    }
+
+    /// Where it came from, as JSON.
+    pub fn json(&self) -> serde_json::Value {
+        match &self.source {
+            ReferenceSource::File(path) => json!({
+                "source": "file",
+                "path": path.display().to_string(),
+            }),
+            ReferenceSource::Rendered {
+                strategy,
+                spp,
+                seconds,
+                seed,
+            } => json!({
+                "source": "rendered",
+                "strategy": strategy.name(),
+                "spp": spp,
+                "seconds": seconds,
+                "seed": seed,
+            }),
         }
     }
 }
