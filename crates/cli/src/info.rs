@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use glam::Vec3;
+use render::geometry::Bounds3;
 use render::scene::{Geometry, SceneDescription};
+use render::shape::Shape;
 use render::world::World;
 
 use crate::scene_args::SceneArgs;
@@ -23,45 +25,27 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
     use std::fmt::Write;
     let mut out = String::new();
     let (mut triangles, mut spheres, mut disks, mut rectangles) = (0, 0, 0, 0);
-    let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    let mut bounds = Bounds3::EMPTY;
     for shape in &scene.shapes {
         match &shape.geometry {
             Geometry::Mesh(mesh) => {
                 triangles += mesh.indices.len();
                 for &p in &mesh.positions {
-                    (lo, hi) = (lo.min(p), hi.max(p));
+                    bounds = bounds.union(Bounds3 { min: p, max: p });
                 }
             }
-            &Geometry::Rectangle {
-                corner,
-                edge_u,
-                edge_v,
-            } => {
-                rectangles += 1;
-                for p in [
-                    corner,
-                    corner + edge_u,
-                    corner + edge_v,
-                    corner + edge_u + edge_v,
-                ] {
-                    (lo, hi) = (lo.min(p), hi.max(p));
-                }
-            }
-            &Geometry::Sphere { center, radius } => {
-                spheres += 1;
-                (lo, hi) = (lo.min(center - radius), hi.max(center + radius));
-            }
-            &Geometry::Disk {
-                center,
-                axis_u,
-                axis_v,
-            } => {
-                disks += 1;
-                let extent = axis_u.abs() + axis_v.abs();
-                (lo, hi) = (lo.min(center - extent), hi.max(center + extent));
+            Geometry::Shape(shape) => {
+                *match shape {
+                    Shape::Triangle(_) => &mut triangles,
+                    Shape::Parallelogram(_) => &mut rectangles,
+                    Shape::Sphere(_) => &mut spheres,
+                    Shape::Disk(_) => &mut disks,
+                } += 1;
+                bounds = bounds.union(shape.bounds());
             }
         }
     }
+    let (lo, hi) = (bounds.min, bounds.max);
     let _ = writeln!(out, "scene       {}", scene.source);
     let _ = writeln!(
         out,
@@ -75,21 +59,13 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
         let p = light.power();
         let _ = writeln!(
             out,
-            "  [{i}] {:<60} power {:.4} {:.4} {:.4} W",
-            short_debug(light),
-            p.x,
-            p.y,
-            p.z
+            "  [{i}] {light}; power ({:.4}, {:.4}, {:.4}) W",
+            p.x, p.y, p.z
         );
     }
     let _ = writeln!(out, "materials   {}", scene.materials.len());
     for m in &scene.materials {
-        let sides = if m.two_sided {
-            "two-sided"
-        } else {
-            "one-sided"
-        };
-        let _ = writeln!(out, "  {:<12} {sides} {:?}", m.name, m.model);
+        let _ = writeln!(out, "  {:<12} {}", m.name, m.material);
     }
     let c = &scene.camera;
     let origin = c.to_world.transform_point3(Vec3::ZERO);
@@ -122,13 +98,4 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
             .map_or(String::new(), |s| format!(", strategy {s}"))
     );
     out
-}
-
-fn short_debug(value: &impl std::fmt::Debug) -> String {
-    let text = format!("{value:?}");
-    if text.chars().count() > 60 {
-        text.chars().take(57).collect::<String>() + "..."
-    } else {
-        text
-    }
 }

@@ -14,7 +14,8 @@ use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, 
 use glam::{Quat, Vec3};
 use rayon::prelude::*;
 use render::accel::{Accel, AccelKind, Coherence};
-use render::geometry::{Primitive, Ray};
+use render::geometry::Ray;
+use render::shape::{Shape, Triangle};
 use sampling::SampleStream;
 
 /// Rays per traced batch.
@@ -23,24 +24,16 @@ const RAYS: usize = 1 << 18;
 const CHUNK: usize = 1024;
 
 /// The two triangles of the parallelogram `corner, corner + u, corner + u + v, corner + v`.
-fn quad(corner: Vec3, u: Vec3, v: Vec3) -> [Primitive; 2] {
+fn quad(corner: Vec3, u: Vec3, v: Vec3) -> [Shape; 2] {
     let far = corner + u + v;
     [
-        Primitive::Triangle {
-            p0: corner,
-            p1: corner + u,
-            p2: far,
-        },
-        Primitive::Triangle {
-            p0: corner,
-            p1: far,
-            p2: corner + v,
-        },
+        Shape::Triangle(Triangle::new(corner, corner + u, far)),
+        Shape::Triangle(Triangle::new(corner, far, corner + v)),
     ]
 }
 
 /// The 12 triangles of a box of half extents `half` turned by `angle` about y.
-fn block(center: Vec3, half: Vec3, angle: f32) -> Vec<Primitive> {
+fn block(center: Vec3, half: Vec3, angle: f32) -> Vec<Shape> {
     let turn = Quat::from_rotation_y(angle);
     let axes = [
         turn * Vec3::X * half.x,
@@ -62,7 +55,7 @@ fn block(center: Vec3, half: Vec3, angle: f32) -> Vec<Primitive> {
 }
 
 /// A room of 5 walls, a ceiling light and two turned blocks: 36 triangles.
-fn cornell_box() -> Vec<Primitive> {
+fn cornell_box() -> Vec<Shape> {
     let (x, y, z) = (Vec3::X * 2.0, Vec3::Y * 2.0, Vec3::Z * 2.0);
     let low = Vec3::splat(-1.0);
     let mut scene = Vec::new();
@@ -87,7 +80,7 @@ fn cornell_box() -> Vec<Primitive> {
 }
 
 /// A unit sphere with radial bumps, `rings × segments` quads of two triangles.
-fn bumpy_sphere(rings: usize, segments: usize) -> Vec<Primitive> {
+fn bumpy_sphere(rings: usize, segments: usize) -> Vec<Shape> {
     let vertex = |i: usize, j: usize| {
         let (theta, phi) = (
             PI * i as f32 / rings as f32,
@@ -107,16 +100,8 @@ fn bumpy_sphere(rings: usize, segments: usize) -> Vec<Primitive> {
                 let (a, b) = (vertex(i, j), vertex(i + 1, j));
                 let (c, d) = (vertex(i + 1, j + 1), vertex(i, j + 1));
                 [
-                    Primitive::Triangle {
-                        p0: a,
-                        p1: b,
-                        p2: c,
-                    },
-                    Primitive::Triangle {
-                        p0: a,
-                        p1: c,
-                        p2: d,
-                    },
+                    Shape::Triangle(Triangle::new(a, b, c)),
+                    Shape::Triangle(Triangle::new(a, c, d)),
                 ]
             })
         })

@@ -24,7 +24,7 @@ use sampling::sampler::PixelKeys;
 
 use crate::film::{Film, FilmTile, TileRect};
 use crate::geometry::Ray;
-use crate::integrator::{Batch, Integrator, dimensions};
+use crate::integrator::{Batch, Integrator, Scratch, dimensions};
 use crate::world::World;
 
 /// Tile edge in pixels: small enough to balance two cores on a 256² film,
@@ -161,12 +161,13 @@ pub fn render_into(
 }
 
 /// A tile's pass: its film tile, its batch (each pixel's sample, camera
-/// ray, first hit and the integrator's queues) and its pixels' sampler keys
+/// ray, first hit), the integrator's queues and its pixels' sampler keys
 /// (what every sample of a pixel shares), kept across passes so that after
 /// the first pass a tile allocates nothing, and no pass hashes the keys.
 struct TileWork {
     film: FilmTile,
     batch: Batch,
+    scratch: Scratch,
     /// [`sampling::Sampler::pixel_keys`] of each pixel, row-major.
     keys: Vec<PixelKeys>,
 }
@@ -186,6 +187,7 @@ impl TileWork {
         Self {
             film: FilmTile::new(rect),
             batch: Batch::new(),
+            scratch: Scratch::default(),
             keys,
         }
     }
@@ -227,7 +229,7 @@ fn render_tile(
         }
     }
     batch.trace_camera_rays(world);
-    integrator.estimate_batch(world, batch);
+    integrator.estimate_batch(world, batch, &mut work.scratch);
     let estimates = batch.estimates();
     work.film.add_samples(estimates.iter().map(|e| e.radiance));
     estimates.iter().map(|e| u64::from(e.rays)).sum()

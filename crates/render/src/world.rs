@@ -2,17 +2,18 @@
 //! lights with the discrete distribution that picks among them, the camera.
 //! Built once from a [`SceneDescription`]; read-only (and `Sync`) while rendering.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use sampling::distribution::DiscreteDistribution;
 use sampling::pdf::{Discrete, Pdf};
 
 pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
+use crate::bsdf::Material;
 use crate::camera::Camera;
-use crate::geometry::{self, Primitive, Ray, SpawnOrigins};
-use crate::light::{AreaLight, Light, LightShape};
-use crate::material::Material;
-use crate::scene::{EmitterDescription, Geometry, LoadError, Rgb, SceneDescription};
+use crate::geometry::{self, Ray, SpawnOrigins};
+use crate::light::{AreaLight, Light, LightPoint};
+use crate::scene::{Geometry, LoadError, Rgb, SceneDescription};
+use crate::shape::Shape;
 
 /// The discrete distributions that pick a light for a light sample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,9 +82,8 @@ pub struct SeenEmission {
     pub radiance: Rgb,
     /// The light it comes from.
     pub light: usize,
-    /// The point and unit geometric normal on the light; `None` for the
-    /// environment.
-    pub surface: Option<(Vec3, Vec3)>,
+    /// Where the ray meets the light; `None` for the environment.
+    pub point: Option<LightPoint>,
     /// The distance to the light along the (unit) direction; ∞ for the
     /// environment.
     pub distance: f32,
@@ -99,6 +99,8 @@ pub struct SurfaceHit {
     /// Unit shading normal (interpolated where the mesh has normals), on the
     /// same side as `geometric_normal`.
     pub shading_normal: Vec3,
+    /// The surface's texture coordinates there.
+    pub uv: Vec2,
     /// The index of the light this surface is, if it emits (32 bits, as the
     /// primitive's: a smaller hit to copy through the queues).
     pub light: Option<u32>,
@@ -111,6 +113,15 @@ impl SurfaceHit {
     #[inline]
     pub fn spawn_origins(&self) -> SpawnOrigins {
         SpawnOrigins::new(self.position, self.geometric_normal)
+    }
+
+    /// The hit as a point of the light it is on.
+    #[inline]
+    pub fn light_point(&self) -> LightPoint {
+        LightPoint {
+            position: self.position,
+            normal: self.geometric_normal,
+        }
     }
 }
 
@@ -132,7 +143,7 @@ enum Emitters {
 impl Emitters {
     /// The search for the emitters among `primitives` (those whose `info`
     /// names a light).
-    fn build(primitives: &[Primitive], info: &[PrimitiveInfo]) -> Result<Self, AccelError> {
+    fn build(primitives: &[Shape], info: &[PrimitiveInfo]) -> Result<Self, AccelError> {
         let indices: Vec<u32> = (0..primitives.len() as u32)
             .filter(|&i| info[i as usize].light.is_some())
             .collect();
@@ -177,7 +188,7 @@ impl World {
 
     /// [`World::build`] with the `accel` backend.
     pub fn build_with(scene: &SceneDescription, accel: AccelKind) -> Result<Self, LoadError> {
-        let materials: Vec<Material> = scene.materials.iter().map(Material::new).collect();
+        let materials: Vec<Material> = scene.materials.iter().map(|m| m.material).collect();
         let mut primitives = Vec::new();
         let mut info = Vec::new();
         let mut vertex_normals = Vec::new();
@@ -189,120 +200,53 @@ impl World {
                 .ok_or_else(|| {
                     LoadError::element(&scene.source, &shape.name, "material index out of range")
                 })?;
-            let mut add =
-                |primitive: Primitive, normals: Option<u32>, light: Option<LightShape>| {
-                    let light = light.zip(shape.emission).map(|(light_shape, radiance)| {
-                        lights.push(Light::Area(AreaLight::new(
-                            light_shape,
-                            radiance,
-                            shape.flip_normals,
-                        )));
-                        (lights.len() - 1) as u32
-                    });
-                    primitives.push(primitive);
-                    info.push(PrimitiveInfo {
-                        material,
-                        light,
-                        facing: if shape.flip_normals { -1.0 } else { 1.0 },
-                        normals,
-                    });
-                };
+            // The light `emitter` is, if the shape emits.
+            let mut light = |emitter: Shape| {
+                shape.emission.map(|radiance| {
+                    lights.push(Light::Area(AreaLight::new(
+                        emitter,
+                        radiance,
+                        shape.flip_normals,
+                    )));
+                    (lights.len() - 1) as u32
+                })
+            };
+            let mut add = |primitive: Shape, normals: Option<u32>, light: Option<u32>| {
+                primitives.push(primitive);
+                info.push(PrimitiveInfo {
+                    material,
+                    light,
+                    facing: if shape.flip_normals { -1.0 } else { 1.0 },
+                    normals,
+                });
+            };
             match &shape.geometry {
                 Geometry::Mesh(mesh) => {
-                    for tri in &mesh.indices {
-                        let [p0, p1, p2] = tri.map(|i| mesh.positions[i as usize]);
-                        let normals = mesh.normals.as_ref().map(|n| {
-                            vertex_normals.extend(tri.map(|i| n[i as usize]));
+                    for face in 0..mesh.indices.len() {
+                        let triangle = Shape::Triangle(mesh.triangle(face));
+                        let normals = mesh.vertex_normals(face).map(|n| {
+                            vertex_normals.extend(n);
                             (vertex_normals.len() - 3) as u32
                         });
-                        let light = LightShape::Triangle {
-                            p0,
-                            e1: p1 - p0,
-                            e2: p2 - p0,
-                        };
-                        add(Primitive::Triangle { p0, p1, p2 }, normals, Some(light));
+                        add(triangle, normals, light(triangle));
                     }
                 }
-                &Geometry::Rectangle {
-                    corner,
-                    edge_u,
-                    edge_v,
-                } => {
-                    // Two triangles for intersection, one parallelogram light.
-                    let far = corner + edge_u + edge_v;
-                    add(
-                        Primitive::Triangle {
-                            p0: corner,
-                            p1: corner + edge_u,
-                            p2: far,
-                        },
-                        None,
-                        None,
-                    );
-                    add(
-                        Primitive::Triangle {
-                            p0: corner,
-                            p1: far,
-                            p2: corner + edge_v,
-                        },
-                        None,
-                        None,
-                    );
-                    if let Some(radiance) = shape.emission {
-                        lights.push(Light::Area(AreaLight::new(
-                            LightShape::Rectangle {
-                                corner,
-                                edge_u,
-                                edge_v,
-                            },
-                            radiance,
-                            shape.flip_normals,
-                        )));
-                        let index = (lights.len() - 1) as u32;
-                        let n = info.len();
-                        info[n - 2].light = Some(index);
-                        info[n - 1].light = Some(index);
+                // Traced as its two triangles, sampled as one light.
+                &Geometry::Shape(emitter @ Shape::Parallelogram(parallelogram)) => {
+                    let light = light(emitter);
+                    for triangle in parallelogram.triangles() {
+                        add(Shape::Triangle(triangle), None, light);
                     }
                 }
-                &Geometry::Sphere { center, radius } => add(
-                    Primitive::Sphere { center, radius },
-                    None,
-                    Some(LightShape::Sphere { center, radius }),
-                ),
-                &Geometry::Disk {
-                    center,
-                    axis_u,
-                    axis_v,
-                } => add(
-                    Primitive::Disk {
-                        center,
-                        axis_u,
-                        axis_v,
-                    },
-                    None,
-                    Some(LightShape::Disk {
-                        center,
-                        axis_u,
-                        axis_v,
-                    }),
-                ),
+                &Geometry::Shape(shape) => add(shape, None, light(shape)),
             }
         }
         let mut environment = None;
-        for emitter in &scene.emitters {
-            lights.push(match *emitter {
-                EmitterDescription::Point {
-                    position,
-                    intensity,
-                } => Light::Point {
-                    position,
-                    intensity,
-                },
-                EmitterDescription::Constant { radiance } => {
-                    environment = Some(lights.len());
-                    Light::Constant { radiance }
-                }
-            });
+        for &emitter in &scene.emitters {
+            if emitter.is_infinite() {
+                environment = Some(lights.len());
+            }
+            lights.push(emitter);
         }
         let light_picks = LightPick::ALL.map(|pick| {
             let weights = pick.weights(&lights);
@@ -342,7 +286,7 @@ impl World {
             t_max,
         };
         let hit = self.accel.closest_hit(&ray)?;
-        Some(self.surface_hit(&ray, &hit))
+        Some(self.surface_hit(&hit))
     }
 
     /// [`World::intersect`] of each ray of `rays` into the same place of
@@ -364,8 +308,8 @@ impl World {
         for (rays, hits) in rays.chunks(CHUNK).zip(hits.chunks_mut(CHUNK)) {
             let found = &mut found[..rays.len()];
             self.accel.closest_hits(rays, found, coherence);
-            for ((ray, hit), found) in rays.iter().zip(hits).zip(found.iter()) {
-                *hit = found.as_ref().map(|h| self.surface_hit(ray, h));
+            for (hit, found) in hits.iter_mut().zip(found.iter()) {
+                *hit = found.as_ref().map(|h| self.surface_hit(h));
             }
         }
     }
@@ -392,7 +336,7 @@ impl World {
             }
             Emitters::WholeScene => self.accel.closest_hit(ray)?,
         };
-        let surface = self.surface_hit(ray, &hit);
+        let surface = self.surface_hit(&hit);
         surface.light.is_some().then_some((surface, hit.t))
     }
 
@@ -409,26 +353,26 @@ impl World {
             Some((hit, distance)) => Some(SeenEmission {
                 radiance: self.emitted(&hit, -ray.direction),
                 light: hit.light? as usize,
-                surface: Some((hit.position, hit.geometric_normal)),
+                point: Some(hit.light_point()),
                 distance,
             }),
             None => Some(SeenEmission {
                 light: self.environment?,
                 radiance: self.environment_radiance(ray.direction),
-                surface: None,
+                point: None,
                 distance: f32::INFINITY,
             }),
         }
     }
 
-    /// What shading needs of `hit`, a hit of `ray`. Always inlined, with
+    /// What shading needs of `hit`. Always inlined, with
     /// [`Accel::surface_point`], into the batch loop (as a profile-guided
     /// build does): the out-of-line call cost 30 instructions per light-area
     /// sample, 100 per path.
     #[inline(always)]
-    fn surface_hit(&self, ray: &Ray, hit: &geometry::Hit) -> SurfaceHit {
+    fn surface_hit(&self, hit: &geometry::Hit) -> SurfaceHit {
         let info = self.info[hit.primitive as usize];
-        let surface = self.accel.surface_point(ray, hit);
+        let surface = self.accel.surface_point(hit);
         // Already unit length (SurfacePoint::normal); no per-hit renormalisation.
         let geometric_normal = surface.normal * info.facing;
         let mut shading_normal = geometric_normal;
@@ -456,6 +400,7 @@ impl World {
             position: surface.position,
             geometric_normal,
             shading_normal,
+            uv: surface.uv,
             light: info.light,
             material: info.material,
         }
@@ -566,7 +511,7 @@ impl World {
     #[inline]
     pub fn emitted(&self, hit: &SurfaceHit, w: Vec3) -> Rgb {
         hit.light.map_or(Rgb::ZERO, |l| {
-            self.lights[l as usize].emitted(hit.geometric_normal, w)
+            self.lights[l as usize].emitted(&hit.light_point(), w)
         })
     }
 
@@ -574,7 +519,7 @@ impl World {
     #[inline]
     pub fn environment_radiance(&self, direction: Vec3) -> Rgb {
         self.environment.map_or(Rgb::ZERO, |env| {
-            self.lights[env].emitted(Vec3::ZERO, -direction)
+            self.lights[env].radiance_from_infinity(direction)
         })
     }
 

@@ -35,15 +35,17 @@ use std::sync::atomic::AtomicBool;
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
+use render::bsdf::{Bsdf, Diffuse, Material, Sides};
 use render::film::{Film, PixelStats};
 use render::integrator::{DirectSettings, Integrator, LightAllocation, Strategy};
 use render::light::LightSampling;
+use render::light::{ConstantLight, Light, LightContext, PointLight};
 use render::renderer::{RenderSettings, render};
 use render::scene::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, Geometry,
-    IntegratorDescription, IntegratorKind, MaterialDescription, MaterialModel, Rgb,
-    SceneDescription, ShapeDescription, TriangleMesh,
+    CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
+    IntegratorKind, MaterialDescription, Rgb, SceneDescription, ShapeDescription,
 };
+use render::shape::{Parallelogram, Shape, Sphere, TriangleMesh};
 use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 use sampling::{SampleStream, Sampler, SamplerKind};
@@ -74,7 +76,7 @@ fn rgb(c: [f32; 3]) -> Rgb {
 /// receiver's diffuse albedo.
 struct Builder {
     shapes: Vec<ShapeDescription>,
-    emitters: Vec<EmitterDescription>,
+    emitters: Vec<Light>,
     camera: CameraDescription,
 }
 
@@ -94,11 +96,11 @@ impl Builder {
         let size = 0.2;
         let receiver = ShapeDescription {
             name: "receiver".into(),
-            geometry: Geometry::Rectangle {
+            geometry: Geometry::Shape(Shape::Parallelogram(Parallelogram {
                 corner: p - (a * 0.3 + b * 0.6) * size,
                 edge_u: a * size,
                 edge_v: b * size,
-            },
+            })),
             material: 1,
             emission: None,
             flip_normals: false,
@@ -123,7 +125,7 @@ impl Builder {
     }
 
     fn sphere(self, center: Vec3, radius: f32, radiance: Rgb) -> Self {
-        let geometry = Geometry::Sphere { center, radius };
+        let geometry = Geometry::Shape(Shape::Sphere(Sphere { center, radius }));
         self.emitting("sphere light", geometry, radiance, false)
     }
 
@@ -139,27 +141,26 @@ impl Builder {
 
     /// A rectangle light, front face `edge_u × edge_v` (the other way if `flip`).
     fn rectangle(self, [corner, edge_u, edge_v]: [Vec3; 3], radiance: Rgb, flip: bool) -> Self {
-        let geometry = Geometry::Rectangle {
+        let geometry = Geometry::Shape(Shape::Parallelogram(Parallelogram {
             corner,
             edge_u,
             edge_v,
-        };
+        }));
         self.emitting("rectangle light", geometry, radiance, flip)
     }
 
     fn point(mut self, position: Vec3, intensity: Rgb) -> Self {
-        self.emitters.push(EmitterDescription::Point {
+        self.emitters.push(Light::Point(PointLight {
             position,
             intensity,
-        });
+        }));
         self
     }
 
     fn build(self) -> SceneDescription {
         let diffuse = |name: &str, reflectance: Rgb| MaterialDescription {
             name: name.into(),
-            model: MaterialModel::Diffuse { reflectance },
-            two_sided: false,
+            material: Material::new(Bsdf::Diffuse(Diffuse::new(reflectance)), Sides::FrontOnly),
         };
         SceneDescription {
             source: "direct_closed_forms".into(),
@@ -765,15 +766,15 @@ fn furnace_shows_albedo_times_environment_at_every_pixel() {
     // 7.1° off axis) lies inside its 14.5° angular radius.
     scene.shapes = vec![ShapeDescription {
         name: "ball".into(),
-        geometry: Geometry::Sphere {
+        geometry: Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
-        },
+        })),
         material: 1,
         emission: None,
         flip_normals: false,
     }];
-    scene.emitters = vec![EmitterDescription::Constant { radiance }];
+    scene.emitters = vec![Light::Constant(ConstantLight { radiance })];
     let eye = Vec3::new(1.0, 2.0, 3.5).normalize() * 4.0;
     scene.camera = common::camera(eye, Vec3::ZERO, Vec3::ZERO, 10.0);
     let expected = d(rgb(ALBEDO)) * d(radiance);
@@ -1016,7 +1017,10 @@ fn shadow_rays_to_a_sphere_light_are_not_blocked_by_the_light_itself() {
         let (mut visible, mut blocked) = (0u32, 0u32);
         for i in 0..1 << 20 {
             let u = SampleStream::new(3, 0, i).next_2d();
-            let Some(s) = light.sample(hit.position, u, sampling) else {
+            let ctx = LightContext {
+                position: hit.position,
+            };
+            let Some(s) = light.sample(&ctx, u, sampling) else {
                 continue;
             };
             if s.radiance == Rgb::ZERO {

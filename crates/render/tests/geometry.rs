@@ -5,13 +5,30 @@
 
 use glam::Vec3;
 use render::accel::{Accel, AccelKind, Coherence};
-use render::geometry::{
-    Hit, Primitive, Ray, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to, surface_point,
-};
+use render::geometry::{Hit, Ray, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to};
+use render::shape::{Disk, Shape, Sphere, Triangle};
 use sampling::SampleStream;
 
 /// The build's default backend (Embree with `--features embree`) over `primitives`.
-fn build_accel(primitives: Vec<Primitive>) -> Accel {
+/// A hit's surface point as its ray sees it.
+struct SeenPoint {
+    position: Vec3,
+    normal: Vec3,
+    /// Whether the ray arrived on the front side.
+    front_face: bool,
+}
+
+/// The surface point of `hit`, a hit of `ray` on `shape`.
+fn surface_point(shape: &Shape, ray: &Ray, hit: &Hit) -> SeenPoint {
+    let point = shape.surface_point(hit.b1, hit.b2);
+    SeenPoint {
+        position: point.position,
+        normal: point.normal,
+        front_face: ray.direction.dot(point.normal) < 0.0,
+    }
+}
+
+fn build_accel(primitives: Vec<Shape>) -> Accel {
     Accel::build(primitives, AccelKind::default()).expect("the structure builds")
 }
 
@@ -53,7 +70,7 @@ impl Rng {
 }
 
 /// The closest hit by testing every primitive.
-fn brute_force(primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
+fn brute_force(primitives: &[Shape], ray: &Ray) -> Option<Hit> {
     let mut closest: Option<Hit> = None;
     for (i, p) in primitives.iter().enumerate() {
         let bound = closest.map_or(ray.t_max, |h| h.t);
@@ -69,7 +86,7 @@ fn brute_force(primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
 
 /// The 12 triangles of the axis-aligned box `center ± half`, counter-clockwise
 /// seen from outside (normals outward).
-fn cube(center: Vec3, half: f32) -> Vec<Primitive> {
+fn cube(center: Vec3, half: f32) -> Vec<Shape> {
     let mut triangles = Vec::new();
     for axis in 0..3 {
         for sign in [-1.0f32, 1.0] {
@@ -78,16 +95,12 @@ fn cube(center: Vec3, half: f32) -> Vec<Primitive> {
             let v = Vec3::AXES[(axis + 2) % 3] * half * sign;
             let c = center + n * half;
             let corners = [c - u - v, c + u - v, c + u + v, c - u + v];
-            triangles.push(Primitive::Triangle {
-                p0: corners[0],
-                p1: corners[1],
-                p2: corners[2],
-            });
-            triangles.push(Primitive::Triangle {
-                p0: corners[0],
-                p1: corners[2],
-                p2: corners[3],
-            });
+            triangles.push(Shape::Triangle(Triangle::new(
+                corners[0], corners[1], corners[2],
+            )));
+            triangles.push(Shape::Triangle(Triangle::new(
+                corners[0], corners[2], corners[3],
+            )));
         }
     }
     triangles
@@ -95,7 +108,7 @@ fn cube(center: Vec3, half: f32) -> Vec<Primitive> {
 
 /// Triangulated grid of `n × n` quads over `[0, n]²` with heights `height(i, j)`,
 /// diagonals alternating.
-fn grid(n: usize, height: impl Fn(usize, usize) -> f32) -> Vec<Primitive> {
+fn grid(n: usize, height: impl Fn(usize, usize) -> f32) -> Vec<Shape> {
     let vertex = |i: usize, j: usize| Vec3::new(i as f32, j as f32, height(i, j));
     let mut triangles = Vec::new();
     for i in 0..n {
@@ -107,27 +120,11 @@ fn grid(n: usize, height: impl Fn(usize, usize) -> f32) -> Vec<Primitive> {
                 vertex(i, j + 1),
             ];
             if (i + j) % 2 == 0 {
-                triangles.push(Primitive::Triangle {
-                    p0: a,
-                    p1: b,
-                    p2: c,
-                });
-                triangles.push(Primitive::Triangle {
-                    p0: a,
-                    p1: c,
-                    p2: d,
-                });
+                triangles.push(Shape::Triangle(Triangle::new(a, b, c)));
+                triangles.push(Shape::Triangle(Triangle::new(a, c, d)));
             } else {
-                triangles.push(Primitive::Triangle {
-                    p0: a,
-                    p1: b,
-                    p2: d,
-                });
-                triangles.push(Primitive::Triangle {
-                    p0: b,
-                    p1: c,
-                    p2: d,
-                });
+                triangles.push(Shape::Triangle(Triangle::new(a, b, d)));
+                triangles.push(Shape::Triangle(Triangle::new(b, c, d)));
             }
         }
     }
@@ -135,7 +132,7 @@ fn grid(n: usize, height: impl Fn(usize, usize) -> f32) -> Vec<Primitive> {
 }
 
 /// Count the rays that miss both the BVH and every triangle by brute force.
-fn count_misses(primitives: &[Primitive], accel: &Accel, rays: &[Ray]) -> (usize, usize) {
+fn count_misses(primitives: &[Shape], accel: &Accel, rays: &[Ray]) -> (usize, usize) {
     let bvh = rays
         .iter()
         .filter(|r| accel.closest_hit(r).is_none())
@@ -188,7 +185,10 @@ fn rays_through_shared_edges_and_vertices_never_fall_through() {
     let accel = build_accel(field.clone());
     let mut rays = Vec::new();
     for _ in 0..5000 {
-        let Primitive::Triangle { p0, p1, p2 } = field[rng.index(field.len())] else {
+        let Shape::Triangle(Triangle {
+            vertices: [p0, p1, p2],
+        }) = field[rng.index(field.len())]
+        else {
             unreachable!()
         };
         let (a, b) = [(p0, p1), (p1, p2), (p2, p0)][rng.index(3)];
@@ -237,12 +237,7 @@ fn triangles_agree_with_a_double_precision_reference() {
         let target = p[0] + u * (p[1] - p[0]) + v * (p[2] - p[0]);
         let origin = rng.point_in(lo * 3.0, hi * 3.0);
         let ray = Ray::new(origin, (target - origin) * rng.range(0.1, 10.0));
-        let ours = Primitive::Triangle {
-            p0: p[0],
-            p1: p[1],
-            p2: p[2],
-        }
-        .intersect(&ray);
+        let ours = Shape::Triangle(Triangle::new(p[0], p[1], p[2])).intersect(&ray);
         let (t, b1, b2) = reference(p, &ray);
         // Skip rays within rounding of an edge or of the origin, and rays
         // within 0.1° of the plane, where t is ill-conditioned.
@@ -277,7 +272,7 @@ fn spheres_are_hit_at_the_analytic_distance() {
     for _ in 0..2000 {
         let center = rng.point_in(Vec3::splat(-100.0), Vec3::splat(100.0));
         let radius = rng.range(0.01, 10.0);
-        let sphere = Primitive::Sphere { center, radius };
+        let sphere = Shape::Sphere(Sphere { center, radius });
         // The nearest root of |o + t·d − c|² = r² in double precision.
         let exact = |ray: &Ray, sign: f64| {
             let (f, d) = ((ray.origin - center).as_dvec3(), ray.direction.as_dvec3());
@@ -327,11 +322,11 @@ fn disks_are_hit_at_the_analytic_distance() {
         let axis_u = rng.direction() * rng.range(0.5, 5.0);
         let axis_v =
             (axis_u.any_orthonormal_vector() + rng.direction() * 0.5) * rng.range(0.5, 5.0);
-        let disk = Primitive::Disk {
+        let disk = Shape::Disk(Disk {
             center,
             axis_u,
             axis_v,
-        };
+        });
         let angle = rng.range(0.0, std::f32::consts::TAU);
         // From either side, at least 25° off the plane.
         let n = axis_u.cross(axis_v).normalize();
@@ -360,20 +355,16 @@ fn disks_are_hit_at_the_analytic_distance() {
 
 #[test]
 fn front_and_back_faces() {
-    let triangle = Primitive::Triangle {
-        p0: Vec3::ZERO,
-        p1: Vec3::X,
-        p2: Vec3::Y,
-    };
-    let sphere = Primitive::Sphere {
+    let triangle = Shape::Triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y));
+    let sphere = Shape::Sphere(Sphere {
         center: Vec3::ZERO,
         radius: 1.0,
-    };
-    let disk = Primitive::Disk {
+    });
+    let disk = Shape::Disk(Disk {
         center: Vec3::ZERO,
         axis_u: Vec3::X,
         axis_v: Vec3::Y * 0.5,
-    };
+    });
     let cases = [
         (triangle, Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, true, Vec3::Z),
         (triangle, Vec3::new(0.2, 0.2, -1.0), Vec3::Z, false, Vec3::Z),
@@ -412,31 +403,31 @@ fn mixed_ray(rng: &mut Rng, k: usize, origin: Vec3, direction: Vec3) -> Ray {
 }
 
 /// Random triangles, spheres and disks in `[-10, 10]³`.
-fn random_scene(rng: &mut Rng, triangles: usize, spheres: usize, disks: usize) -> Vec<Primitive> {
+fn random_scene(rng: &mut Rng, triangles: usize, spheres: usize, disks: usize) -> Vec<Shape> {
     let mut primitives = Vec::new();
     let (lo, hi) = (Vec3::splat(-10.0), Vec3::splat(10.0));
     for _ in 0..triangles {
         let p0 = rng.point_in(lo, hi);
         let size = rng.range(0.2, 4.0);
-        primitives.push(Primitive::Triangle {
+        primitives.push(Shape::Triangle(Triangle::new(
             p0,
-            p1: p0 + rng.direction() * size,
-            p2: p0 + rng.direction() * size,
-        });
+            p0 + rng.direction() * size,
+            p0 + rng.direction() * size,
+        )));
     }
     for _ in 0..spheres {
-        primitives.push(Primitive::Sphere {
+        primitives.push(Shape::Sphere(Sphere {
             center: rng.point_in(lo, hi),
             radius: rng.range(0.1, 2.0),
-        });
+        }));
     }
     for _ in 0..disks {
         let axis_u = rng.direction() * rng.range(0.2, 2.0);
-        primitives.push(Primitive::Disk {
+        primitives.push(Shape::Disk(Disk {
             center: rng.point_in(lo, hi),
             axis_u,
             axis_v: (rng.direction() * 0.5 + axis_u.any_orthonormal_vector()) * rng.range(0.2, 2.0),
-        });
+        }));
     }
     primitives
 }
@@ -494,7 +485,7 @@ fn bvh_agrees_with_brute_force() {
 /// planes through the cubes' middles): 1/d = ±∞ and 0·∞ in the box tests, and
 /// faces met on their edges. Consecutive rays differ in the signs of their
 /// zero components, so a batch of them mixes sub-packets.
-fn cubes_and_rays_in_face_planes() -> (Vec<Primitive>, Vec<Ray>) {
+fn cubes_and_rays_in_face_planes() -> (Vec<Shape>, Vec<Ray>) {
     let centers = [
         Vec3::new(0.5, 0.5, 0.5),
         Vec3::new(2.75, 1.25, 0.375),
@@ -569,20 +560,20 @@ fn empty_and_single_primitive_structures() {
     assert_eq!(hits, [None]);
 
     for primitive in [
-        Primitive::Triangle {
-            p0: Vec3::new(2.0, -1.0, -1.0),
-            p1: Vec3::new(2.0, 1.0, -1.0),
-            p2: Vec3::new(2.0, 0.0, 1.0),
-        },
-        Primitive::Sphere {
+        Shape::Triangle(Triangle::new(
+            Vec3::new(2.0, -1.0, -1.0),
+            Vec3::new(2.0, 1.0, -1.0),
+            Vec3::new(2.0, 0.0, 1.0),
+        )),
+        Shape::Sphere(Sphere {
             center: Vec3::new(3.0, 0.0, 0.0),
             radius: 1.0,
-        },
-        Primitive::Disk {
+        }),
+        Shape::Disk(Disk {
             center: Vec3::new(2.0, 0.0, 0.0),
             axis_u: Vec3::Y,
             axis_v: Vec3::Z,
-        },
+        }),
     ] {
         let single = build_accel(vec![primitive]);
         let hit = single.closest_hit(&ray).expect("in front of the ray");
@@ -605,22 +596,14 @@ fn hits_closer_than_obvhs_epsilon_are_found() {
         Vec3::new(1.0, 5.0, 5.0),
         Vec3::new(1.0, -5.0, 5.0),
     );
-    primitives.push(Primitive::Triangle {
-        p0: a,
-        p1: b,
-        p2: c,
-    });
-    primitives.push(Primitive::Triangle {
-        p0: a,
-        p1: c,
-        p2: d,
-    });
+    primitives.push(Shape::Triangle(Triangle::new(a, b, c)));
+    primitives.push(Shape::Triangle(Triangle::new(a, c, d)));
     let floor = primitives.len() as u32;
-    primitives.push(Primitive::Triangle {
-        p0: Vec3::new(-5.0, -1.0, -5.0),
-        p1: Vec3::new(1.0, -1.0, 5.0),
-        p2: Vec3::new(1.0, -1.0, -5.0),
-    });
+    primitives.push(Shape::Triangle(Triangle::new(
+        Vec3::new(-5.0, -1.0, -5.0),
+        Vec3::new(1.0, -1.0, 5.0),
+        Vec3::new(1.0, -1.0, -5.0),
+    )));
     let accel = build_accel(primitives);
     for (gap, scale) in [
         (1e-5f32, 1.0f32),
@@ -664,11 +647,11 @@ fn hits_closer_than_obvhs_epsilon_are_found() {
 
 /// A scene far from the origin (10⁴ units) and a tiny one near it (10⁻³),
 /// with the object each primitive belongs to and whether objects are closed.
-fn two_scale_scene() -> (Vec<Primitive>, Vec<usize>, Vec<bool>) {
+fn two_scale_scene() -> (Vec<Shape>, Vec<usize>, Vec<bool>) {
     let mut primitives = Vec::new();
     let mut object = Vec::new();
     let mut closed = Vec::new();
-    let mut add = |shape: Vec<Primitive>, is_closed: bool| {
+    let mut add = |shape: Vec<Shape>, is_closed: bool| {
         object.extend(std::iter::repeat_n(closed.len(), shape.len()));
         primitives.extend(shape);
         closed.push(is_closed);
@@ -676,43 +659,43 @@ fn two_scale_scene() -> (Vec<Primitive>, Vec<usize>, Vec<bool>) {
     let far = Vec3::new(1.0e4, -7.0e3, 3.0e3);
     add(cube(far, 5.0), true);
     add(
-        vec![Primitive::Sphere {
+        vec![Shape::Sphere(Sphere {
             center: far + Vec3::new(30.0, 0.0, 0.0),
             radius: 5.0,
-        }],
+        })],
         true,
     );
     add(
-        vec![Primitive::Disk {
+        vec![Shape::Disk(Disk {
             center: far + Vec3::new(0.0, 30.0, 0.0),
             axis_u: Vec3::new(4.0, 1.0, 0.0),
             axis_v: Vec3::new(0.0, 2.0, 3.0),
-        }],
+        })],
         false,
     );
     add(
-        vec![Primitive::Triangle {
-            p0: far + Vec3::new(-20.0, -20.0, -20.0),
-            p1: far + Vec3::new(20.0, -25.0, -18.0),
-            p2: far + Vec3::new(0.0, -20.0, 20.0),
-        }],
+        vec![Shape::Triangle(Triangle::new(
+            far + Vec3::new(-20.0, -20.0, -20.0),
+            far + Vec3::new(20.0, -25.0, -18.0),
+            far + Vec3::new(0.0, -20.0, 20.0),
+        ))],
         false,
     );
     let near = Vec3::new(2e-3, -1e-3, 5e-4);
     add(cube(near, 5e-4), true);
     add(
-        vec![Primitive::Sphere {
+        vec![Shape::Sphere(Sphere {
             center: near + Vec3::new(-4e-3, 0.0, 0.0),
             radius: 1e-3,
-        }],
+        })],
         true,
     );
     add(
-        vec![Primitive::Disk {
+        vec![Shape::Disk(Disk {
             center: near + Vec3::new(0.0, 4e-3, 0.0),
             axis_u: Vec3::new(1e-3, 0.0, 2e-4),
             axis_v: Vec3::new(0.0, 5e-4, 0.0),
-        }],
+        })],
         false,
     );
     add(cube(Vec3::new(0.0, 3.0, 0.5), 0.7), true);
@@ -720,9 +703,11 @@ fn two_scale_scene() -> (Vec<Primitive>, Vec<usize>, Vec<bool>) {
 }
 
 /// A point drawn on `primitive` and its outward (front) unit normal.
-fn point_on(rng: &mut Rng, primitive: &Primitive) -> (Vec3, Vec3) {
+fn point_on(rng: &mut Rng, primitive: &Shape) -> (Vec3, Vec3) {
     match *primitive {
-        Primitive::Triangle { p0, p1, p2 } => {
+        Shape::Triangle(Triangle {
+            vertices: [p0, p1, p2],
+        }) => {
             let (mut b1, mut b2) = (rng.uniform(), rng.uniform());
             if b1 + b2 > 1.0 {
                 (b1, b2) = (1.0 - b1, 1.0 - b2);
@@ -732,15 +717,15 @@ fn point_on(rng: &mut Rng, primitive: &Primitive) -> (Vec3, Vec3) {
                 (p1 - p0).cross(p2 - p0).normalize(),
             )
         }
-        Primitive::Sphere { center, radius } => {
+        Shape::Sphere(Sphere { center, radius }) => {
             let n = rng.direction();
             (center + radius * n, n)
         }
-        Primitive::Disk {
+        Shape::Disk(Disk {
             center,
             axis_u,
             axis_v,
-        } => {
+        }) => {
             let (r, phi) = (
                 rng.uniform().sqrt() * 0.99,
                 rng.range(0.0, std::f32::consts::TAU),
@@ -750,6 +735,10 @@ fn point_on(rng: &mut Rng, primitive: &Primitive) -> (Vec3, Vec3) {
                 axis_u.cross(axis_v).normalize(),
             )
         }
+        Shape::Parallelogram(p) => (
+            p.corner + rng.uniform() * p.edge_u + rng.uniform() * p.edge_v,
+            p.normal(),
+        ),
     }
 }
 
@@ -825,20 +814,20 @@ fn spawned_rays_off_huge_primitives_near_the_origin() {
     // coordinates, which the intersection tests' own error bounds absorb.
     let mut rng = Rng::new(9);
     let huge = [
-        Primitive::Triangle {
-            p0: Vec3::new(-1e4, -5e3, -1e4),
-            p1: Vec3::new(1e4, 1e3, -1e4),
-            p2: Vec3::new(0.0, 2e3, 1e4),
-        },
-        Primitive::Sphere {
+        Shape::Triangle(Triangle::new(
+            Vec3::new(-1e4, -5e3, -1e4),
+            Vec3::new(1e4, 1e3, -1e4),
+            Vec3::new(0.0, 2e3, 1e4),
+        )),
+        Shape::Sphere(Sphere {
             center: Vec3::new(3e3, 4e3, 0.0),
             radius: 5e3,
-        },
-        Primitive::Disk {
+        }),
+        Shape::Disk(Disk {
             center: Vec3::new(3e3, -2e3, 5e3),
             axis_u: Vec3::new(-4.5e3, 3e3, -7.5e3),
             axis_v: Vec3::new(6e3, 9e3, 0.0),
-        },
+        }),
     ];
     for primitive in huge {
         let accel = build_accel(vec![primitive]);
@@ -846,7 +835,7 @@ fn spawned_rays_off_huge_primitives_near_the_origin() {
         while points < 10_000 {
             let target = rng.point_in(Vec3::splat(-1.0), Vec3::splat(1.0));
             let up = match primitive {
-                Primitive::Sphere { center, .. } => (target - center).normalize(),
+                Shape::Sphere(Sphere { center, .. }) => (target - center).normalize(),
                 _ => Vec3::new(0.3, 1.0, 0.2),
             };
             let ray = Ray::new(target + up * 50.0, -up * 50.0);
@@ -863,7 +852,7 @@ fn spawned_rays_off_huge_primitives_near_the_origin() {
             // Into it: through the plane, or across the sphere to its far side.
             let into = -toward * cos + tangent * (1.0 - cos * cos).sqrt();
             let again = accel.occluded(&spawn_ray(s.position, s.normal, into));
-            escapes += usize::from(again != matches!(primitive, Primitive::Sphere { .. }));
+            escapes += usize::from(again != matches!(primitive, Shape::Sphere(Sphere { .. })));
         }
         assert_eq!((self_hits, escapes), (0, 0), "{primitive:?}");
     }
@@ -1151,20 +1140,20 @@ fn packets_in_empty_and_single_primitive_trees() {
     let empty = Accel::build(Vec::new(), AccelKind::Bvh8).unwrap();
     assert_eq!(assert_packets_agree_with_single_rays(&empty, &rays), 0);
     for primitive in [
-        Primitive::Triangle {
-            p0: Vec3::new(2.0, -3.0, -3.0),
-            p1: Vec3::new(2.0, 3.0, -3.0),
-            p2: Vec3::new(2.0, 0.0, 3.0),
-        },
-        Primitive::Sphere {
+        Shape::Triangle(Triangle::new(
+            Vec3::new(2.0, -3.0, -3.0),
+            Vec3::new(2.0, 3.0, -3.0),
+            Vec3::new(2.0, 0.0, 3.0),
+        )),
+        Shape::Sphere(Sphere {
             center: Vec3::new(1.0, 0.0, 0.0),
             radius: 2.0,
-        },
-        Primitive::Disk {
+        }),
+        Shape::Disk(Disk {
             center: Vec3::new(2.0, 0.0, 0.0),
             axis_u: Vec3::Y * 3.0,
             axis_v: Vec3::Z * 3.0,
-        },
+        }),
     ] {
         let single = Accel::build(vec![primitive], AccelKind::Bvh8).unwrap();
         let hits = assert_packets_agree_with_single_rays(&single, &rays);

@@ -4,11 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
+use render::bsdf::{Bsdf, Diffuse, Material, Phong};
+use render::light::{Light, PointLight};
 use render::scene::{
-    EmitterDescription, FilterDescription, FovAxis, Geometry, IntegratorKind, LoadError,
-    MaterialModel, SceneDescription, TriangleMesh, cornell, mitsuba, obj, orbiter, ply, transform,
-    validate,
+    FilterDescription, FovAxis, Geometry, IntegratorKind, LoadError, SceneDescription, cornell,
+    mitsuba, obj, orbiter, ply, transform, validate,
 };
+use render::shape::{Disk, Parallelogram, Shape, Sphere, TriangleMesh};
 use sampling::SamplerKind;
 
 fn data(path: &str) -> PathBuf {
@@ -105,10 +107,10 @@ fn cornell_xml_has_the_reference_camera_shapes_and_materials() {
     assert_eq!(names, ["white", "green", "red"]);
     let white = Vec3::new(0.885809, 0.698859, 0.666422);
     assert_eq!(
-        scene.materials[0].model,
-        MaterialModel::Diffuse { reflectance: white }
+        scene.materials[0].material.front(),
+        &Bsdf::Diffuse(Diffuse::new(white))
     );
-    assert!(scene.materials.iter().all(|m| !m.two_sided));
+    assert!(scene.materials.iter().all(|m| !m.material.is_two_sided()));
     let lights: Vec<_> = scene
         .shapes
         .iter()
@@ -145,11 +147,11 @@ fn obj_meshes_match_the_rectangles_and_cubes() {
             panic!("{} is not a mesh", m.name)
         };
         match &a.geometry {
-            Geometry::Rectangle {
+            Geometry::Shape(Shape::Parallelogram(Parallelogram {
                 corner,
                 edge_u,
                 edge_v,
-            } => {
+            })) => {
                 let quad = [
                     *corner,
                     corner + edge_u,
@@ -211,7 +213,7 @@ fn defaults_and_overrides() {
     let scene = mitsuba::load_str(xml, Path::new(""), "o.xml", &with("r")).unwrap();
     assert!(matches!(
         scene.shapes[0].geometry,
-        Geometry::Sphere { radius: 2.0, .. }
+        Geometry::Shape(Shape::Sphere(Sphere { radius: 2.0, .. }))
     ));
     let err = mitsuba::load_str(
         xml,
@@ -237,21 +239,21 @@ fn transform_operations_compose_in_file_order() {
     )
     .unwrap();
     // S · R_y(90°) · T(1, 0, 0) takes the origin to 2 · R_y(90°) (1, 0, 0) = (0, 0, −2).
-    let Geometry::Sphere { center, radius } = scene.shapes[0].geometry else {
+    let Geometry::Shape(Shape::Sphere(Sphere { center, radius })) = scene.shapes[0].geometry else {
         panic!()
     };
     assert_close(center, Vec3::new(0.0, 0.0, -2.0), "centre");
     assert!((radius - 2.0).abs() < 1e-6);
     assert!(matches!(
         scene.shapes[1].geometry,
-        Geometry::Sphere {
+        Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3 {
                 x: 5.0,
                 y: 6.0,
                 z: 7.0
             },
             ..
-        }
+        }))
     ));
 }
 
@@ -289,10 +291,10 @@ fn sphere_light_scene_with_lookat_and_nested_bsdfs() {
     assert_eq!(names, ["plane.bsdf", "light.bsdf"]);
     assert_eq!(
         scene.shapes[1].geometry,
-        Geometry::Sphere {
+        Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::new(0.0, 0.0, 2.0),
             radius: 0.5
-        }
+        }))
     );
     assert_eq!(scene.shapes[1].emission, Some(Vec3::splat(10.0)));
     let Geometry::Mesh(plane) = &scene.shapes[0].geometry else {
@@ -340,28 +342,26 @@ fn phong_twosided_disk_ply_point_light_and_direct_integrator() {
     );
     assert_eq!(integrator.strategy.as_deref(), Some("mis"));
     assert_eq!(scene.materials.len(), 2);
-    assert!(scene.materials[0].two_sided);
+    assert!(scene.materials[0].material.is_two_sided());
     assert_eq!(
-        scene.materials[0].model,
-        MaterialModel::Phong {
-            diffuse: Vec3::new(0.5, 0.4, 0.3),
-            specular: Vec3::splat(0.25),
-            exponent: 12.0
-        }
+        scene.materials[0].material.front(),
+        &Bsdf::Phong(Phong::new(
+            Vec3::new(0.5, 0.4, 0.3),
+            Vec3::splat(0.25),
+            12.0
+        ))
     );
     assert_eq!(
-        scene.materials[1].model,
-        MaterialModel::Diffuse {
-            reflectance: Vec3::splat(0.5)
-        }
+        scene.materials[1].material.front(),
+        &Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.5)))
     );
     assert_eq!(
         scene.shapes[0].geometry,
-        Geometry::Disk {
+        Geometry::Shape(Shape::Disk(Disk {
             center: Vec3::ZERO,
             axis_u: 3.0 * Vec3::X,
             axis_v: 3.0 * Vec3::Y
-        }
+        }))
     );
     assert_eq!((scene.shapes[0].material, scene.shapes[1].material), (0, 1));
     let Geometry::Mesh(mesh) = &scene.shapes[1].geometry else {
@@ -370,10 +370,10 @@ fn phong_twosided_disk_ply_point_light_and_direct_integrator() {
     assert!(mesh.normals.is_none());
     assert_eq!(
         scene.emitters,
-        [EmitterDescription::Point {
+        [Light::Point(PointLight {
             position: 4.0 * Vec3::Y,
             intensity: Vec3::splat(5.0)
-        }]
+        })]
     );
     assert_eq!(
         scene.film.filter,
@@ -529,18 +529,12 @@ fn obj_scene_with_ke_has_an_emitter_and_phong() {
     };
     assert_eq!(triangle.normals.as_deref(), Some(&[Vec3::Y; 3][..]));
     assert_eq!(
-        scene.materials[floor.material].model,
-        MaterialModel::Phong {
-            diffuse: Vec3::new(0.4, 0.3, 0.2),
-            specular: Vec3::splat(0.3),
-            exponent: 50.0
-        }
+        scene.materials[floor.material].material.front(),
+        &Bsdf::Phong(Phong::new(Vec3::new(0.4, 0.3, 0.2), Vec3::splat(0.3), 50.0))
     );
     assert_eq!(
-        scene.materials[lamp.material].model,
-        MaterialModel::Diffuse {
-            reflectance: Vec3::splat(0.5)
-        }
+        scene.materials[lamp.material].material.front(),
+        &Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.5)))
     );
 
     // The automatic camera looks down −z at the box's centre from in front of it.
@@ -805,12 +799,12 @@ fn validation_errors_name_the_element() {
         ("zero spp", |s| s.spp = 0, "sampler", "at least 1"),
         ("NaN fov", |s| s.camera.fov_degrees = f32::NAN, "camera", "fov"),
         ("NaN camera", |s| s.camera.to_world.w_axis.x = f32::NAN, "camera", "non-finite"),
-        ("negative reflectance", |s| s.materials[1].model = MaterialModel::Diffuse { reflectance: Vec3::new(-0.1, 0.5, 0.5) }, "bsdf \"green\"", "[0, 1]"),
-        ("kd + ks > 1", |s| s.materials[0].model = MaterialModel::Phong { diffuse: Vec3::splat(0.6), specular: Vec3::splat(0.5), exponent: 10.0 }, "bsdf \"white\"", "diffuse + specular"),
+        ("negative reflectance", |s| s.materials[1].material = Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::new(-0.1, 0.5, 0.5)))), "bsdf \"green\"", "[0, 1]"),
+        ("kd + ks > 1", |s| s.materials[0].material = Material::one_sided(Bsdf::Phong(Phong::new(Vec3::splat(0.6), Vec3::splat(0.5), 10.0))), "bsdf \"white\"", "diffuse + specular"),
         ("NaN emission", |s| s.shapes[0].emission = Some(Vec3::NAN), "shape \"light\"", "emitted radiance"),
         ("material out of range", |s| s.shapes[2].material = 9, "shape \"ceiling\"", "out of range"),
-        ("flat rectangle", |s| s.shapes[3].geometry = Geometry::Rectangle { corner: Vec3::ZERO, edge_u: Vec3::X, edge_v: Vec3::X }, "shape \"back\"", "flat"),
-        ("zero radius", |s| s.shapes[3].geometry = Geometry::Sphere { center: Vec3::ZERO, radius: 0.0 }, "shape \"back\"", "radius"),
+        ("flat rectangle", |s| s.shapes[3].geometry = Geometry::Shape(Shape::Parallelogram(Parallelogram { corner: Vec3::ZERO, edge_u: Vec3::X, edge_v: Vec3::X })), "shape \"back\"", "flat"),
+        ("zero radius", |s| s.shapes[3].geometry = Geometry::Shape(Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 0.0 })), "shape \"back\"", "radius"),
         ("index out of range", |s| if let Geometry::Mesh(m) = &mut s.shapes[7].geometry { m.indices[0] = [0, 1, 99] }, "shape \"large-box\"", "refers past"),
         ("NaN vertex", |s| if let Geometry::Mesh(m) = &mut s.shapes[7].geometry { m.positions[3] = Vec3::NAN }, "shape \"large-box\"", "vertex 3"),
         ("no emitter", |s| s.shapes[0].emission = None, "scene", "no emitter"),

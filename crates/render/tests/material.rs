@@ -53,12 +53,16 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::sync::OnceLock;
 
-use render::material::{BsdfSample, Material};
-use render::scene::{MaterialDescription, MaterialModel, Rgb};
+use render::bsdf::{Bsdf, BsdfSample, Diffuse, Material, Phong, Sides};
+use render::scene::Rgb;
+use render::texture::Texture;
 use sampling::gof::{
     ChiSquareConfig, ChiSquareOutcome, SphereGrid, chi_square_sphere, sidak_alpha,
 };
 use sampling::{SampleStream, Vec2, Vec3};
+
+/// The texture coordinates every evaluation is at (the materials are constant).
+const UV: Vec2 = Vec2::ZERO;
 
 /// Family-wise significance of all χ² tests of this file.
 const FAMILY_ALPHA: f64 = 0.01;
@@ -68,60 +72,60 @@ const SAMPLES: u32 = 400_000;
 
 /// The materials under test: diffuse, Phong of exponents 1, 20, 200, and
 /// specular-only Phong (one with `ks = 1` in a channel).
-const MATERIALS: [(&str, MaterialModel); 7] = [
+const MATERIALS: [(&str, Bsdf); 7] = [
     (
         "diffuse",
-        MaterialModel::Diffuse {
-            reflectance: Vec3::new(0.8, 0.5, 0.2),
-        },
+        Bsdf::Diffuse(Diffuse {
+            reflectance: Texture::Constant(Vec3::new(0.8, 0.5, 0.2)),
+        }),
     ),
     (
         "phong m=1",
-        MaterialModel::Phong {
-            diffuse: Vec3::new(0.4, 0.3, 0.2),
-            specular: Vec3::new(0.5, 0.4, 0.6),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::new(0.4, 0.3, 0.2)),
+            specular: Texture::Constant(Vec3::new(0.5, 0.4, 0.6)),
             exponent: 1.0,
-        },
+        }),
     ),
     (
         "phong m=20",
-        MaterialModel::Phong {
-            diffuse: Vec3::new(0.3, 0.5, 0.1),
-            specular: Vec3::new(0.6, 0.4, 0.8),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::new(0.3, 0.5, 0.1)),
+            specular: Texture::Constant(Vec3::new(0.6, 0.4, 0.8)),
             exponent: 20.0,
-        },
+        }),
     ),
     (
         "phong m=200",
-        MaterialModel::Phong {
-            diffuse: Vec3::new(0.2, 0.1, 0.3),
-            specular: Vec3::new(0.7, 0.9, 0.6),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::new(0.2, 0.1, 0.3)),
+            specular: Texture::Constant(Vec3::new(0.7, 0.9, 0.6)),
             exponent: 200.0,
-        },
+        }),
     ),
     (
         "specular m=1",
-        MaterialModel::Phong {
-            diffuse: Vec3::ZERO,
-            specular: Vec3::new(0.9, 0.9, 0.9),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::ZERO),
+            specular: Texture::Constant(Vec3::new(0.9, 0.9, 0.9)),
             exponent: 1.0,
-        },
+        }),
     ),
     (
         "specular m=20",
-        MaterialModel::Phong {
-            diffuse: Vec3::ZERO,
-            specular: Vec3::new(1.0, 0.8, 0.5),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::ZERO),
+            specular: Texture::Constant(Vec3::new(1.0, 0.8, 0.5)),
             exponent: 20.0,
-        },
+        }),
     ),
     (
         "specular m=200",
-        MaterialModel::Phong {
-            diffuse: Vec3::ZERO,
-            specular: Vec3::new(0.6, 0.7, 0.8),
+        Bsdf::Phong(Phong {
+            diffuse: Texture::Constant(Vec3::ZERO),
+            specular: Texture::Constant(Vec3::new(0.6, 0.7, 0.8)),
             exponent: 200.0,
-        },
+        }),
     ),
 ];
 
@@ -153,12 +157,13 @@ fn mirror(wo: Vec3) -> Vec3 {
     Vec3::new(-wo.x, -wo.y, wo.z)
 }
 
-fn material(model: MaterialModel, two_sided: bool) -> Material {
-    Material::new(&MaterialDescription {
-        name: "test".to_owned(),
-        model,
-        two_sided,
-    })
+fn material(model: Bsdf, two_sided: bool) -> Material {
+    let sides = if two_sided {
+        Sides::Both
+    } else {
+        Sides::FrontOnly
+    };
+    Material::new(model, sides)
 }
 
 fn mean(c: Rgb) -> f64 {
@@ -170,20 +175,19 @@ fn rgb64(c: Rgb) -> [f64; 3] {
 }
 
 /// The exponent of a model, `None` for diffuse.
-fn exponent(model: MaterialModel) -> Option<f64> {
+fn exponent(model: Bsdf) -> Option<f64> {
     match model {
-        MaterialModel::Diffuse { .. } => None,
-        MaterialModel::Phong { exponent, .. } => Some(f64::from(exponent)),
+        Bsdf::Diffuse(_) => None,
+        Bsdf::Phong(phong) => Some(f64::from(phong.exponent)),
     }
 }
 
 /// `(kd, ks)` of a model (`ks = 0` for diffuse).
-fn lobes(model: MaterialModel) -> (Rgb, Rgb) {
+fn lobes(model: Bsdf) -> (Rgb, Rgb) {
+    let constant = |t: Texture<Rgb>| t.constant().expect("constant textures");
     match model {
-        MaterialModel::Diffuse { reflectance } => (reflectance, Vec3::ZERO),
-        MaterialModel::Phong {
-            diffuse, specular, ..
-        } => (diffuse, specular),
+        Bsdf::Diffuse(diffuse) => (constant(diffuse.reflectance), Vec3::ZERO),
+        Bsdf::Phong(phong) => (constant(phong.diffuse), constant(phong.specular)),
     }
 }
 
@@ -245,7 +249,7 @@ fn hemisphere_integral<const K: usize>(side: f32, g: impl Fn(Vec3) -> [f64; K]) 
 /// One material seen from one outgoing direction, with its quadratures.
 struct Case {
     label: String,
-    model: MaterialModel,
+    model: Bsdf,
     material: Material,
     wo: Vec3,
     /// `∫ pdf(wo, ·) dω` over the side of `wo` (`P(success)` of `sample`).
@@ -302,21 +306,21 @@ fn cases() -> &'static [Case] {
     })
 }
 
-fn quadrature((label, model, material, wo): &(String, MaterialModel, Material, Vec3)) -> Case {
+fn quadrature((label, model, material, wo): &(String, Bsdf, Material, Vec3)) -> Case {
     let (material, wo) = (*material, *wo);
     let side = wo.z.signum();
     let [pdf_integral, r, g, b] = hemisphere_integral(side, |wi| {
-        let f = rgb64(material.eval(wo, wi));
+        let f = rgb64(material.eval(wo, wi, UV));
         let cos = f64::from(wi.z.abs());
         [
-            f64::from(material.pdf(wo, wi).value()),
+            f64::from(material.pdf(wo, wi, UV).value()),
             f[0] * cos,
             f[1] * cos,
             f[2] * cos,
         ]
     });
     let [pdf_integral_other_side] =
-        hemisphere_integral(-side, |wi| [f64::from(material.pdf(wo, wi).value())]);
+        hemisphere_integral(-side, |wi| [f64::from(material.pdf(wo, wi, UV).value())]);
     Case {
         label: label.clone(),
         model: *model,
@@ -358,12 +362,13 @@ impl Tally {
         if (s.wi.length() - 1.0).abs() > 1e-5 || s.wi.z * wo.z <= 0.0 {
             self.bad_directions += 1;
         }
-        let pdf = f64::from(material.pdf(wo, s.wi).value());
+        let pdf = f64::from(material.pdf(wo, s.wi, UV).value());
         let claimed_pdf = f64::from(s.pdf.value());
         self.pdf_error = self
             .pdf_error
             .max((claimed_pdf - pdf).abs() / pdf.max(f64::MIN_POSITIVE));
-        let expected = rgb64(material.eval(wo, s.wi)).map(|f| f * f64::from(s.wi.z.abs()) / pdf);
+        let expected =
+            rgb64(material.eval(wo, s.wi, UV)).map(|f| f * f64::from(s.wi.z.abs()) / pdf);
         let weight = rgb64(s.weight);
         for c in 0..3 {
             let error = (weight[c] - expected[c]).abs() / expected[c].abs().max(1e-30);
@@ -413,7 +418,7 @@ fn chi_square_case(k: usize, case: &Case) -> (ChiSquareOutcome, Tally, SphereGri
     let sample = |u: Vec2| {
         let mut extra = SampleStream::new(seed(k) + 1000, 0, index);
         index += 1;
-        let drawn = case.material.sample(case.wo, extra.next_f32(), u);
+        let drawn = case.material.sample(case.wo, extra.next_f32(), u, UV);
         tally.record(case, drawn);
         match drawn {
             Some(s) => s.wi,
@@ -429,7 +434,7 @@ fn chi_square_case(k: usize, case: &Case) -> (ChiSquareOutcome, Tally, SphereGri
     };
     let completed = |w: Vec3| {
         if w.z * side > 0.0 {
-            f64::from(case.material.pdf(case.wo, w).value())
+            f64::from(case.material.pdf(case.wo, w, UV).value())
         } else if w.z * side < 0.0 {
             failure_probability / TAU
         } else {
@@ -512,7 +517,7 @@ fn sample_weights_are_exact_and_estimate_the_albedo() {
         for i in 0..SAMPLES {
             let mut stream = SampleStream::new(seed(k) + 2000, 0, i);
             let u_lobe = stream.next_f32();
-            let drawn = case.material.sample(case.wo, u_lobe, stream.next_2d());
+            let drawn = case.material.sample(case.wo, u_lobe, stream.next_2d(), UV);
             tally.record(case, drawn);
         }
         if tally.weight_error > 1e-6 || tally.pdf_error > 1e-6 || tally.bad_directions > 0 {
@@ -647,7 +652,7 @@ fn eval_is_reciprocal() {
             let m = material(model, two_sided);
             for _ in 0..PAIRS {
                 let (wo, wi) = (rng.hemisphere(side), rng.hemisphere(side));
-                let (a, b) = (m.eval(wo, wi), m.eval(wi, wo));
+                let (a, b) = (m.eval(wo, wi, UV), m.eval(wi, wo, UV));
                 assert!(
                     (a - b).abs().max_element() <= 1e-6 * a.abs().max_element(),
                     "{name}, two-sided {two_sided}: f({wo}, {wi}) = {a}, f({wi}, {wo}) = {b}"
@@ -674,28 +679,35 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
             let (back_o, back_i) = (flip(front_o), flip(front_i));
             let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
             // The back of a one-sided material.
-            assert_eq!(one.eval(back_o, back_i), Vec3::ZERO, "{name}");
-            assert_eq!(one.pdf(back_o, back_i).value(), 0.0, "{name}");
-            assert_eq!(one.sample(back_o, u_lobe, u), None, "{name}");
+            assert_eq!(one.eval(back_o, back_i, UV), Vec3::ZERO, "{name}");
+            assert_eq!(one.pdf(back_o, back_i, UV).value(), 0.0, "{name}");
+            assert_eq!(one.sample(back_o, u_lobe, u, UV), None, "{name}");
             // Opposite sides, either way round, either kind.
             for m in [one, two] {
                 for (wo, wi) in [(front_o, back_i), (back_o, front_i)] {
-                    assert_eq!(m.eval(wo, wi), Vec3::ZERO, "{name}: {wo} → {wi}");
-                    assert_eq!(m.pdf(wo, wi).value(), 0.0, "{name}: {wo} → {wi}");
+                    assert_eq!(m.eval(wo, wi, UV), Vec3::ZERO, "{name}: {wo} → {wi}");
+                    assert_eq!(m.pdf(wo, wi, UV).value(), 0.0, "{name}: {wo} → {wi}");
                 }
             }
             // The front of both kinds agree; the back of a two-sided one mirrors it.
-            assert_eq!(one.eval(front_o, front_i), two.eval(front_o, front_i));
-            assert_eq!(one.pdf(front_o, front_i), two.pdf(front_o, front_i));
             assert_eq!(
-                two.eval(back_o, back_i),
-                two.eval(front_o, front_i),
+                one.eval(front_o, front_i, UV),
+                two.eval(front_o, front_i, UV)
+            );
+            assert_eq!(one.pdf(front_o, front_i, UV), two.pdf(front_o, front_i, UV));
+            assert_eq!(
+                two.eval(back_o, back_i, UV),
+                two.eval(front_o, front_i, UV),
                 "{name}"
             );
-            assert_eq!(two.pdf(back_o, back_i), two.pdf(front_o, front_i), "{name}");
-            let front = two.sample(front_o, u_lobe, u);
-            assert_eq!(front, one.sample(front_o, u_lobe, u), "{name}");
-            let back = two.sample(back_o, u_lobe, u);
+            assert_eq!(
+                two.pdf(back_o, back_i, UV),
+                two.pdf(front_o, front_i, UV),
+                "{name}"
+            );
+            let front = two.sample(front_o, u_lobe, u, UV);
+            assert_eq!(front, one.sample(front_o, u_lobe, u, UV), "{name}");
+            let back = two.sample(back_o, u_lobe, u, UV);
             assert_eq!(
                 back.map(|s| (flip(s.wi), s.pdf, s.weight)),
                 front.map(|s| (s.wi, s.pdf, s.weight)),
@@ -704,8 +716,12 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
         }
         // Grazing wo exactly on the horizon scatters nothing.
         let horizon = Vec3::new(1.0, 0.0, 0.0);
-        assert_eq!(two.sample(horizon, 0.3, Vec2::splat(0.4)), None, "{name}");
-        assert_eq!(two.eval(horizon, Vec3::Z), Vec3::ZERO, "{name}");
+        assert_eq!(
+            two.sample(horizon, 0.3, Vec2::splat(0.4), UV),
+            None,
+            "{name}"
+        );
+        assert_eq!(two.eval(horizon, Vec3::Z, UV), Vec3::ZERO, "{name}");
     }
 }
 
@@ -725,20 +741,23 @@ fn fused_calls_equal_the_separate_ones_bit_for_bit() {
                 let wo = rng.hemisphere(if side_o { 1.0 } else { -1.0 });
                 let wi = rng.hemisphere(if side_o == side_i { -1.0 } else { 1.0 });
                 let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
-                let fused = m.sample_eval(wo, || u_lobe, u);
+                let fused = m.sample_eval(wo, || u_lobe, u, UV);
                 let separate = m
-                    .sample_direction(wo, || u_lobe, u)
-                    .map(|(wi, pdf)| (wi, pdf, m.eval(wo, wi)));
+                    .sample_direction(wo, || u_lobe, u, UV)
+                    .map(|(wi, pdf)| (wi, pdf, m.eval(wo, wi, UV)));
                 assert_eq!(
                     fused.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
                     separate.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
                     "{name}, two-sided {}: wo {wo}",
                     m.is_two_sided()
                 );
-                let (f, pdf) = m.eval_pdf(wo, wi);
+                let (f, pdf) = m.eval_pdf(wo, wi, UV);
                 assert_eq!(
                     (bits(f), pdf.value().to_bits()),
-                    (bits(m.eval(wo, wi)), m.pdf(wo, wi).value().to_bits()),
+                    (
+                        bits(m.eval(wo, wi, UV)),
+                        m.pdf(wo, wi, UV).value().to_bits()
+                    ),
                     "{name}, two-sided {}: {wo} → {wi}",
                     m.is_two_sided()
                 );
@@ -753,6 +772,6 @@ fn fused_calls_equal_the_separate_ones_bit_for_bit() {
 fn albedo_is_the_sum_of_the_reflectances() {
     for &(name, model) in &MATERIALS {
         let (kd, ks) = lobes(model);
-        assert_eq!(material(model, false).albedo(), kd + ks, "{name}");
+        assert_eq!(material(model, false).albedo(UV), kd + ks, "{name}");
     }
 }

@@ -74,15 +74,17 @@ use std::sync::OnceLock;
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
+use render::bsdf::{Bsdf, Diffuse, Material, Sides};
 use render::film::Film;
 use render::image_io::Image;
 use render::integrator::{DirectSettings, DirectionSampler, Integrator, PathSettings};
 use render::light::LightSampling;
+use render::light::{ConstantLight, Light};
 use render::scene::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, Geometry,
-    IntegratorDescription, MaterialDescription, MaterialModel, Rgb, SceneDescription,
-    ShapeDescription,
+    CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
+    MaterialDescription, Rgb, SceneDescription, ShapeDescription,
 };
+use render::shape::{Parallelogram, Shape, Sphere};
 use render::world::{LightPick, World};
 use sampling::{Sampler, SamplerKind};
 
@@ -112,8 +114,7 @@ const CONVEX_ENVIRONMENT: [f32; 3] = [0.5, 1.0, 2.0];
 fn diffuse(name: &str, reflectance: Rgb) -> MaterialDescription {
     MaterialDescription {
         name: name.into(),
-        model: MaterialModel::Diffuse { reflectance },
-        two_sided: false,
+        material: Material::new(Bsdf::Diffuse(Diffuse::new(reflectance)), Sides::FrontOnly),
     }
 }
 
@@ -121,7 +122,7 @@ fn scene(
     camera: CameraDescription,
     material: MaterialDescription,
     sphere: ShapeDescription,
-    emitters: Vec<EmitterDescription>,
+    emitters: Vec<Light>,
 ) -> SceneDescription {
     SceneDescription {
         source: "path_tracer furnace".into(),
@@ -145,10 +146,10 @@ fn scene(
 fn closed_furnace() -> SceneDescription {
     let sphere = ShapeDescription {
         name: "inward sphere".into(),
-        geometry: Geometry::Sphere {
+        geometry: Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
-        },
+        })),
         material: 0,
         emission: Some(Rgb::splat(CLOSED_EMISSION)),
         flip_normals: true,
@@ -159,9 +160,9 @@ fn closed_furnace() -> SceneDescription {
         common::camera(eye, Vec3::new(-0.4, 0.5, 1.0), Vec3::Y, 70.0),
         diffuse("grey", Rgb::splat(CLOSED_ALBEDO)),
         sphere,
-        vec![EmitterDescription::Constant {
+        vec![Light::Constant(ConstantLight {
             radiance: Rgb::new(3.0, 2.0, 1.0),
-        }],
+        })],
     )
 }
 
@@ -170,10 +171,10 @@ fn closed_furnace() -> SceneDescription {
 fn convex_furnace() -> SceneDescription {
     let sphere = ShapeDescription {
         name: "ball".into(),
-        geometry: Geometry::Sphere {
+        geometry: Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
-        },
+        })),
         material: 0,
         emission: None,
         flip_normals: false,
@@ -187,9 +188,9 @@ fn convex_furnace() -> SceneDescription {
         ),
         diffuse("ball", Vec3::from_array(CONVEX_ALBEDO)),
         sphere,
-        vec![EmitterDescription::Constant {
+        vec![Light::Constant(ConstantLight {
             radiance: Vec3::from_array(CONVEX_ENVIRONMENT),
-        }],
+        })],
     )
 }
 
@@ -657,11 +658,11 @@ fn two_light_cornell(size: u32) -> (SceneDescription, World) {
         scene.shapes.push(ShapeDescription {
             name: name.into(),
             // Front face edge_u × edge_v = −y: facing down, as the original.
-            geometry: Geometry::Rectangle {
+            geometry: Geometry::Shape(Shape::Parallelogram(Parallelogram {
                 corner: Vec3::new(x0, 0.99, -0.6),
                 edge_u: Vec3::new(0.8, 0.0, 0.0),
                 edge_v: Vec3::new(0.0, 0.0, 1.2),
-            },
+            })),
             emission: Some(base * scale),
             ..template.clone()
         });

@@ -28,6 +28,6 @@ pub mod warp;
 
 pub use frame::Frame;
 pub use glam::{Vec2, Vec3};
-pub use pdf::{Area, Discrete, Pdf, SolidAngle};
+pub use pdf::{Area, Density, Discrete, Pdf, SolidAngle};
 pub use rng::SampleStream;
 pub use sampler::{PixelSample, Sampler, SamplerKind};

@@ -121,6 +121,47 @@ impl<M> Mul<Pdf<M>> for Pdf<Discrete> {
     }
 }
 
+/// How likely a sample was: a density in measure `M`, or the marker of a
+/// delta distribution (a point light, a mirror) whose one outcome has
+/// probability 1 and no density. An estimator divides by a density; a delta
+/// sample's value already is the integral over its one outcome, so it
+/// divides by nothing (or by the discrete probability of choosing it), and
+/// in multiple importance sampling it has weight 1, since no other technique
+/// can produce it.
+#[derive(Clone, Copy, PartialEq)]
+pub enum Density<M> {
+    /// A density with respect to `M`.
+    Continuous(Pdf<M>),
+    /// A delta distribution.
+    Delta,
+}
+
+impl<M: Default + fmt::Debug> fmt::Debug for Density<M> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Continuous(pdf) => pdf.fmt(f),
+            Self::Delta => f.write_str("Delta"),
+        }
+    }
+}
+
+impl<M> Density<M> {
+    /// The density; `None` for a delta.
+    #[inline]
+    pub fn continuous(self) -> Option<Pdf<M>> {
+        match self {
+            Self::Continuous(pdf) => Some(pdf),
+            Self::Delta => None,
+        }
+    }
+
+    /// Whether the sample came from a delta distribution.
+    #[inline]
+    pub fn is_delta(self) -> bool {
+        matches!(self, Self::Delta)
+    }
+}
+
 /// Area density at a light point `q` → solid-angle density seen from `p`:
 /// `pdf_ω = pdf_A ‖p − q‖² / |cos θq|`, from `dω = |cos θq| / ‖p − q‖² dq`.
 /// `cos_theta_q` is the cosine between the light's normal at `q` and the

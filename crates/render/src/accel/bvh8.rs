@@ -54,10 +54,8 @@ use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use rayon::prelude::*;
 
 use super::Coherence;
-use crate::geometry::{
-    Hit, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, Triangles4,
-    intersect_triangle_lanes,
-};
+use crate::geometry::{Hit, PreparedRay, PreparedRays4, PrimitiveHit, Ray};
+use crate::shape::{Shape, Triangles4, intersect_triangle_lanes};
 
 /// Primitives of a leaf: the SIMD width.
 const WIDTH: usize = 4;
@@ -350,7 +348,7 @@ impl Bvh8 {
     /// boxes in parallel, a binary BVH by PLOC with reinsertion (obvhs's
     /// medium-quality settings), collapsed to eight wide. Hits name
     /// primitives by their index in `primitives`.
-    pub(super) fn build(primitives: &[Primitive], subset: &[u32]) -> Self {
+    pub(super) fn build(primitives: &[Shape], subset: &[u32]) -> Self {
         let boxes: Vec<Aabb> = subset
             .par_iter()
             .map(|&i| {
@@ -386,7 +384,7 @@ impl Bvh8 {
     /// surface area heuristic over all such choices (dynamic programming, as
     /// in Ylitie et al. 2017, §4, for 8-wide trees).
     /// `boxes` and the binary BVH's primitive indices are those of `subset`.
-    fn collapse(&mut self, bvh2: &Bvh2, boxes: &[Aabb], primitives: &[Primitive], subset: &[u32]) {
+    fn collapse(&mut self, bvh2: &Bvh2, boxes: &[Aabb], primitives: &[Shape], subset: &[u32]) {
         let plan = CollapsePlan::new(bvh2);
         // Work: a binary node (or, for oversized binary leaves, a run of
         // primitives) to turn into child `slot` of node `parent` (or the root).
@@ -460,7 +458,7 @@ impl Bvh8 {
     fn leaf(
         &mut self,
         leaf: &[u32],
-        primitives: &[Primitive],
+        primitives: &[Shape],
         subset: &[u32],
         parent: Option<(usize, usize)>,
         deepest: &mut usize,
@@ -475,8 +473,8 @@ impl Bvh8 {
             let index = subset[local as usize];
             slots[lane] = index;
             match primitives[index as usize] {
-                Primitive::Triangle { p0, p1, p2 } => {
-                    for (vertex, p) in [p0, p1, p2].into_iter().enumerate() {
+                Shape::Triangle(triangle) => {
+                    for (vertex, p) in triangle.vertices.into_iter().enumerate() {
                         for axis in 0..3 {
                             rows[3 * vertex + axis][lane] = p[axis];
                         }
@@ -530,7 +528,7 @@ impl Bvh8 {
     #[inline(always)]
     pub(super) fn intersect_leaf(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         block: usize,
         ray: &Ray,
         leaf_ray: &LeafRay,
@@ -570,7 +568,7 @@ impl Bvh8 {
     /// rays' [`crate::world::World::emission_along`], as a profile-guided
     /// build does: 15 instructions per MIS sample less than the call).
     #[inline(always)]
-    pub(super) fn closest_hit(&self, primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
+    pub(super) fn closest_hit(&self, primitives: &[Shape], ray: &Ray) -> Option<Hit> {
         // A stack that holds what the tree can need in small trees, and spills
         // to the heap only in the rare deep traversals of large ones.
         if self.stack_size <= 16 {
@@ -586,7 +584,7 @@ impl Bvh8 {
     /// entry into the traversal code for the batch.
     pub(super) fn closest_hits(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
         coherence: Coherence,
@@ -609,7 +607,7 @@ impl Bvh8 {
     #[inline(never)]
     fn closest_hits_with<const N: usize>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
     ) {
@@ -626,7 +624,7 @@ impl Bvh8 {
     /// a batch's rays nearly all reach leaves, and the check cost them.
     fn closest_hit_with<const N: usize, const LAZY: bool>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         ray: &Ray,
         stack: &mut Stack<(u32, f32), N>,
     ) -> Option<Hit> {
@@ -706,7 +704,7 @@ impl Bvh8 {
     /// Whether `ray` hits anything in `0 < t < ray.t_max`; `primitives` is
     /// the list the tree was built from.
     #[inline]
-    pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
+    pub(super) fn occluded(&self, primitives: &[Shape], ray: &Ray) -> bool {
         if self.stack_size <= 16 {
             self.occluded_with(primitives, ray, &mut Stack::<_, 16>::new())
         } else {
@@ -717,12 +715,7 @@ impl Bvh8 {
     /// [`Bvh8::occluded`] of each ray of `rays` into the same place of
     /// `occluded` (as long), ray by ray with one stack, coherent or not
     /// (packets of shadow rays measured slower: `packet.rs`).
-    pub(super) fn occluded_batch(
-        &self,
-        primitives: &[Primitive],
-        rays: &[Ray],
-        occluded: &mut [bool],
-    ) {
+    pub(super) fn occluded_batch(&self, primitives: &[Shape], rays: &[Ray], occluded: &mut [bool]) {
         if self.stack_size <= 16 {
             self.occluded_batch_with::<16>(primitives, rays, occluded);
         } else {
@@ -734,7 +727,7 @@ impl Bvh8 {
     #[inline(never)]
     fn occluded_batch_with<const N: usize>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         occluded: &mut [bool],
     ) {
@@ -747,7 +740,7 @@ impl Bvh8 {
     #[inline(always)]
     fn occluded_with<const N: usize>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         ray: &Ray,
         stack: &mut Stack<(u32, f32), N>,
     ) -> bool {

@@ -47,7 +47,8 @@ use glam::Vec3;
 
 use super::AccelError;
 use super::bvh8::{Bvh8, LeafRay};
-use crate::geometry::{Bounds3, Hit, Primitive, PrimitiveHit, Ray};
+use crate::geometry::{Bounds3, Hit, PrimitiveHit, Ray};
+use crate::shape::Shape;
 
 /// Relative widening of the primitives' boxes (see `bounds`).
 const BOX_PAD: f32 = 1.0 / 1_048_576.0;
@@ -102,7 +103,7 @@ impl Drop for EmbreeScene {
 #[repr(C)]
 struct Context<'a> {
     rtc: RTCIntersectContext,
-    primitives: &'a [Primitive],
+    primitives: &'a [Shape],
     leaves: &'a Bvh8,
     rays: &'a [Ray],
     prepared: &'a [LeafRay],
@@ -113,7 +114,7 @@ impl<'a> Context<'a> {
     /// lane by lane.
     fn new(
         flags: RTCIntersectContextFlags,
-        primitives: &'a [Primitive],
+        primitives: &'a [Shape],
         leaves: &'a Bvh8,
         rays: &'a [Ray],
         prepared: &'a [LeafRay],
@@ -175,7 +176,7 @@ impl<'a> Context<'a> {
 /// What the bounds callback reads during `build`'s commit (the geometry's
 /// user data).
 struct BuildData<'a> {
-    primitives: &'a [Primitive],
+    primitives: &'a [Shape],
     leaves: &'a Bvh8,
 }
 
@@ -183,7 +184,7 @@ impl EmbreeScene {
     /// Build over `primitives`: a [`Bvh8`] for its leaves, then one user
     /// geometry of as many primitives (the leaves), high build quality,
     /// robust traversal.
-    pub(super) fn build(primitives: &[Primitive]) -> Result<Self, AccelError> {
+    pub(super) fn build(primitives: &[Shape]) -> Result<Self, AccelError> {
         let all: Vec<u32> = (0..primitives.len() as u32).collect();
         let leaves = Bvh8::build(primitives, &all);
         // SAFETY: plain Embree API use: every handle is checked before use;
@@ -238,7 +239,7 @@ impl EmbreeScene {
     #[inline(always)]
     fn with_single_ray(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         ray: &Ray,
         query: impl FnOnce(*mut RTCIntersectContext),
     ) {
@@ -258,7 +259,7 @@ impl EmbreeScene {
     #[inline(always)]
     fn with_packet(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         query: impl FnOnce(*mut RTCIntersectContext),
     ) {
@@ -275,7 +276,7 @@ impl EmbreeScene {
 
     /// The nearest hit of `ray` among `primitives` (the list of `build`).
     #[inline]
-    pub(super) fn closest_hit(&self, primitives: &[Primitive], ray: &Ray) -> Option<Hit> {
+    pub(super) fn closest_hit(&self, primitives: &[Shape], ray: &Ray) -> Option<Hit> {
         let mut ray_hit = RTCRayHit {
             ray: rtc_ray(ray),
             hit: RTCHit {
@@ -303,7 +304,7 @@ impl EmbreeScene {
 
     /// Whether `ray` is blocked.
     #[inline]
-    pub(super) fn occluded(&self, primitives: &[Primitive], ray: &Ray) -> bool {
+    pub(super) fn occluded(&self, primitives: &[Shape], ray: &Ray) -> bool {
         let mut rtc = rtc_ray(ray);
         self.with_single_ray(primitives, ray, |context| {
             // SAFETY: a committed scene, our context, a valid ray.
@@ -316,7 +317,7 @@ impl EmbreeScene {
     /// Closest hits of a coherent batch, 16 rays per packet.
     pub(super) fn closest_hits(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
     ) {
@@ -354,12 +355,7 @@ impl EmbreeScene {
     }
 
     /// Occlusion of a coherent batch, 16 rays per packet.
-    pub(super) fn occluded_batch(
-        &self,
-        primitives: &[Primitive],
-        rays: &[Ray],
-        occluded: &mut [bool],
-    ) {
+    pub(super) fn occluded_batch(&self, primitives: &[Shape], rays: &[Ray], occluded: &mut [bool]) {
         for (rays, flags) in rays.chunks(PACKET).zip(occluded.chunks_mut(PACKET)) {
             let mut packet = EMPTY_PACKET;
             let valid = fill16(&mut packet, rays);

@@ -1,5 +1,5 @@
 //! The acceleration structure: the one module the renderer traces rays
-//! through. Built once over a list of [`Primitive`]s, it answers closest-hit
+//! through. Built once over a list of [`Shape`]s, it answers closest-hit
 //! and occlusion queries, one ray at a time or over batches of rays (the
 //! interface is batch-first, DESIGN §3.1, so that packet backends slot in
 //! behind it). It owns the primitives and what hits need of them (triangle
@@ -26,9 +26,8 @@ use std::fmt;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::geometry::{
-    self, Bounds3, Hit, Primitive, Ray, SurfacePoint, triangle_normal, triangle_surface_point,
-};
+use crate::geometry::{Bounds3, Hit, Ray};
+use crate::shape::{Shape, SurfacePoint};
 
 /// How alike the rays of a batch are, which decides how a packet backend
 /// traces it: packets pay for coherent rays (a tile's camera rays, their
@@ -118,7 +117,7 @@ enum Backend {
 pub struct Accel {
     backend: Backend,
     /// The primitives, in input order.
-    primitives: Vec<Primitive>,
+    primitives: Vec<Shape>,
     /// The unit normal of each triangle (zero for other primitives), in input
     /// order: computed once rather than at every hit.
     normals: Vec<Vec3>,
@@ -129,7 +128,7 @@ impl Accel {
     /// Build the `kind` backend over `primitives` (in parallel). Hits name
     /// primitives by their index in this list. An empty list gives a
     /// structure every ray misses.
-    pub fn build(primitives: Vec<Primitive>, kind: AccelKind) -> Result<Self, AccelError> {
+    pub fn build(primitives: Vec<Shape>, kind: AccelKind) -> Result<Self, AccelError> {
         let backend = match kind {
             AccelKind::Bvh8 => {
                 let all: Vec<u32> = (0..primitives.len() as u32).collect();
@@ -145,8 +144,8 @@ impl Accel {
             .fold(Bounds3::EMPTY, |b, p| b.union(p.bounds()));
         let normals = primitives
             .par_iter()
-            .map(|p| match *p {
-                Primitive::Triangle { p0, p1, p2 } => triangle_normal([p0, p1, p2]),
+            .map(|p| match p {
+                Shape::Triangle(triangle) => triangle.normal(),
                 _ => Vec3::ZERO,
             })
             .collect();
@@ -240,9 +239,9 @@ impl Accel {
         }
     }
 
-    /// The surface point of `hit`, a hit of `ray` found by this structure:
-    /// the same as [`crate::geometry::surface_point`] of its primitive, with
-    /// what can be precomputed (triangle normals) precomputed.
+    /// The surface point of `hit`, a hit found by this structure: the same
+    /// as [`Shape::surface_point`] of its primitive, with what can be
+    /// precomputed (triangle normals) precomputed.
     ///
     /// # Panics
     /// If `hit.primitive ≥ len()`.
@@ -250,13 +249,11 @@ impl Accel {
     /// Always inlined (into [`crate::world::World`]'s surface hits, which
     /// are inlined into their batch loop; left to the compiler it stays a call).
     #[inline(always)]
-    pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+    pub fn surface_point(&self, hit: &Hit) -> SurfacePoint {
         let i = hit.primitive as usize;
-        match self.primitives[i] {
-            Primitive::Triangle { p0, p1, p2 } => {
-                triangle_surface_point([p0, p1, p2], self.normals[i], ray, hit)
-            }
-            ref primitive => geometry::surface_point(primitive, ray, hit),
+        match &self.primitives[i] {
+            Shape::Triangle(triangle) => triangle.surface_point(hit.b1, hit.b2, self.normals[i]),
+            shape => shape.surface_point(hit.b1, hit.b2),
         }
     }
 
@@ -265,7 +262,7 @@ impl Accel {
     /// # Panics
     /// If `index ≥ len()`.
     #[inline]
-    pub fn primitive(&self, index: u32) -> &Primitive {
+    pub fn primitive(&self, index: u32) -> &Shape {
         &self.primitives[index as usize]
     }
 

@@ -4,7 +4,7 @@ use glam::Vec3;
 
 /// Relative widening, 2⁻²⁰ (16 ulps), of the computed boxes of analytic
 /// shapes, for the rounding of `center ± extent`.
-pub(super) const BOUNDS_ROUNDING: f32 = 1.0 / 1_048_576.0;
+pub(crate) const BOUNDS_ROUNDING: f32 = 1.0 / 1_048_576.0;
 
 /// An axis-aligned box `[min, max]`; empty when some `min > max`.
 #[derive(Clone, Copy, Debug, PartialEq)]

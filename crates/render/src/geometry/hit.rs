@@ -4,7 +4,7 @@
 /// A ray's hit on one primitive.
 ///
 /// The surface parameters `(b1, b2)` depend on the primitive (see
-/// [`crate::geometry::Primitive`]): the barycentric weights of `p1` and `p2`
+/// [`crate::shape::Shape`]): the barycentric weights of `p1` and `p2`
 /// for a triangle, `(φ/2π, θ/π)` for a sphere, the ellipse coordinates
 /// `(x, y)` for a disk.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,7 +7,7 @@ use crate::world::{SurfaceHit, World};
 
 /// The material albedo at each first hit (black on a miss).
 pub fn albedo(world: &World, batch: &mut Batch) {
-    at_first_hits(batch, |hit| world.material(hit).albedo());
+    at_first_hits(batch, |hit| world.material(hit).albedo(hit.uv));
 }
 
 /// The shading normal at each first hit as `n · 0.5 + 0.5` (black on a miss).

@@ -24,13 +24,14 @@
 use glam::Vec3;
 use sampling::PixelSample;
 use sampling::mis::{Heuristic, Technique};
-use sampling::pdf::{Pdf, SolidAngle};
+use sampling::pdf::{Density, Pdf, SolidAngle};
 
-use super::batch::{Batch, ShadowQueue};
+use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
+use super::queues::VisibilityQueue;
 use crate::geometry::Ray;
-use crate::light::LightSampling;
+use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
 use crate::world::{Coherence, LightPick, SurfaceHit, World};
 
@@ -144,12 +145,30 @@ impl Default for DirectSettings {
     }
 }
 
+/// The direct integrator's queues, kept across passes.
+#[derive(Default)]
+pub struct Queues {
+    /// The light samples' shadow rays.
+    shadows: VisibilityQueue,
+    /// The direction samples that met an emitter (or nothing, under an
+    /// environment), waiting for their visibility up to it.
+    emitter_rays: VisibilityQueue,
+    /// Per pixel, the sums of its light and of its direction samples.
+    light_sums: Vec<Rgb>,
+    direction_sums: Vec<Rgb>,
+}
+
 /// The direct-lighting estimates of a batch of camera rays (traced by the
 /// caller): every pixel's light samples queue their shadow rays, and its
 /// direction samples the visibility rays to the emitters they meet; each queue
 /// is traced as one batch, then the unblocked contributions complete the
 /// estimates — the same sums in the same order as one pixel at a time.
-pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batch) {
+pub fn estimate_batch(
+    settings: &DirectSettings,
+    world: &World,
+    batch: &mut Batch,
+    queues: &mut Queues,
+) {
     // Each estimate counts its camera ray.
     batch.reset_estimates(1);
     let Batch {
@@ -157,14 +176,15 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
         camera_rays,
         first_hits,
         estimates,
+    } = batch;
+    let Queues {
         shadows,
-        emissions,
+        emitter_rays,
         light_sums,
         direction_sums,
-        ..
-    } = batch;
+    } = queues;
     shadows.clear();
-    emissions.clear();
+    emitter_rays.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
         Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
@@ -205,7 +225,7 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
         }
         if let Some(sampler) = direction_sampler {
-            vertex.queue_direction_samples(sampler, sample, emissions, &mut estimate.rays);
+            vertex.queue_direction_samples(sampler, sample, emitter_rays, &mut estimate.rays);
         }
     }
 
@@ -225,10 +245,10 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             light_sums,
         );
     }
-    emissions.trace(world, Coherence::Incoherent);
+    emitter_rays.trace(world, Coherence::Incoherent);
     if direction_sampler.is_some() && settings.bsdf_samples > 0 {
         let n = settings.bsdf_samples;
-        add_means(emissions, n, n, estimates, direction_sums);
+        add_means(emitter_rays, n, n, estimates, direction_sums);
     }
 }
 
@@ -237,7 +257,7 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
 /// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
 /// and `count` is 1), added without a buffer of sums.
 fn add_means(
-    queue: &ShadowQueue,
+    queue: &VisibilityQueue,
     per_pixel: u32,
     count: u32,
     estimates: &mut [super::Estimate],
@@ -276,7 +296,7 @@ impl Vertex<'_> {
         &self,
         sampling: LightSampling,
         sample: &mut PixelSample,
-        shadows: &mut ShadowQueue,
+        shadows: &mut VisibilityQueue,
         rays: &mut u32,
     ) {
         let &Self {
@@ -292,6 +312,9 @@ impl Vertex<'_> {
             return;
         }
         let lights = world.lights().len();
+        let ctx = LightContext {
+            position: hit.position,
+        };
         let rounds = match settings.allocation {
             LightAllocation::PerLight => lights as u32 * n,
             LightAllocation::Total => n,
@@ -307,7 +330,7 @@ impl Vertex<'_> {
                 }
             };
             let u = dimensions::light_point(sample, k);
-            let Some(sample) = world.lights()[light].sample(hit.position, u, sampling) else {
+            let Some(sample) = world.lights()[light].sample(&ctx, u, sampling) else {
                 continue;
             };
             if sample.radiance == Rgb::ZERO {
@@ -318,21 +341,23 @@ impl Vertex<'_> {
                 continue;
             }
             *rays += 1;
-            let light_pdf = Pdf::<SolidAngle>::new(sample.pdf.value() * pick);
-            let weight = if mis && !sample.is_delta {
-                let bsdf_pdf = shading.material.pdf(shading.wo, wi_local);
-                settings.heuristic.weight(
-                    Technique::new(n as f32, light_pdf),
-                    &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
-                )
-            } else {
-                1.0
-            };
-            // A delta light's "pdf" is infinite by convention; its probability is 1.
-            let divisor = if sample.is_delta {
-                pick
-            } else {
-                light_pdf.value()
+            // A delta light's sample has probability 1 (times its pick's) and
+            // weight 1: no direction sample can find it.
+            let (weight, divisor) = match sample.pdf {
+                Density::Delta => (1.0, pick),
+                Density::Continuous(pdf) => {
+                    let light_pdf = Pdf::<SolidAngle>::new(pdf.value() * pick);
+                    let weight = if mis {
+                        let bsdf_pdf = shading.material.pdf(shading.wo, wi_local, shading.uv);
+                        settings.heuristic.weight(
+                            Technique::new(n as f32, light_pdf),
+                            &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
+                        )
+                    } else {
+                        1.0
+                    };
+                    (weight, light_pdf.value())
+                }
             };
             // Offset afresh: one `SpawnOrigins` carried through the loops of
             // both halves cost more than it saved (docs/performance.md).
@@ -353,7 +378,7 @@ impl Vertex<'_> {
         &self,
         sampler: DirectionSampler,
         sample: &mut PixelSample,
-        emissions: &mut ShadowQueue,
+        emitter_rays: &mut VisibilityQueue,
         rays: &mut u32,
     ) {
         let &Self {
@@ -370,7 +395,7 @@ impl Vertex<'_> {
             let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
                 continue;
             };
-            let f_cos = shading.material.eval(shading.wo, wi_local) * wi_local.z.abs();
+            let f_cos = shading.material.eval(shading.wo, wi_local, shading.uv) * wi_local.z.abs();
             if f_cos == Rgb::ZERO {
                 continue;
             }
@@ -388,9 +413,14 @@ impl Vertex<'_> {
                 continue;
             }
             let weight = if self.mis {
-                let (point, normal) = seen.surface.unwrap_or((Vec3::ZERO, Vec3::ZERO));
-                let light_pdf =
-                    light_technique_pdf(settings, world, seen.light, hit.position, point, normal);
+                let light_pdf = light_technique_pdf(
+                    settings,
+                    world,
+                    seen.light,
+                    hit.position,
+                    wi,
+                    seen.point.as_ref(),
+                );
                 settings.heuristic.weight(
                     Technique::new(settings.bsdf_samples as f32, pdf),
                     &[Technique::new(settings.light_samples as f32, light_pdf)],
@@ -403,22 +433,24 @@ impl Vertex<'_> {
                 ..ray
             };
             let contribution = f_cos * seen.radiance * (weight / pdf.value());
-            emissions.push(visibility, pixel, contribution);
+            emitter_rays.push(visibility, pixel, contribution);
         }
     }
 }
 
-/// The density of the light technique for the direction to `point` on `light`:
-/// the light's own solid-angle density, times its pick probability with `Total`.
+/// The density of the light technique for the direction `wi` from `p`, which
+/// meets `light` at `point`: the light's own solid-angle density, times its
+/// pick probability with `Total`.
 fn light_technique_pdf(
     settings: &DirectSettings,
     world: &World,
     light: usize,
     p: Vec3,
-    point: Vec3,
-    normal: Vec3,
+    wi: Vec3,
+    point: Option<&LightPoint>,
 ) -> Pdf<SolidAngle> {
-    let pdf = world.lights()[light].pdf(p, point, normal, LightSampling::SolidAngle);
+    let ctx = LightContext { position: p };
+    let pdf = world.lights()[light].pdf(&ctx, wi, point, LightSampling::SolidAngle);
     match settings.allocation {
         LightAllocation::PerLight => pdf,
         LightAllocation::Total => world.light_probability_with(settings.pick, light) * pdf,

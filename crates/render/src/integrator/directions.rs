@@ -7,7 +7,7 @@ use sampling::Frame;
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use crate::material::Material;
+use crate::bsdf::Material;
 use crate::scene::Rgb;
 use crate::world::SurfaceHit;
 
@@ -30,6 +30,8 @@ pub struct Shading<'a> {
     pub material: &'a Material,
     /// The shading frame (z = shading normal).
     pub frame: Frame,
+    /// The texture coordinates of the hit.
+    pub uv: Vec2,
     /// The outgoing direction, local, as far as the material reads it: whole
     /// where the material depends on the azimuth, else its z alone (x = y = 0;
     /// see [`Material::depends_on_azimuth`]).
@@ -43,6 +45,7 @@ impl<'a> Shading<'a> {
         Self {
             material,
             frame,
+            uv: hit.uv,
             wo: local(&frame, wo_world, material.depends_on_azimuth()),
         }
     }
@@ -52,7 +55,10 @@ impl<'a> Shading<'a> {
     #[inline]
     pub fn eval(&self, wi: Vec3) -> (Rgb, Vec3) {
         let local = local(&self.frame, wi, self.material.depends_on_azimuth());
-        (self.material.eval(self.wo, local) * local.z.abs(), local)
+        (
+            self.material.eval(self.wo, local, self.uv) * local.z.abs(),
+            local,
+        )
     }
 
     /// fr |cos θi| for the world direction `wi` and the density with which
@@ -91,7 +97,11 @@ impl DirectionSampler {
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>)> {
         let w = match self {
-            Self::Bsdf => return shading.material.sample_direction(shading.wo, lobe, u),
+            Self::Bsdf => {
+                return shading
+                    .material
+                    .sample_direction(shading.wo, lobe, u, shading.uv);
+            }
             Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
             Self::ThetaPhi => warp::sample_theta_phi(u),
             Self::Cosine => warp::sample_cosine_hemisphere(u),
@@ -111,10 +121,12 @@ impl DirectionSampler {
         u: Vec2,
     ) -> Option<(Vec3, Pdf<SolidAngle>, Rgb)> {
         if self == Self::Bsdf {
-            return shading.material.sample_eval(shading.wo, lobe, u);
+            return shading
+                .material
+                .sample_eval(shading.wo, lobe, u, shading.uv);
         }
         let (w, pdf) = self.sample(shading, lobe, u)?;
-        Some((w, pdf, shading.material.eval(shading.wo, w)))
+        Some((w, pdf, shading.material.eval(shading.wo, w, shading.uv)))
     }
 
     /// fr(wo, wi) and the density [`DirectionSampler::pdf`] of the local `wi`,
@@ -122,9 +134,12 @@ impl DirectionSampler {
     #[inline(always)]
     pub fn eval_pdf(self, shading: &Shading, wi: Vec3) -> (Rgb, Pdf<SolidAngle>) {
         if self == Self::Bsdf {
-            return shading.material.eval_pdf(shading.wo, wi);
+            return shading.material.eval_pdf(shading.wo, wi, shading.uv);
         }
-        (shading.material.eval(shading.wo, wi), self.pdf(shading, wi))
+        (
+            shading.material.eval(shading.wo, wi, shading.uv),
+            self.pdf(shading, wi),
+        )
     }
 
     /// The density with which [`DirectionSampler::sample`] returns the local `wi`.
@@ -133,7 +148,7 @@ impl DirectionSampler {
     #[inline(always)]
     pub fn pdf(self, shading: &Shading, wi: Vec3) -> Pdf<SolidAngle> {
         if self == Self::Bsdf {
-            return shading.material.pdf(shading.wo, wi);
+            return shading.material.pdf(shading.wo, wi, shading.uv);
         }
         // Hemisphere warps live on the side of wo.
         let w = if shading.wo.z < 0.0 { flip(wi) } else { wi };
@@ -156,7 +171,7 @@ mod tests {
     use sampling::rng::SampleStream;
 
     use super::*;
-    use crate::scene::{MaterialDescription, MaterialModel};
+    use crate::bsdf::{Bsdf, Diffuse, Phong, Sides};
 
     /// A unit vector from two uniform numbers (uniform on the sphere).
     fn unit(u: Vec2) -> Vec3 {
@@ -173,14 +188,8 @@ mod tests {
     #[test]
     fn partial_local_directions_change_no_bit() {
         let models = [
-            MaterialModel::Diffuse {
-                reflectance: Vec3::new(0.2, 0.5, 0.8),
-            },
-            MaterialModel::Phong {
-                diffuse: Vec3::splat(0.3),
-                specular: Vec3::splat(0.5),
-                exponent: 12.0,
-            },
+            Bsdf::Diffuse(Diffuse::new(Vec3::new(0.2, 0.5, 0.8))),
+            Bsdf::Phong(Phong::new(Vec3::splat(0.3), Vec3::splat(0.5), 12.0)),
         ];
         let samplers = [
             DirectionSampler::UniformHemisphere,
@@ -191,18 +200,15 @@ mod tests {
         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
         let mut rng = SampleStream::new(21, 0, 0);
         for model in models {
-            for two_sided in [false, true] {
-                let material = Material::new(&MaterialDescription {
-                    name: "test".to_owned(),
-                    model,
-                    two_sided,
-                });
+            for sides in [Sides::FrontOnly, Sides::Both] {
+                let material = Material::new(model, sides);
                 for _ in 0..4000 {
                     let frame = Frame::from_z(unit(rng.next_2d()));
                     let (wo_world, wi_world) = (unit(rng.next_2d()), unit(rng.next_2d()));
                     let whole = Shading {
                         material: &material,
                         frame,
+                        uv: Vec2::ZERO,
                         wo: frame.to_local(wo_world),
                     };
                     let partial = Shading {
@@ -226,11 +232,14 @@ mod tests {
                             "{model:?}, {sampler:?}"
                         );
                         let (f_cos, wi_partial) = partial.eval(wi_world);
-                        let f_cos_whole = material.eval(whole.wo, wi) * wi.z.abs();
+                        let f_cos_whole = material.eval(whole.wo, wi, Vec2::ZERO) * wi.z.abs();
                         assert_eq!(bits(f_cos), bits(f_cos_whole), "{model:?}");
                         assert_eq!(
-                            material.pdf(partial.wo, wi_partial).value().to_bits(),
-                            material.pdf(whole.wo, wi).value().to_bits(),
+                            material
+                                .pdf(partial.wo, wi_partial, Vec2::ZERO)
+                                .value()
+                                .to_bits(),
+                            material.pdf(whole.wo, wi, Vec2::ZERO).value().to_bits(),
                             "{model:?}"
                         );
                     }

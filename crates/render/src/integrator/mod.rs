@@ -1,5 +1,7 @@
 //! Integrators: estimators of the radiance arriving at the camera along a ray.
-//! A closed set, dispatched by `match`.
+//! A closed set, dispatched by `match`. Each works on a [`Batch`] (what every
+//! integrator shares: the pixels, their camera rays, first hits and
+//! estimates) with queues of its own ([`Scratch`]).
 
 mod batch;
 mod debug;
@@ -7,6 +9,7 @@ pub mod dimensions;
 mod direct;
 mod directions;
 mod path;
+mod queues;
 
 pub use batch::Batch;
 pub use direct::{DirectSettings, LightAllocation, Strategy};
@@ -72,15 +75,55 @@ impl Integrator {
 
     /// Estimate the radiance along each camera ray of `batch` (one sample of
     /// every pixel of a tile, camera rays traced: [`Batch::trace_camera_rays`]),
-    /// into [`Batch::estimates`]. The rays an estimate waits on are traced in
-    /// batches, one per kind and path vertex. Each estimate counts its camera
-    /// ray.
-    pub fn estimate_batch(&self, world: &World, batch: &mut Batch) {
+    /// into [`Batch::estimates`], queueing the rays an estimate waits on in
+    /// `scratch` (kept across passes) and tracing them in batches, one per
+    /// kind and path vertex. Each estimate counts its camera ray.
+    pub fn estimate_batch(&self, world: &World, batch: &mut Batch, scratch: &mut Scratch) {
         match self {
-            Self::Direct(settings) => direct::estimate_batch(settings, world, batch),
-            Self::Path(settings) => path::estimate_batch(settings, world, batch),
+            Self::Direct(settings) => {
+                direct::estimate_batch(settings, world, batch, scratch.direct())
+            }
+            Self::Path(settings) => path::estimate_batch(settings, world, batch, scratch.path()),
             Self::Albedo => debug::albedo(world, batch),
             Self::Normals => debug::normals(batch),
+        }
+    }
+}
+
+/// The queues an integrator keeps between the passes of a tile, so that
+/// after the first pass nothing allocates. Starts empty; each integrator
+/// makes its own on first use.
+#[derive(Default)]
+pub enum Scratch {
+    /// Nothing yet (or an integrator without queues).
+    #[default]
+    Empty,
+    /// The direct integrator's.
+    Direct(direct::Queues),
+    /// The path tracer's.
+    Path(path::Queues),
+}
+
+impl Scratch {
+    /// The direct integrator's queues, made if another's were here.
+    fn direct(&mut self) -> &mut direct::Queues {
+        if !matches!(self, Self::Direct(_)) {
+            *self = Self::Direct(direct::Queues::default());
+        }
+        match self {
+            Self::Direct(queues) => queues,
+            _ => unreachable!("made above"),
+        }
+    }
+
+    /// The path tracer's queues, made if another's were here.
+    fn path(&mut self) -> &mut path::Queues {
+        if !matches!(self, Self::Path(_)) {
+            *self = Self::Path(path::Queues::default());
+        }
+        match self {
+            Self::Path(queues) => queues,
+            _ => unreachable!("made above"),
         }
     }
 }

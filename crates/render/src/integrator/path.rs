@@ -20,14 +20,15 @@
 use glam::Vec3;
 use sampling::PixelSample;
 use sampling::mis;
-use sampling::pdf::{Pdf, SolidAngle};
+use sampling::pdf::{Density, Pdf, SolidAngle};
 
 use super::Estimate;
-use super::batch::{Batch, BounceQueue, ShadowQueue};
+use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
+use super::queues::{BounceQueue, VisibilityQueue};
 use crate::geometry::{Ray, SpawnOrigins};
-use crate::light::LightSampling;
+use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
 use crate::world::{Coherence, LightPick, SurfaceHit, World};
 
@@ -68,7 +69,7 @@ impl PathSettings {
 
 /// A path between two vertices: what its next vertex needs.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct PathState {
+struct PathState {
     throughput: Rgb,
     /// The density of the bounce that produced the current ray; None for the
     /// camera ray (emitters it sees get full weight).
@@ -79,13 +80,29 @@ pub(super) struct PathState {
     segments: u32,
 }
 
+/// The path tracer's queues, kept across passes: the paths, one per pixel,
+/// their shadow rays, and the rays of those that go on (payload: the pixel):
+/// those traced now, and those the shading of their hits queues.
+#[derive(Default)]
+pub struct Queues {
+    paths: Vec<PathState>,
+    shadows: VisibilityQueue,
+    bounces: BounceQueue,
+    next_bounces: BounceQueue,
+}
+
 /// The path-traced estimates of a batch of camera rays (traced by the
 /// caller), vertex by vertex over the whole batch: each round shades the
 /// paths' current hits, queues their shadow rays (traced as one batch and
 /// added before the next round, so every path adds its terms in the order of
 /// one path at a time) and their bounce rays, traced as one batch for the
 /// next round.
-pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch) {
+pub fn estimate_batch(
+    settings: &PathSettings,
+    world: &World,
+    batch: &mut Batch,
+    queues: &mut Queues,
+) {
     batch.reset_estimates(0);
     let max_depth = u32::try_from(settings.max_depth).unwrap_or(u32::MAX);
     if max_depth == 0 {
@@ -96,12 +113,13 @@ pub fn estimate_batch(settings: &PathSettings, world: &World, batch: &mut Batch)
         camera_rays,
         first_hits,
         estimates,
-        shadows,
+    } = batch;
+    let Queues {
         paths,
+        shadows,
         bounces,
         next_bounces,
-        ..
-    } = batch;
+    } = queues;
     paths.clear();
     paths.extend(camera_rays.iter().map(|ray| PathState {
         throughput: Rgb::ONE,
@@ -158,7 +176,7 @@ struct Round<'a> {
     pixels: &'a mut [PixelSample],
     paths: &'a mut [PathState],
     estimates: &'a mut [Estimate],
-    shadows: &'a mut ShadowQueue,
+    shadows: &'a mut VisibilityQueue,
     next: &'a mut BounceQueue,
 }
 
@@ -186,8 +204,15 @@ impl Tracer<'_> {
             if let Some(env) = world.environment()
                 && counts
             {
-                let weight =
-                    emission_weight(settings, world, env, path.previous, None, path.bounce_pdf);
+                let weight = emission_weight(
+                    settings,
+                    world,
+                    env,
+                    path.previous,
+                    direction,
+                    None,
+                    path.bounce_pdf,
+                );
                 estimate.radiance +=
                     path.throughput * world.environment_radiance(direction) * weight;
             }
@@ -198,13 +223,13 @@ impl Tracer<'_> {
         {
             let emitted = world.emitted(hit, -direction);
             if emitted != Rgb::ZERO {
-                let surface = Some((hit.position, hit.geometric_normal));
                 let weight = emission_weight(
                     settings,
                     world,
                     light,
                     path.previous,
-                    surface,
+                    direction,
+                    Some(&hit.light_point()),
                     path.bounce_pdf,
                 );
                 estimate.radiance += path.throughput * emitted * weight;
@@ -274,7 +299,8 @@ impl Tracer<'_> {
             world,
             seen.light,
             path.previous,
-            seen.surface,
+            ray.direction,
+            seen.point.as_ref(),
             path.bounce_pdf,
         );
         let visibility = Ray {
@@ -304,7 +330,10 @@ fn next_event(
         dimensions::light_pick(numbers, vertex)
     })?;
     let u_light = dimensions::light_point(numbers, vertex);
-    let sample = world.lights()[light].sample(hit.position, u_light, settings.light_sampling)?;
+    let ctx = LightContext {
+        position: hit.position,
+    };
+    let sample = world.lights()[light].sample(&ctx, u_light, settings.light_sampling)?;
     if sample.radiance == Rgb::ZERO {
         return None;
     }
@@ -313,16 +342,17 @@ fn next_event(
         return None;
     }
     let ray = world.shadow_ray(origins, sample.wi, sample.distance);
-    if sample.is_delta {
+    let Density::Continuous(pdf) = sample.pdf else {
+        // A delta light: probability 1 (times the pick's), weight 1.
         return Some((ray, f_cos * sample.radiance / pick.value()));
-    }
-    let light_pdf = pick * sample.pdf;
+    };
+    let light_pdf = pick * pdf;
     let weight = power_heuristic(light_pdf, bounce_pdf);
     Some((ray, f_cos * sample.radiance * (weight / light_pdf.value())))
 }
 
-/// The MIS weight of emission found by a bounce ray from `previous` that hit
-/// `light` (at `surface`, point and normal; `None` for the environment),
+/// The MIS weight of emission found by a bounce ray from `previous` along
+/// `direction` that hit `light` (at `point`; `None` for the environment),
 /// against having sampled that light by next-event estimation; 1 for camera
 /// rays and without NEE.
 fn emission_weight(
@@ -330,15 +360,16 @@ fn emission_weight(
     world: &World,
     light: usize,
     previous: Vec3,
-    surface: Option<(Vec3, Vec3)>,
+    direction: Vec3,
+    point: Option<&LightPoint>,
     bounce_pdf: Option<Pdf<SolidAngle>>,
 ) -> f32 {
     let Some(bounce_pdf) = bounce_pdf.filter(|_| settings.nee) else {
         return 1.0;
     };
-    let (point, normal) = surface.unwrap_or((Vec3::ZERO, Vec3::ZERO));
+    let ctx = LightContext { position: previous };
     let light_pdf = world.light_probability_with(settings.light_pick, light)
-        * world.lights()[light].pdf(previous, point, normal, settings.light_sampling);
+        * world.lights()[light].pdf(&ctx, direction, point, settings.light_sampling);
     power_heuristic(bounce_pdf, light_pdf)
 }
 

@@ -12,9 +12,10 @@ use glam::{Mat4, Vec3};
 
 use super::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, MaterialDescription, MaterialModel, SceneDescription, ShapeDescription,
+    IntegratorDescription, MaterialDescription, SceneDescription, ShapeDescription,
 };
 use super::transform;
+use crate::bsdf::{Bsdf, Diffuse, Material};
 
 /// What [`cornell_box`]'s `source` says.
 pub const SOURCE: &str = "built-in Cornell box";
@@ -32,8 +33,7 @@ pub fn cornell_box() -> SceneDescription {
     ]
     .map(|(name, reflectance)| MaterialDescription {
         name: name.into(),
-        model: MaterialModel::Diffuse { reflectance },
-        two_sided: false,
+        material: Material::one_sided(Bsdf::Diffuse(Diffuse::new(reflectance))),
     });
     let (white, green, red) = (0, 1, 2);
 

@@ -8,6 +8,10 @@
 use glam::{Mat4, Vec3};
 use sampling::SamplerKind;
 
+use crate::bsdf::Material;
+use crate::light::Light;
+use crate::shape::{Shape, TriangleMesh};
+
 /// Linear RGB (Rec. 709 primaries).
 pub type Rgb = Vec3;
 
@@ -30,8 +34,9 @@ pub struct SceneDescription {
     pub materials: Vec<MaterialDescription>,
     /// Surfaces, each possibly an area emitter.
     pub shapes: Vec<ShapeDescription>,
-    /// Emitters that are not attached to a shape.
-    pub emitters: Vec<EmitterDescription>,
+    /// Emitters that are not attached to a shape: point lights and lights
+    /// at infinity (area lights are [`ShapeDescription::emission`]).
+    pub emitters: Vec<Light>,
 }
 
 /// Which image axis the field of view is measured along (Mitsuba's `fov_axis`).
@@ -136,80 +141,23 @@ impl Default for IntegratorDescription {
     }
 }
 
-/// A surface's scattering model.
+/// A named material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialDescription {
     /// The id it had in the file (or a generated name), for messages and `info`.
     pub name: String,
-    /// The scattering model.
-    pub model: MaterialModel,
-    /// Whether the back side scatters like the front (`twosided`); otherwise
-    /// the back is black, as in Mitsuba.
-    pub two_sided: bool,
+    /// Its BSDF on each side.
+    pub material: Material,
 }
 
-/// The closed set of scattering models (DESIGN.md §1.4).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum MaterialModel {
-    /// Lambertian, fr = kd / π.
-    Diffuse {
-        /// Reflectance kd per channel, in [0, 1].
-        reflectance: Rgb,
-    },
-    /// Normalised Blinn-Phong, fr = kd/π + ks (m+8)/(8π) cos^m θh.
-    Phong {
-        /// Diffuse reflectance kd.
-        diffuse: Rgb,
-        /// Specular reflectance ks (kd + ks ≤ 1 per channel).
-        specular: Rgb,
-        /// The exponent m ≥ 0.
-        exponent: f32,
-    },
-}
-
-/// A triangle mesh in world space.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TriangleMesh {
-    /// Vertex positions.
-    pub positions: Vec<Vec3>,
-    /// Per-vertex shading normals, if the file has them (same length as positions).
-    pub normals: Option<Vec<Vec3>>,
-    /// Vertex indices, counter-clockwise = front.
-    pub indices: Vec<[u32; 3]>,
-}
-
-/// The closed set of shape geometries.
+/// The geometry of a shape of the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
     /// A triangle mesh (OBJ, PLY, or a tessellated cube).
     Mesh(TriangleMesh),
-    /// A parallelogram `corner + [0,1]·edge_u + [0,1]·edge_v`, front face
-    /// along `edge_u × edge_v` (Mitsuba's `rectangle`: [−1,1]² at z = 0 through `to_world`).
-    Rectangle {
-        /// One corner.
-        corner: Vec3,
-        /// First edge.
-        edge_u: Vec3,
-        /// Second edge.
-        edge_v: Vec3,
-    },
-    /// A sphere, front face outward.
-    Sphere {
-        /// Centre.
-        center: Vec3,
-        /// Radius > 0.
-        radius: f32,
-    },
-    /// An ellipse `center + x·axis_u + y·axis_v` with x² + y² ≤ 1, front face
-    /// along `axis_u × axis_v` (Mitsuba's `disk` through `to_world`).
-    Disk {
-        /// Centre.
-        center: Vec3,
-        /// First semi-axis.
-        axis_u: Vec3,
-        /// Second semi-axis.
-        axis_v: Vec3,
-    },
+    /// One analytic shape: Mitsuba's `rectangle` (a parallelogram through
+    /// `to_world`), `sphere` or `disk`.
+    Shape(Shape),
 }
 
 /// One surface of the scene.
@@ -225,21 +173,4 @@ pub struct ShapeDescription {
     pub emission: Option<Rgb>,
     /// Whether the front face is flipped (Mitsuba's `flip_normals`).
     pub flip_normals: bool,
-}
-
-/// Emitters that exist without a shape.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum EmitterDescription {
-    /// An isotropic point light.
-    Point {
-        /// Position.
-        position: Vec3,
-        /// Radiant intensity (W/sr) per channel.
-        intensity: Rgb,
-    },
-    /// A constant environment of radiance `radiance` in every direction.
-    Constant {
-        /// Radiance per channel.
-        radiance: Rgb,
-    },
 }

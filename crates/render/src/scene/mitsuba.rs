@@ -52,12 +52,14 @@ use roxmltree::{Document, Node, ParsingOptions};
 use sampling::SamplerKind;
 
 use super::description::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, IntegratorKind, MaterialDescription, MaterialModel, SceneDescription,
-    ShapeDescription, TriangleMesh,
+    CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
+    IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
 };
 use super::error::LoadError;
 use super::{obj, ply, transform, validate};
+use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
+use crate::light::{ConstantLight, Light, PointLight};
+use crate::shape::TriangleMesh;
 
 /// The largest scene file read (meshes live in their own files).
 pub const MAX_FILE_BYTES: usize = 16 << 20;
@@ -245,7 +247,7 @@ struct Parts {
     bsdf_ids: HashMap<String, usize>,
     default_material: Option<usize>,
     shapes: Vec<ShapeDescription>,
-    emitters: Vec<EmitterDescription>,
+    emitters: Vec<Light>,
 }
 
 impl Parts {
@@ -280,10 +282,7 @@ impl Parts {
 pub(crate) fn default_bsdf() -> MaterialDescription {
     MaterialDescription {
         name: "default".into(),
-        model: MaterialModel::Diffuse {
-            reflectance: Vec3::splat(0.5),
-        },
-        two_sided: false,
+        material: Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.5)))),
     }
 }
 
@@ -836,10 +835,10 @@ impl Loader<'_> {
         mut p: Plugin,
         name: String,
     ) -> Result<MaterialDescription, LoadError> {
-        let (model, two_sided) = match p.ty.as_str() {
+        let material = match p.ty.as_str() {
             "diffuse" => {
                 let reflectance = p.color(self, "reflectance")?.unwrap_or(Vec3::splat(0.5));
-                (MaterialModel::Diffuse { reflectance }, false)
+                Material::one_sided(Bsdf::Diffuse(Diffuse::new(reflectance)))
             }
             "phong" => {
                 let diffuse = p
@@ -849,14 +848,7 @@ impl Loader<'_> {
                     .color(self, "specular_reflectance")?
                     .unwrap_or(Vec3::splat(0.2));
                 let exponent = p.float(self, "exponent")?.unwrap_or(30.0);
-                (
-                    MaterialModel::Phong {
-                        diffuse,
-                        specular,
-                        exponent,
-                    },
-                    false,
-                )
+                Material::one_sided(Bsdf::Phong(Phong::new(diffuse, specular, exponent)))
             }
             "twosided" => {
                 let inner = match p.bsdf(self)? {
@@ -866,16 +858,12 @@ impl Loader<'_> {
                     }
                     None => return Err(self.error(p.node, "needs one nested <bsdf> or <ref>")),
                 };
-                (inner.model, true)
+                Material::new(*inner.material.front(), Sides::Both)
             }
             _ => return Err(self.unknown_type(&p, "diffuse, phong, twosided")),
         };
         p.finish(self)?;
-        Ok(MaterialDescription {
-            name,
-            model,
-            two_sided,
-        })
+        Ok(MaterialDescription { name, material })
     }
 
     /// Adds the material of a `<bsdf>` to the scene (registering its id) and
@@ -1005,14 +993,14 @@ impl Loader<'_> {
                         .unwrap_or(Mat4::IDENTITY)
                         .transform_point3(Vec3::ZERO),
                 };
-                EmitterDescription::Point {
+                Light::Point(PointLight {
                     position,
                     intensity,
-                }
+                })
             }
-            "constant" => EmitterDescription::Constant {
+            "constant" => Light::Constant(ConstantLight {
                 radiance: p.color(self, "radiance")?.unwrap_or(Vec3::ONE),
-            },
+            }),
             "area" => return Err(self.error(p.node, "an area emitter must be nested in a <shape>")),
             _ => return Err(self.unknown_type(&p, "point, constant (area inside a shape)")),
         };

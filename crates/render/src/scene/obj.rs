@@ -23,12 +23,13 @@ use glam::{Mat4, Vec3};
 
 use super::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, MaterialDescription, MaterialModel, SceneDescription, ShapeDescription,
-    TriangleMesh,
+    IntegratorDescription, MaterialDescription, SceneDescription, ShapeDescription,
 };
 use super::error::LoadError;
 use super::mitsuba;
+use crate::bsdf::{Bsdf, Diffuse, Material, Phong};
 use crate::input;
+use crate::shape::TriangleMesh;
 
 /// One object or group of an OBJ file with one material.
 #[derive(Clone, Debug, PartialEq)]
@@ -110,8 +111,7 @@ pub fn load_scene(
         .iter()
         .map(|m| MaterialDescription {
             name: m.name.clone(),
-            model: material_model(m),
-            two_sided: false,
+            material: Material::one_sided(bsdf(m)),
         })
         .collect();
     let mut default_material = None;
@@ -191,18 +191,14 @@ pub fn framing_camera(min: Vec3, max: Vec3) -> CameraDescription {
     }
 }
 
-/// The closed-set model of an MTL material (module documentation).
-fn material_model(m: &tobj::Material) -> MaterialModel {
+/// The BSDF of an MTL material (module documentation).
+fn bsdf(m: &tobj::Material) -> Bsdf {
     let diffuse = m.diffuse.map_or(Vec3::splat(0.5), Vec3::from);
     match m.specular.map(Vec3::from) {
-        Some(specular) if specular != Vec3::ZERO => MaterialModel::Phong {
-            diffuse,
-            specular,
-            exponent: m.shininess.unwrap_or(30.0),
-        },
-        _ => MaterialModel::Diffuse {
-            reflectance: diffuse,
-        },
+        Some(specular) if specular != Vec3::ZERO => {
+            Bsdf::Phong(Phong::new(diffuse, specular, m.shininess.unwrap_or(30.0)))
+        }
+        _ => Bsdf::Diffuse(Diffuse::new(diffuse)),
     }
 }
 

@@ -13,8 +13,8 @@ use glam::Vec3;
 use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{Property, PropertyAccess, PropertyAccessResult};
 
-use super::description::TriangleMesh;
 use super::error::LoadError;
+use crate::shape::TriangleMesh;
 
 /// The most vertices a mesh may declare: indices are `u32`.
 pub const MAX_VERTICES: usize = u32::MAX as usize;

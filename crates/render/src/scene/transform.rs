@@ -12,7 +12,8 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use super::description::{Geometry, TriangleMesh};
+use super::description::Geometry;
+use crate::shape::{Disk, Parallelogram, Shape, Sphere, TriangleMesh};
 
 /// Mitsuba's `lookat`: camera-to-world with columns (left, up, forward,
 /// origin). A zero `up` is replaced by a vector perpendicular to the view
@@ -68,11 +69,11 @@ pub fn rectangle(to_world: &Mat4) -> Geometry {
     let u = to_world.transform_vector3(Vec3::new(2.0, 0.0, 0.0));
     let v = to_world.transform_vector3(Vec3::new(0.0, 2.0, 0.0));
     let (edge_u, edge_v) = if mirrors(to_world) { (v, u) } else { (u, v) };
-    Geometry::Rectangle {
+    Geometry::Shape(Shape::Parallelogram(Parallelogram {
         corner,
         edge_u,
         edge_v,
-    }
+    }))
 }
 
 /// Mitsuba's `disk`, the unit disk at z = 0 facing +z, through `to_world`.
@@ -81,11 +82,11 @@ pub fn disk(to_world: &Mat4) -> Geometry {
     let u = to_world.transform_vector3(Vec3::X);
     let v = to_world.transform_vector3(Vec3::Y);
     let (axis_u, axis_v) = if mirrors(to_world) { (v, u) } else { (u, v) };
-    Geometry::Disk {
+    Geometry::Shape(Shape::Disk(Disk {
         center,
         axis_u,
         axis_v,
-    }
+    }))
 }
 
 /// Mitsuba's `sphere` of `center` and `radius` through `to_world`
@@ -104,10 +105,10 @@ pub fn sphere(center: Vec3, radius: f32, to_world: &Mat4) -> Result<Geometry, St
     if !uniform {
         return Err("a sphere's to_world may only rotate, translate and scale uniformly".into());
     }
-    Ok(Geometry::Sphere {
+    Ok(Geometry::Shape(Shape::Sphere(Sphere {
         center: to_world.transform_point3(center),
         radius: radius * scale_sq.sqrt(),
-    })
+    })))
 }
 
 /// Mitsuba's `cube`, [−1, 1]³ with outward counter-clockwise faces, through
@@ -235,7 +236,9 @@ mod tests {
     #[test]
     fn a_mirror_keeps_the_front_side() {
         let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
-        let Geometry::Rectangle { edge_u, edge_v, .. } = rectangle(&mirror) else {
+        let Geometry::Shape(Shape::Parallelogram(Parallelogram { edge_u, edge_v, .. })) =
+            rectangle(&mirror)
+        else {
             panic!()
         };
         assert!(edge_u.cross(edge_v).z > 0.0);
@@ -253,10 +256,10 @@ mod tests {
         let m = Mat4::from_translation(Vec3::X) * Mat4::from_scale(Vec3::splat(2.0));
         assert_eq!(
             sphere(Vec3::Y, 0.5, &m),
-            Ok(Geometry::Sphere {
+            Ok(Geometry::Shape(Shape::Sphere(Sphere {
                 center: Vec3::new(1.0, 2.0, 0.0),
                 radius: 1.0
-            })
+            })))
         );
         assert!(sphere(Vec3::ZERO, 1.0, &Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0))).is_err());
     }

@@ -9,10 +9,11 @@
 use glam::{Mat3, Mat4, Vec3};
 
 use super::description::{
-    CameraDescription, EmitterDescription, FilterDescription, Geometry, MaterialModel,
-    SceneDescription, ShapeDescription, TriangleMesh,
+    CameraDescription, FilterDescription, Geometry, SceneDescription, ShapeDescription,
 };
 use super::error::LoadError;
+use crate::light::Light;
+use crate::shape::TriangleMesh;
 
 /// The largest film side, in pixels.
 pub const MAX_RESOLUTION: u32 = 65536;
@@ -80,21 +81,21 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
     check_camera(&scene.camera).map_err(|m| fail("camera", m))?;
 
     for material in &scene.materials {
-        check_material(&material.model)
+        material
+            .material
+            .check()
             .map_err(|m| fail(&format!("bsdf \"{}\"", material.name), m))?;
     }
     for emitter in &scene.emitters {
-        let (kind, value) = match emitter {
-            EmitterDescription::Point {
-                position,
-                intensity,
-            } => {
-                check_finite(&[*position], "position").map_err(|m| fail("point emitter", m))?;
-                ("point emitter", *intensity)
-            }
-            EmitterDescription::Constant { radiance } => ("constant emitter", *radiance),
-        };
-        check_emission(value, "its value").map_err(|m| fail(kind, m))?;
+        if let Light::Area(_) = emitter {
+            return Err(fail(
+                "area emitter",
+                "an area light must belong to a shape (ShapeDescription::emission)".into(),
+            ));
+        }
+        emitter
+            .check()
+            .map_err(|m| fail(&format!("{} emitter", emitter.kind_name()), m))?;
     }
 
     let mut report = ValidationReport::default();
@@ -116,7 +117,8 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
     Ok(report)
 }
 
-fn check_finite(values: &[Vec3], what: &str) -> Result<(), String> {
+/// Every vector finite; the error names `what` and which.
+pub(crate) fn check_finite(values: &[Vec3], what: &str) -> Result<(), String> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) if values.len() == 1 => Err(format!("{what} {} is not finite", values[i])),
@@ -125,7 +127,7 @@ fn check_finite(values: &[Vec3], what: &str) -> Result<(), String> {
 }
 
 /// A reflectance: every channel in [0, 1] (NaN fails).
-fn check_reflectance(c: Vec3, what: &str) -> Result<(), String> {
+pub(crate) fn check_reflectance(c: Vec3, what: &str) -> Result<(), String> {
     if c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all() {
         Ok(())
     } else {
@@ -134,7 +136,7 @@ fn check_reflectance(c: Vec3, what: &str) -> Result<(), String> {
 }
 
 /// An emitted quantity: every channel finite and non-negative.
-fn check_emission(c: Vec3, what: &str) -> Result<(), String> {
+pub(crate) fn check_emission(c: Vec3, what: &str) -> Result<(), String> {
     if c.is_finite() && c.cmpge(Vec3::ZERO).all() {
         Ok(())
     } else {
@@ -172,26 +174,6 @@ pub(crate) fn check_affine(m: &Mat4) -> Result<(), String> {
     Ok(())
 }
 
-fn check_material(model: &MaterialModel) -> Result<(), String> {
-    match *model {
-        MaterialModel::Diffuse { reflectance } => check_reflectance(reflectance, "reflectance"),
-        MaterialModel::Phong {
-            diffuse,
-            specular,
-            exponent,
-        } => {
-            check_reflectance(diffuse, "diffuse_reflectance")?;
-            check_reflectance(specular, "specular_reflectance")?;
-            // Energy conservation of normalised Blinn-Phong needs kd + ks ≤ 1.
-            check_reflectance(diffuse + specular, "diffuse + specular reflectance")?;
-            if !(exponent.is_finite() && exponent >= 0.0) {
-                return Err(format!("exponent {exponent} is not a non-negative number"));
-            }
-            Ok(())
-        }
-    }
-}
-
 /// Checks one shape and returns how many degenerate triangles it lost.
 fn check_shape(shape: &mut ShapeDescription, material_count: usize) -> Result<usize, String> {
     if shape.material >= material_count {
@@ -205,39 +187,7 @@ fn check_shape(shape: &mut ShapeDescription, material_count: usize) -> Result<us
     }
     match &mut shape.geometry {
         Geometry::Mesh(mesh) => clean_mesh(mesh),
-        Geometry::Rectangle {
-            corner,
-            edge_u,
-            edge_v,
-        } => {
-            check_finite(&[*corner, *edge_u, *edge_v], "point")?;
-            check_spans(*edge_u, *edge_v, "rectangle")
-        }
-        Geometry::Disk {
-            center,
-            axis_u,
-            axis_v,
-        } => {
-            check_finite(&[*center, *axis_u, *axis_v], "point")?;
-            check_spans(*axis_u, *axis_v, "disk")
-        }
-        Geometry::Sphere { center, radius } => {
-            check_finite(&[*center], "centre")?;
-            if !(radius.is_finite() && *radius > 0.0) {
-                return Err(format!("radius {radius} is not a positive number"));
-            }
-            Ok(0)
-        }
-    }
-}
-
-fn check_spans(u: Vec3, v: Vec3, what: &str) -> Result<usize, String> {
-    if u.cross(v).length_squared() > 0.0 {
-        Ok(0)
-    } else {
-        Err(format!(
-            "the {what} is flat: its two edges are parallel or zero"
-        ))
+        Geometry::Shape(shape) => shape.check().map(|()| 0),
     }
 }
 

@@ -47,10 +47,8 @@ use super::{
     ARITY, Bvh8, LEAF, Node, NodeRay, OCTANT_PLANES, PlaneOffset, ROBUST, Rows, Stack, WIDTH,
     intersect_boxes, intersect_node, rows,
 };
-use crate::geometry::{
-    Hit, Hits4, PreparedRay, PreparedRays4, Primitive, PrimitiveHit, Ray, axes_of, axes4,
-    intersect_triangle_lanes,
-};
+use crate::geometry::{Hit, PreparedRay, PreparedRays4, PrimitiveHit, Ray, axes_of, axes4};
+use crate::shape::{Hits4, Shape, intersect_triangle_lanes};
 
 /// Rays in a packet, one per lane.
 const LANES: usize = WIDTH;
@@ -352,7 +350,7 @@ impl Bvh8 {
     #[inline(never)]
     pub(super) fn closest_hits_packets<const N: usize>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         rays: &[Ray],
         hits: &mut [Option<Hit>],
         stack: &mut Stack<Entry, N>,
@@ -397,7 +395,7 @@ impl Bvh8 {
     #[inline(always)]
     fn closest_packet<const N: usize>(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         packet: &Packet,
         leaf_rays: &LeafRays,
         root: u32,
@@ -458,7 +456,7 @@ impl Bvh8 {
     #[inline(always)]
     fn packet_leaf(
         &self,
-        primitives: &[Primitive],
+        primitives: &[Shape],
         block: usize,
         packet: &Packet,
         rays: &LeafRays,

@@ -17,10 +17,130 @@
 //! scalar test in the same order, without fused multiply-adds, so a pair gives
 //! the same bits whichever lane and layout it is in.
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
+use sampling::warp::{self, SphericalTriangle};
 
-use super::rounding::gamma;
-use super::{Bounds3, PreparedRay, PreparedRays4, PrimitiveHit};
+use super::SurfacePoint;
+use crate::geometry::rounding::gamma;
+use crate::geometry::{Bounds3, PreparedRay, PreparedRays4, PrimitiveHit};
+
+/// The triangle `p0 p1 p2`; its front face is the counter-clockwise one, with
+/// normal along `(p1 − p0) × (p2 − p0)`. Surface parameters `(b1, b2)`: the
+/// barycentric weights of `p1` and `p2`, which are also its uv (Mitsuba's
+/// parameterisation of a mesh without texture coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// The vertices.
+    pub vertices: [Vec3; 3],
+}
+
+impl Triangle {
+    /// The triangle `p0 p1 p2`.
+    #[inline]
+    pub fn new(p0: Vec3, p1: Vec3, p2: Vec3) -> Self {
+        Self {
+            vertices: [p0, p1, p2],
+        }
+    }
+
+    /// The box of the three vertices (exact).
+    #[inline]
+    pub fn bounds(&self) -> Bounds3 {
+        let p = &self.vertices;
+        Bounds3 {
+            min: p[0].min(p[1]).min(p[2]),
+            max: p[0].max(p[1]).max(p[2]),
+        }
+    }
+
+    /// The hit of `ray` in `0 < t < t_max`; `(b1, b2)` are the barycentric
+    /// weights of `p1` and `p2`.
+    #[inline]
+    pub(crate) fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
+        let [kx, ky, kz] = ray.axes;
+        let splat = |v: Vec3| [Vec4::splat(v[kx]), Vec4::splat(v[ky]), Vec4::splat(v[kz])];
+        let p = self.vertices.map(splat);
+        let hits = intersect_lanes(&p, &PreparedRays4::splat(ray), Vec4::splat(t_max), 1);
+        (hits.mask != 0).then(|| hits.lane(0))
+    }
+
+    /// Position `b0·p0 + b1·p1 + b2·p2` (b0 = 1 − b1 − b2).
+    #[inline]
+    pub fn position(&self, b1: f32, b2: f32) -> Vec3 {
+        let p = &self.vertices;
+        let b0 = 1.0 - b1 - b2;
+        b0 * p[0] + b1 * p[1] + b2 * p[2]
+    }
+
+    /// Unit normal along `(p1 − p0) × (p2 − p0)` (zero for a degenerate triangle).
+    #[inline]
+    pub fn normal(&self) -> Vec3 {
+        let [e1, e2] = self.edges();
+        e1.cross(e2).normalize_or_zero()
+    }
+
+    /// The edges `p1 − p0` and `p2 − p0`.
+    #[inline]
+    fn edges(&self) -> [Vec3; 2] {
+        let p = &self.vertices;
+        [p[1] - p[0], p[2] - p[0]]
+    }
+
+    /// The surface point at barycentrics `(b1, b2)`, given the unit normal as
+    /// [`Triangle::normal`] computes it (precomputed by the caller).
+    #[inline]
+    pub fn surface_point(&self, b1: f32, b2: f32, normal: Vec3) -> SurfacePoint {
+        SurfacePoint {
+            position: self.position(b1, b2),
+            normal,
+            uv: Vec2::new(b1, b2),
+            dpdu: self.edges()[0],
+        }
+    }
+
+    /// Surface area, `|e1 × e2| / 2`.
+    #[inline]
+    pub fn area(&self) -> f32 {
+        let [e1, e2] = self.edges();
+        0.5 * e1.cross(e2).length()
+    }
+
+    /// The centroid and `area · n̂`.
+    pub fn centroid_and_area_normal(&self) -> (Vec3, Vec3) {
+        let [e1, e2] = self.edges();
+        (self.vertices[0] + (e1 + e2) / 3.0, 0.5 * e1.cross(e2))
+    }
+
+    /// A point uniform on the triangle (by area).
+    #[inline(always)]
+    pub fn sample_point(&self, u: Vec2) -> Vec3 {
+        let [e1, e2] = self.edges();
+        let [_, b1, b2] = warp::sample_uniform_triangle(u);
+        self.vertices[0] + e1 * b1 + e2 * b2
+    }
+
+    /// The spherical triangle the triangle subtends from `p` (Arvo 1995), or
+    /// `None` where it is degenerate (then area sampling applies).
+    #[inline(always)]
+    pub fn spherical_from(&self, p: Vec3) -> Option<SphericalTriangle> {
+        let [e1, e2] = self.edges();
+        let p0 = self.vertices[0];
+        SphericalTriangle::new(p, [p0, p0 + e1, p0 + e2])
+    }
+
+    /// Where the ray `p + t·w` (t > 0) meets the triangle's plane; `None`
+    /// when it runs parallel to it or away from it.
+    #[inline(always)]
+    pub fn plane_hit(&self, p: Vec3, w: Vec3) -> Option<Vec3> {
+        let [e1, e2] = self.edges();
+        let n = e1.cross(e2);
+        let t = (self.vertices[0] - p).dot(n) / w.dot(n);
+        if t.is_nan() || t <= 0.0 || t.is_infinite() {
+            return None;
+        }
+        Some(p + w * t)
+    }
+}
 
 /// Four triangles as the test reads them: `p[vertex][role]`, the coordinate
 /// of the vertex on the ray's axis `kx`, `ky` or `kz` (see
@@ -74,17 +194,6 @@ impl Hits4 {
             b2: lanes(&self.b2),
         }
     }
-}
-
-/// The hit of `ray` on the triangle `p` in `0 < t < t_max`; `(b1, b2)` are the
-/// barycentric weights of `p[1]` and `p[2]`.
-#[inline]
-pub(super) fn intersect(p: [Vec3; 3], ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-    let [kx, ky, kz] = ray.axes;
-    let splat = |v: Vec3| [Vec4::splat(v[kx]), Vec4::splat(v[ky]), Vec4::splat(v[kz])];
-    let p = [splat(p[0]), splat(p[1]), splat(p[2])];
-    let hits = intersect_lanes(&p, &PreparedRays4::splat(ray), Vec4::splat(t_max), 1);
-    (hits.mask != 0).then(|| hits.lane(0))
 }
 
 /// The hits in `0 < t < t_max[i]` of lane `i` of `rays` on lane `i` of `p`,
@@ -172,33 +281,4 @@ fn edges_in_double(lanes: u32, sheared: [Vec4; 6], uvw: [Vec4; 3]) -> (Vec4, Vec
         }
     }
     (Vec4::from(u), Vec4::from(v), Vec4::from(w))
-}
-
-/// Position `b0·p0 + b1·p1 + b2·p2` (b0 = 1 − b1 − b2) and unit normal along
-/// `(p1 − p0) × (p2 − p0)`: the front face is the counter-clockwise one.
-#[inline]
-pub(super) fn position_and_normal(p: [Vec3; 3], b1: f32, b2: f32) -> (Vec3, Vec3) {
-    (position(p, b1, b2), normal(p))
-}
-
-/// Position `b0·p0 + b1·p1 + b2·p2` (b0 = 1 − b1 − b2).
-#[inline]
-pub(super) fn position(p: [Vec3; 3], b1: f32, b2: f32) -> Vec3 {
-    let b0 = 1.0 - b1 - b2;
-    b0 * p[0] + b1 * p[1] + b2 * p[2]
-}
-
-/// Unit normal along `(p1 − p0) × (p2 − p0)` (zero for a degenerate triangle).
-#[inline]
-pub(crate) fn normal(p: [Vec3; 3]) -> Vec3 {
-    (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
-}
-
-/// The box of the three vertices (exact).
-#[inline]
-pub(super) fn bounds(p: [Vec3; 3]) -> Bounds3 {
-    Bounds3 {
-        min: p[0].min(p[1]).min(p[2]),
-        max: p[0].max(p[1]).max(p[2]),
-    }
 }
