@@ -252,7 +252,9 @@ impl Accel {
     pub fn surface_point(&self, hit: &Hit) -> SurfacePoint {
         let i = hit.primitive as usize;
         match &self.primitives[i] {
-            Shape::Triangle(triangle) => triangle.surface_point(hit.b1, hit.b2, self.normals[i]),
+            Shape::Triangle(triangle) => {
+                triangle.surface_point_with_normal(hit.b1, hit.b2, self.normals[i])
+            }
             shape => shape.surface_point(hit.b1, hit.b2),
         }
     }

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use super::BsdfFlags;
+use super::{BsdfFlags, BsdfModel};
 use crate::scene::Rgb;
 use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
@@ -32,36 +32,47 @@ impl Diffuse {
             reflectance: reflectance.into(),
         }
     }
+}
+
+impl BsdfModel for Diffuse {
+    const NAME: &'static str = "diffuse";
 
     /// fr = ρ / π.
     #[inline(always)]
-    pub fn eval(&self, uv: Vec2) -> Rgb {
+    fn eval(&self, _wo: Vec3, _wi: Vec3, uv: Vec2) -> Rgb {
         self.reflectance.eval(uv) * FRAC_1_PI
     }
 
     /// cos θi / π.
     #[inline(always)]
-    pub fn pdf(&self, wi: Vec3) -> Pdf<SolidAngle> {
+    fn pdf(&self, _wo: Vec3, wi: Vec3, _uv: Vec2) -> Pdf<SolidAngle> {
         warp::cosine_hemisphere_pdf(wi)
     }
 
     /// A direction ∝ cos θ.
     #[inline(always)]
-    pub fn sample(&self, u: Vec2) -> Vec3 {
+    fn sample(&self, _wo: Vec3, _lobe: impl FnOnce() -> f32, u: Vec2, _uv: Vec2) -> Vec3 {
         warp::sample_cosine_hemisphere(u)
     }
 
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::DIFFUSE_REFLECTION
+    }
+
     /// The reflectance.
-    pub fn albedo(&self, uv: Vec2) -> Rgb {
+    fn albedo(&self, uv: Vec2) -> Rgb {
         self.reflectance.eval(uv)
     }
 
-    /// A diffuse lobe.
-    pub const FLAGS: BsdfFlags = BsdfFlags::DIFFUSE_REFLECTION;
-
     /// The reflectance lies in [0, 1].
-    pub fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), String> {
         self.reflectance
             .check(|c| check_reflectance(c, "reflectance"))
+    }
+
+    /// fr and the pdf read cos θ alone.
+    #[inline]
+    fn depends_on_azimuth(&self) -> bool {
+        false
     }
 }

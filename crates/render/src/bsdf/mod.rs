@@ -11,6 +11,9 @@
 //! `twosided`, later `mask` and `bumpmap`) are fields of [`Material`], not
 //! variants of [`Bsdf`]: the enum stays flat, so its dispatch inlines into
 //! the integrators (a recursive enum would leave a call per evaluation).
+//!
+//! Adding a model: a file with its struct implementing [`BsdfModel`], a
+//! variant of [`Bsdf`], and its arm in `each_bsdf!`.
 
 mod diffuse;
 mod material;
@@ -96,9 +99,54 @@ pub struct BsdfSample {
     pub weight: Rgb,
 }
 
-/// The closed set of BSDF models. Each method takes front-facing directions
-/// (both `z > 0`: [`Material`] mirrors a back-side configuration to the
-/// front) and the texture coordinates `uv` of the shading point.
+/// What every BSDF model provides, each in its own file, for front-facing
+/// directions (both `z > 0`: [`Material`] mirrors a back-side configuration
+/// to the front) at the texture coordinates `uv` of the shading point.
+pub trait BsdfModel: fmt::Display {
+    /// The model's name in scene files (Mitsuba's plugin name).
+    const NAME: &'static str;
+
+    /// fr(wo, wi), without the cosine.
+    fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb;
+
+    /// The density with which [`BsdfModel::sample`] returns `wi` given `wo`.
+    fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle>;
+
+    /// A direction `wi` from `u`, with the lobe picked by the number `lobe`
+    /// returns, drawn only where there is a choice (a model with one lobe
+    /// needs no number for it). Its density is [`BsdfModel::pdf`].
+    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3;
+
+    /// The lobes.
+    fn flags(&self) -> BsdfFlags;
+
+    /// The reflectance an `albedo` debug view shows.
+    fn albedo(&self, uv: Vec2) -> Rgb;
+
+    /// The model's constraints on its parameters (ranges, energy
+    /// conservation), with what is wrong.
+    fn check(&self) -> Result<(), String>;
+
+    /// Whether fr, the pdf or the sampling read the directions' azimuths
+    /// (x and y): a model that reads cos θ alone lets its callers leave x and
+    /// y zero (and skip computing them).
+    fn depends_on_azimuth(&self) -> bool {
+        true
+    }
+}
+
+/// `$body` for the model `$bsdf` holds, bound to `$model`: the one place
+/// that lists the models.
+macro_rules! each_bsdf {
+    ($bsdf:expr, $model:ident => $body:expr) => {
+        match $bsdf {
+            Bsdf::Diffuse($model) => $body,
+            Bsdf::Phong($model) => $body,
+        }
+    };
+}
+
+/// The closed set of BSDF models ([`BsdfModel`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Bsdf {
     /// Lambertian (Mitsuba's `diffuse`).
@@ -109,10 +157,7 @@ pub enum Bsdf {
 
 impl fmt::Display for Bsdf {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.fmt(f),
-            Self::Phong(bsdf) => bsdf.fmt(f),
-        }
+        each_bsdf!(self, model => model.fmt(f))
     }
 }
 
@@ -121,72 +166,50 @@ impl Bsdf {
     /// call in the path tracer's bounce.
     #[inline(always)]
     pub fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.eval(uv),
-            Self::Phong(bsdf) => bsdf.eval(wo, wi, uv),
-        }
+        each_bsdf!(self, model => model.eval(wo, wi, uv))
     }
 
     /// The density with which [`Bsdf::sample`] returns `wi` given `wo`.
     #[inline(always)]
     pub fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.pdf(wi),
-            Self::Phong(bsdf) => bsdf.pdf(wo, wi, uv),
-        }
+        each_bsdf!(self, model => model.pdf(wo, wi, uv))
     }
 
-    /// A direction `wi` from `u`, with the lobe picked by the number `lobe`
-    /// returns, drawn only where there is a choice (a diffuse BSDF needs no
-    /// number for it). Its density is [`Bsdf::pdf`].
+    /// A direction `wi` ([`BsdfModel::sample`]).
     #[inline(always)]
     pub fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.sample(u),
-            Self::Phong(bsdf) => bsdf.sample(wo, lobe, u, uv),
-        }
+        each_bsdf!(self, model => model.sample(wo, lobe, u, uv))
     }
 
     /// The lobes.
     #[inline]
     pub fn flags(&self) -> BsdfFlags {
-        match self {
-            Self::Diffuse(_) => Diffuse::FLAGS,
-            Self::Phong(_) => Phong::FLAGS,
-        }
+        each_bsdf!(self, model => model.flags())
     }
 
-    /// Whether fr, the pdf or the sampling read the directions' azimuths
-    /// (x and y): a diffuse BSDF reads cos θ alone, so its callers may leave
-    /// x and y zero (and skip computing them).
+    /// [`BsdfModel::depends_on_azimuth`].
     #[inline]
     pub fn depends_on_azimuth(&self) -> bool {
-        !matches!(self, Self::Diffuse(_))
+        each_bsdf!(self, model => model.depends_on_azimuth())
     }
 
     /// The reflectance an `albedo` debug view shows: the diffuse
     /// reflectance, plus the specular one of a glossy lobe.
     pub fn albedo(&self, uv: Vec2) -> Rgb {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.albedo(uv),
-            Self::Phong(bsdf) => bsdf.albedo(uv),
-        }
+        each_bsdf!(self, model => model.albedo(uv))
     }
 
     /// The model's own constraints on its parameters (ranges, energy
     /// conservation), with what is wrong.
     pub fn check(&self) -> Result<(), String> {
-        match self {
-            Self::Diffuse(bsdf) => bsdf.check(),
-            Self::Phong(bsdf) => bsdf.check(),
-        }
+        each_bsdf!(self, model => model.check())
     }
 
     /// The model's name in scene files.
     pub fn name(&self) -> &'static str {
-        match self {
-            Self::Diffuse(_) => "diffuse",
-            Self::Phong(_) => "phong",
+        fn name<M: BsdfModel>(_: &M) -> &'static str {
+            M::NAME
         }
+        each_bsdf!(self, model => name(model))
     }
 }

@@ -12,7 +12,7 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use super::BsdfFlags;
+use super::{BsdfFlags, BsdfModel};
 use crate::scene::Rgb;
 use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
@@ -52,15 +52,6 @@ impl Phong {
         }
     }
 
-    /// fr = kd/π + ks (m + 8)/(8π) cos^m θh for front-facing directions.
-    #[inline(always)]
-    pub fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
-        let h = (wo + wi).normalize();
-        let m = self.exponent;
-        let glossy = (m + 8.0) / (8.0 * PI) * h.z.max(0.0).powf(m);
-        self.diffuse.eval(uv) * FRAC_1_PI + self.specular.eval(uv) * glossy
-    }
-
     /// The probability of sampling the diffuse lobe: its share of the two
     /// lobes' albedos (the mean over channels); 1 when both are black.
     #[inline(always)]
@@ -68,10 +59,23 @@ impl Phong {
         let (d, s) = (mean(self.diffuse.eval(uv)), mean(self.specular.eval(uv)));
         if d + s > 0.0 { d / (d + s) } else { 1.0 }
     }
+}
+
+impl BsdfModel for Phong {
+    const NAME: &'static str = "phong";
+
+    /// fr = kd/π + ks (m + 8)/(8π) cos^m θh.
+    #[inline(always)]
+    fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
+        let h = (wo + wi).normalize();
+        let m = self.exponent;
+        let glossy = (m + 8.0) / (8.0 * PI) * h.z.max(0.0).powf(m);
+        self.diffuse.eval(uv) * FRAC_1_PI + self.specular.eval(uv) * glossy
+    }
 
     /// The mixture density of the two lobes' sampling.
     #[inline(always)]
-    pub fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
+    fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
         let p = self.diffuse_probability(uv);
         let diffuse = warp::cosine_hemisphere_pdf(wi);
         diffuse * p + warp::blinn_phong_reflection_pdf(wo, wi, self.exponent) * (1.0 - p)
@@ -79,7 +83,7 @@ impl Phong {
 
     /// A direction from the lobe the number `lobe` picks.
     #[inline(always)]
-    pub fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
+    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
         if lobe() >= self.diffuse_probability(uv) {
             warp::sample_blinn_phong_reflection(u, wo, self.exponent)
         } else {
@@ -87,16 +91,17 @@ impl Phong {
         }
     }
 
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::DIFFUSE_REFLECTION.union(BsdfFlags::GLOSSY_REFLECTION)
+    }
+
     /// kd + ks, what the `albedo` debug integrator shows.
-    pub fn albedo(&self, uv: Vec2) -> Rgb {
+    fn albedo(&self, uv: Vec2) -> Rgb {
         self.diffuse.eval(uv) + self.specular.eval(uv)
     }
 
-    /// A diffuse and a glossy lobe.
-    pub const FLAGS: BsdfFlags = BsdfFlags::DIFFUSE_REFLECTION.union(BsdfFlags::GLOSSY_REFLECTION);
-
     /// kd, ks and kd + ks in [0, 1] (energy conservation), m ≥ 0.
-    pub fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), String> {
         self.diffuse
             .check(|c| check_reflectance(c, "diffuse_reflectance"))?;
         self.specular

@@ -3,12 +3,16 @@
 //! change of domain to solid angle) or by the solid angle it subtends.
 
 use std::f32::consts::PI;
+use std::fmt;
 
 use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle, area_to_solid_angle};
 
-use super::{LightContext, LightPoint, LightSample, LightSampling, SOLID_ANGLE_THRESHOLD};
+use super::{
+    Emitter, LightContext, LightPoint, LightSample, LightSampling, SOLID_ANGLE_THRESHOLD, rgb,
+};
 use crate::scene::Rgb;
+use crate::scene::validate::check_emission;
 use crate::shape::{Shape, ShapeSample, ShapeSampler};
 
 /// A one-sided area emitter of uniform radiance, with what sampling it from
@@ -61,26 +65,6 @@ impl AreaLight {
         self.flipped
     }
 
-    /// Surface area.
-    pub fn area(&self) -> f32 {
-        self.shape().area()
-    }
-
-    /// Total power π · area · L (one-sided Lambertian emission).
-    pub fn power(&self) -> Rgb {
-        self.radiance * (PI * self.area())
-    }
-
-    /// Radiance leaving towards `w` from a point with front normal `normal`.
-    #[inline]
-    pub fn emitted(&self, normal: Vec3, w: Vec3) -> Rgb {
-        if normal.dot(w) > 0.0 {
-            self.radiance
-        } else {
-            Rgb::ZERO
-        }
-    }
-
     /// The solid angle of a polygon seen from `p`, approximated by its area
     /// projected at its centroid, `A |cos θq| / d²` (capped at 2π); polygons
     /// only (`resolve` settles spheres and disks without it).
@@ -105,15 +89,26 @@ impl AreaLight {
             other => other,
         }
     }
+}
 
-    /// [`super::Light::sample`] for an area light.
+impl fmt::Display for AreaLight {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "area on a {}{}, area {:.4}, radiance {}",
+            self.shape().kind_name(),
+            if self.flipped { " (flipped)" } else { "" },
+            self.shape().area(),
+            rgb(self.radiance)
+        )
+    }
+}
+
+impl Emitter for AreaLight {
+    const NAME: &'static str = "area";
+
     #[inline]
-    pub fn sample(
-        &self,
-        ctx: &LightContext,
-        u: Vec2,
-        technique: LightSampling,
-    ) -> Option<LightSample> {
+    fn sample(&self, ctx: &LightContext, u: Vec2, technique: LightSampling) -> Option<LightSample> {
         let p = ctx.position;
         let (point, normal, pdf) = match self.resolve(technique, p) {
             LightSampling::SolidAngle => match self.sampler.sample_solid_angle(p, u)? {
@@ -153,14 +148,19 @@ impl AreaLight {
         })
     }
 
-    /// [`super::Light::pdf`] for an area light met at `q`.
+    /// The solid-angle density of the technique from `ctx`, or the area
+    /// density at `point` converted to solid angle.
     #[inline]
-    pub fn pdf(
+    fn pdf(
         &self,
         ctx: &LightContext,
-        q: &LightPoint,
+        _wi: Vec3,
+        point: Option<&LightPoint>,
         technique: LightSampling,
     ) -> Pdf<SolidAngle> {
+        let Some(q) = point else {
+            return Pdf::ZERO;
+        };
         let p = ctx.position;
         if self.resolve(technique, p) == LightSampling::SolidAngle
             && let Some(pdf) = self.sampler.solid_angle_pdf(p)
@@ -171,5 +171,28 @@ impl AreaLight {
         let d2 = to.length_squared();
         let cos_q = q.normal.dot(to) / d2.sqrt();
         area_to_solid_angle(self.sampler.area_pdf(), d2, cos_q)
+    }
+
+    /// π · area · L (one-sided Lambertian emission).
+    fn power(&self) -> Rgb {
+        self.radiance * (PI * self.shape().area())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_emission(self.radiance, "emitted radiance")
+    }
+
+    /// The radiance towards `w` from the front face.
+    #[inline]
+    fn emitted(&self, point: &LightPoint, w: Vec3) -> Rgb {
+        if point.normal.dot(w) > 0.0 {
+            self.radiance
+        } else {
+            Rgb::ZERO
+        }
+    }
+
+    fn area(&self) -> Option<f32> {
+        Some(self.shape().area())
     }
 }

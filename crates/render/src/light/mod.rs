@@ -13,6 +13,9 @@
 //! (dω = |cos θq| / ‖p − q‖² dq), so the lecture's area-measure estimator
 //! (`light-area`) is the same code with another technique.
 //!
+//! Adding a kind: a file with its struct implementing [`Emitter`], a variant
+//! of [`Light`], and its arm in `each_light!`.
+//!
 //! [`ShapeSampler`]: crate::shape::ShapeSampler
 
 mod area;
@@ -29,7 +32,6 @@ pub use constant::ConstantLight;
 pub use point::PointLight;
 
 use crate::scene::Rgb;
-use crate::scene::validate::{check_emission, check_finite};
 
 /// How a light's surface is sampled from a shading point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,6 +85,76 @@ pub struct LightSample {
     pub pdf: Density<SolidAngle>,
 }
 
+/// What every kind of light provides, each in its own file. The methods
+/// with a default are the ones a kind may do without: a light without a
+/// surface emits from no point, one at a finite distance sends nothing to
+/// rays that leave the scene, and only delta lights are skipped by direction
+/// sampling.
+pub trait Emitter {
+    /// The kind's name in scene files (Mitsuba's plugin name).
+    const NAME: &'static str;
+
+    /// A direction towards the light from `ctx`, from the uniform numbers
+    /// `u`, with `technique` where the light has a choice (area lights).
+    fn sample(&self, ctx: &LightContext, u: Vec2, technique: LightSampling) -> Option<LightSample>;
+
+    /// The density with which [`Emitter::sample`] returns the unit
+    /// direction `wi`, which meets the light at `point` (`None` for lights
+    /// without a surface). Zero for delta lights.
+    fn pdf(
+        &self,
+        ctx: &LightContext,
+        wi: Vec3,
+        point: Option<&LightPoint>,
+        technique: LightSampling,
+    ) -> Pdf<SolidAngle>;
+
+    /// Total emitted power (W per channel), what `--light-pick power` weighs.
+    fn power(&self) -> Rgb;
+
+    /// Finite numbers, non-negative emission; the error says what is wrong.
+    fn check(&self) -> Result<(), String>;
+
+    /// Radiance leaving the light's surface at `point` towards the unit
+    /// direction `w`.
+    fn emitted(&self, _point: &LightPoint, _w: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+
+    /// Radiance arriving along a ray of unit direction `direction` that
+    /// leaves the scene.
+    fn radiance_from_infinity(&self, _direction: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+
+    /// Surface area of a light with a surface.
+    fn area(&self) -> Option<f32> {
+        None
+    }
+
+    /// Whether no ray (of direction sampling) can hit the light.
+    fn is_delta(&self) -> bool {
+        false
+    }
+
+    /// Whether the light lies at infinity (rays that leave the scene see it).
+    fn is_infinite(&self) -> bool {
+        false
+    }
+}
+
+/// `$body` for the kind of light `$light` holds, bound to `$kind`: the one
+/// place that lists the kinds.
+macro_rules! each_light {
+    ($light:expr, $kind:ident => $body:expr) => {
+        match $light {
+            Light::Area($kind) => $body,
+            Light::Point($kind) => $body,
+            Light::Constant($kind) => $body,
+        }
+    };
+}
+
 /// The closed set of lights.
 // Area lights carry their precomputed sampling setup inline: a box would cost
 // an indirection per light sample to save memory on a few point lights.
@@ -102,24 +174,7 @@ pub enum Light {
 
 impl fmt::Display for Light {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let rgb = |c: Rgb| format!("({:.4}, {:.4}, {:.4})", c.x, c.y, c.z);
-        match self {
-            Self::Area(light) => write!(
-                f,
-                "area on a {}{}, area {:.4}, radiance {}",
-                light.shape().kind_name(),
-                if light.flipped() { " (flipped)" } else { "" },
-                light.area(),
-                rgb(light.radiance())
-            ),
-            Self::Point(light) => write!(
-                f,
-                "point at {}, intensity {}",
-                rgb(light.position),
-                rgb(light.intensity)
-            ),
-            Self::Constant(light) => write!(f, "constant, radiance {}", rgb(light.radiance)),
-        }
+        each_light!(self, kind => kind.fmt(f))
     }
 }
 
@@ -135,11 +190,7 @@ impl Light {
         u: Vec2,
         technique: LightSampling,
     ) -> Option<LightSample> {
-        match self {
-            Self::Area(light) => light.sample(ctx, u, technique),
-            Self::Point(light) => light.sample(ctx),
-            Self::Constant(light) => Some(light.sample(u)),
-        }
+        each_light!(self, kind => kind.sample(ctx, u, technique))
     }
 
     /// The density with which [`Light::sample`] from `ctx` returns the unit
@@ -154,82 +205,62 @@ impl Light {
         point: Option<&LightPoint>,
         technique: LightSampling,
     ) -> Pdf<SolidAngle> {
-        match self {
-            Self::Area(light) => point.map_or(Pdf::ZERO, |q| light.pdf(ctx, q, technique)),
-            Self::Point(_) => Pdf::ZERO,
-            Self::Constant(light) => light.pdf(wi),
-        }
+        each_light!(self, kind => kind.pdf(ctx, wi, point, technique))
     }
 
     /// Radiance leaving the light's surface at `point` towards the unit
     /// direction `w` (zero for lights without a surface).
     #[inline]
     pub fn emitted(&self, point: &LightPoint, w: Vec3) -> Rgb {
-        match self {
-            Self::Area(light) => light.emitted(point.normal, w),
-            Self::Point(_) | Self::Constant(_) => Rgb::ZERO,
-        }
+        each_light!(self, kind => kind.emitted(point, w))
     }
 
     /// Radiance arriving along a ray of unit direction `direction` that
     /// leaves the scene, from a light at infinity (zero for other lights).
     #[inline]
     pub fn radiance_from_infinity(&self, direction: Vec3) -> Rgb {
-        match self {
-            Self::Constant(light) => light.radiance(direction),
-            Self::Area(_) | Self::Point(_) => Rgb::ZERO,
-        }
+        each_light!(self, kind => kind.radiance_from_infinity(direction))
     }
 
     /// Total emitted power (W per channel): π · area · L for a one-sided
     /// Lambertian emitter, 4π I for a point light, and for the environment
     /// the power through a disk of radius 1, π · 4π L (scene-size free).
     pub fn power(&self) -> Rgb {
-        match self {
-            Self::Area(light) => light.power(),
-            Self::Point(light) => light.power(),
-            Self::Constant(light) => light.power(),
-        }
+        each_light!(self, kind => kind.power())
     }
 
     /// Surface area of an area light; `None` for point and environment lights.
     pub fn area(&self) -> Option<f32> {
-        match self {
-            Self::Area(light) => Some(light.area()),
-            Self::Point(_) | Self::Constant(_) => None,
-        }
+        each_light!(self, kind => kind.area())
     }
 
     /// Whether no ray (of BSDF sampling) can hit the light.
     pub fn is_delta(&self) -> bool {
-        matches!(self, Self::Point(_))
+        each_light!(self, kind => kind.is_delta())
     }
 
     /// Whether the light lies at infinity (rays that leave the scene see it).
     pub fn is_infinite(&self) -> bool {
-        matches!(self, Self::Constant(_))
+        each_light!(self, kind => kind.is_infinite())
     }
 
     /// Whether the light's numbers are usable (finite, emission
     /// non-negative); the error says what is wrong. An area light's shape is
     /// checked with the shapes.
     pub fn check(&self) -> Result<(), String> {
-        match self {
-            Self::Area(light) => check_emission(light.radiance(), "emitted radiance"),
-            Self::Point(light) => {
-                check_finite(&[light.position], "position")?;
-                check_emission(light.intensity, "its value")
-            }
-            Self::Constant(light) => check_emission(light.radiance, "its value"),
-        }
+        each_light!(self, kind => kind.check())
     }
 
     /// The light's kind as the scene file names it (`area`, `point`, `constant`).
     pub fn kind_name(&self) -> &'static str {
-        match self {
-            Self::Area(_) => "area",
-            Self::Point(_) => "point",
-            Self::Constant(_) => "constant",
+        fn name<K: Emitter>(_: &K) -> &'static str {
+            K::NAME
         }
+        each_light!(self, kind => name(kind))
     }
+}
+
+/// `(r, g, b)` with four decimals, for descriptions.
+fn rgb(c: Rgb) -> String {
+    format!("({:.4}, {:.4}, {:.4})", c.x, c.y, c.z)
 }

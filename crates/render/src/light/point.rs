@@ -2,12 +2,14 @@
 //! only light sampling reaches them.
 
 use std::f32::consts::PI;
+use std::fmt;
 
-use glam::Vec3;
-use sampling::pdf::Density;
+use glam::{Vec2, Vec3};
+use sampling::pdf::{Density, Pdf, SolidAngle};
 
-use super::{LightContext, LightSample};
+use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
 use crate::scene::Rgb;
+use crate::scene::validate::{check_emission, check_finite};
 
 /// An isotropic point light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,11 +20,24 @@ pub struct PointLight {
     pub intensity: Rgb,
 }
 
-impl PointLight {
+impl fmt::Display for PointLight {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "point at {}, intensity {}",
+            rgb(self.position),
+            rgb(self.intensity)
+        )
+    }
+}
+
+impl Emitter for PointLight {
+    const NAME: &'static str = "point";
+
     /// The direction to the light and the radiance I / d² it brings; `None`
     /// at the light itself.
     #[inline]
-    pub fn sample(&self, ctx: &LightContext) -> Option<LightSample> {
+    fn sample(&self, ctx: &LightContext, _u: Vec2, _: LightSampling) -> Option<LightSample> {
         let to = self.position - ctx.position;
         let d2 = to.length_squared();
         if d2 == 0.0 {
@@ -37,8 +52,29 @@ impl PointLight {
         })
     }
 
-    /// Total power, 4π I.
-    pub fn power(&self) -> Rgb {
+    /// No direction sample can hit it.
+    #[inline]
+    fn pdf(
+        &self,
+        _: &LightContext,
+        _: Vec3,
+        _: Option<&LightPoint>,
+        _: LightSampling,
+    ) -> Pdf<SolidAngle> {
+        Pdf::ZERO
+    }
+
+    /// 4π I.
+    fn power(&self) -> Rgb {
         self.intensity * (4.0 * PI)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_finite(&[self.position], "position")?;
+        check_emission(self.intensity, "its value")
+    }
+
+    fn is_delta(&self) -> bool {
+        true
     }
 }

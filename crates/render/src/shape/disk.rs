@@ -11,9 +11,10 @@ use std::f32::consts::{PI, TAU};
 use glam::{Vec2, Vec3};
 use sampling::warp;
 
-use super::SurfacePoint;
+use super::{Prepared, ShapeKind, SurfacePoint, check_spans};
 use crate::geometry::rounding::gamma;
 use crate::geometry::{BOUNDS_ROUNDING, Bounds3, PreparedRay, PrimitiveHit};
+use crate::scene::validate::check_finite;
 
 /// The ellipse `center + x·axis_u + y·axis_v`, `x² + y² ≤ 1`; its front face
 /// is the one `axis_u × axis_v` points out of.
@@ -28,16 +29,20 @@ pub struct Disk {
 }
 
 impl Disk {
-    /// The hit of `ray` in `0 < t < t_max`.
+    /// Unit normal along `u × v` (zero for a degenerate disk).
     #[inline]
-    pub(crate) fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-        intersect(self.center, self.axis_u, self.axis_v, ray, t_max)
+    pub fn normal(&self) -> Vec3 {
+        self.axis_u.cross(self.axis_v).normalize_or_zero()
     }
+}
+
+impl ShapeKind for Disk {
+    const NAME: &'static str = "disk";
 
     /// The exact box of the ellipse, `c ± (√(u_i² + v_i²))_i` (the extreme of
     /// `u_i cos s + v_i sin s`), widened by a few ulps for rounding.
     #[inline]
-    pub fn bounds(&self) -> Bounds3 {
+    fn bounds(&self) -> Bounds3 {
         let (u, v) = (self.axis_u, self.axis_v);
         let half = (u * u + v * v).sqrt();
         let pad = (self.center.abs() + half) * BOUNDS_ROUNDING;
@@ -47,15 +52,14 @@ impl Disk {
         }
     }
 
-    /// Unit normal along `u × v` (zero for a degenerate disk).
     #[inline]
-    pub fn normal(&self) -> Vec3 {
-        self.axis_u.cross(self.axis_v).normalize_or_zero()
+    fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
+        intersect(self.center, self.axis_u, self.axis_v, ray, t_max)
     }
 
     /// The surface point at ellipse coordinates `(x, y) = (b1, b2)`.
     #[inline]
-    pub fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
+    fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
         let r = (b1 * b1 + b2 * b2).sqrt();
         let mut v = b2.atan2(b1) / TAU;
         if v < 0.0 {
@@ -74,17 +78,30 @@ impl Disk {
         }
     }
 
-    /// Surface area, π |u × v|.
+    /// π |u × v|.
     #[inline]
-    pub fn area(&self) -> f32 {
+    fn area(&self) -> f32 {
         PI * self.axis_u.cross(self.axis_v).length()
     }
 
-    /// A point uniform on the disk (by area), through the concentric map.
+    #[inline]
+    fn flat_normal(&self) -> Option<Vec3> {
+        Some(self.normal())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_finite(&[self.center, self.axis_u, self.axis_v], "point")?;
+        check_spans(self.axis_u, self.axis_v, "disk")
+    }
+
+    /// Through the concentric map.
     #[inline(always)]
-    pub fn sample_point(&self, u: Vec2) -> Vec3 {
+    fn sample_area(&self, u: Vec2, prepared: &Prepared) -> (Vec3, Vec3) {
         let d = warp::sample_concentric_disk(u);
-        self.center + self.axis_u * d.x + self.axis_v * d.y
+        (
+            self.center + self.axis_u * d.x + self.axis_v * d.y,
+            prepared.normal,
+        )
     }
 }
 

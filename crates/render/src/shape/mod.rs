@@ -18,6 +18,9 @@
 //! A triangle mesh is a list of triangles with per-vertex data ([`mesh`]);
 //! a parallelogram is traced as its two triangles ([`Parallelogram::triangles`])
 //! and sampled as one light.
+//!
+//! Adding a kind: a file with its struct implementing [`ShapeKind`], a
+//! variant of [`Shape`], and its arm in `each_shape!`.
 
 mod disk;
 pub mod mesh;
@@ -36,7 +39,6 @@ pub use triangle::Triangle;
 pub(crate) use triangle::{Hits4, Triangles4, intersect_lanes as intersect_triangle_lanes};
 
 use crate::geometry::{Bounds3, PreparedRay, PrimitiveHit, Ray};
-use crate::scene::validate::check_finite;
 
 /// A world-space surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,6 +89,102 @@ pub enum ShapeSample {
     Area(AreaSample),
 }
 
+/// What a kind's solid-angle sampling from a point gives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum SolidAngleDraw {
+    /// A point and the density of the direction to it.
+    Sampled(SolidAngleSample),
+    /// The direction missed the shape after rounding: the sample is lost.
+    Lost,
+    /// Solid-angle sampling does not apply from that point (inside a
+    /// sphere, a degenerate spherical polygon, no method for the kind):
+    /// sample by area instead.
+    ByArea,
+}
+
+/// What sampling a shape from any shading point shares, computed once per
+/// light ([`ShapeKind::prepare`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Prepared {
+    /// The unit front normal of a flat shape (zero for a curved one).
+    pub(crate) normal: Vec3,
+    /// A rectangle's solid-angle set-up (Ureña et al. 2013), which does not
+    /// depend on the shading point.
+    pub(crate) rectangle: Option<sampling::warp::Rectangle>,
+}
+
+/// What every kind of shape provides, each in its own file: geometry for the
+/// acceleration structure and for shading, and sampling for area lights. The
+/// methods with a default are the ones a kind may do without (a kind without
+/// solid-angle sampling is sampled by area).
+pub(crate) trait ShapeKind {
+    /// The kind's name in scene files (Mitsuba's plugin name).
+    const NAME: &'static str;
+
+    /// A box that holds the shape.
+    fn bounds(&self) -> Bounds3;
+
+    /// The nearest hit of `ray` in `0 < t < t_max`, with its surface parameters.
+    fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit>;
+
+    /// The surface point at the surface parameters `(b1, b2)` of a hit.
+    fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint;
+
+    /// Surface area.
+    fn area(&self) -> f32;
+
+    /// The unit front normal of a flat shape; `None` for a curved one.
+    fn flat_normal(&self) -> Option<Vec3>;
+
+    /// Finite numbers and a surface not flattened to a line or a point; the
+    /// error says what is wrong.
+    fn check(&self) -> Result<(), String>;
+
+    /// A point uniform on the surface (by area) from `u`, and its unit front
+    /// normal (a flat shape's is `prepared.normal`).
+    fn sample_area(&self, u: Vec2, prepared: &Prepared) -> (Vec3, Vec3);
+
+    /// What sampling from many points shares.
+    fn prepare(&self) -> Prepared {
+        Prepared {
+            normal: self.flat_normal().unwrap_or(Vec3::ZERO),
+            rectangle: None,
+        }
+    }
+
+    /// A point reached by a direction uniform in the solid angle the shape
+    /// subtends from `p`.
+    fn sample_solid_angle(&self, _p: Vec3, _u: Vec2, _prepared: &Prepared) -> SolidAngleDraw {
+        SolidAngleDraw::ByArea
+    }
+
+    /// The density of [`ShapeKind::sample_solid_angle`] from `p`; `None`
+    /// where it samples by area.
+    fn solid_angle_pdf(&self, _p: Vec3, _prepared: &Prepared) -> Option<Pdf<SolidAngle>> {
+        None
+    }
+
+    /// The centroid of a polygon and its area along its unit normal, `A n̂`:
+    /// enough to approximate the solid angle it subtends from afar
+    /// (`A |n̂ · ŵ| / d²`); `None` for curved shapes and disks.
+    fn centroid_and_area_normal(&self) -> Option<(Vec3, Vec3)> {
+        None
+    }
+}
+
+/// `$body` for the kind of shape `$shape` holds, bound to `$kind`: the one
+/// place that lists the kinds.
+macro_rules! each_shape {
+    ($shape:expr, $kind:ident => $body:expr) => {
+        match $shape {
+            Shape::Triangle($kind) => $body,
+            Shape::Parallelogram($kind) => $body,
+            Shape::Sphere($kind) => $body,
+            Shape::Disk($kind) => $body,
+        }
+    };
+}
+
 /// A point of a shape reached by a direction drawn uniformly in the solid
 /// angle the shape subtends from a shading point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,25 +198,18 @@ pub struct SolidAngleSample {
 }
 
 impl Shape {
-    /// The kind's name (Mitsuba's, `rectangle` for a parallelogram).
+    /// The kind's name (Mitsuba's plugin name: `rectangle` for a parallelogram).
     pub fn kind_name(&self) -> &'static str {
-        match self {
-            Self::Triangle(_) => "triangle",
-            Self::Parallelogram(_) => "rectangle",
-            Self::Sphere(_) => "sphere",
-            Self::Disk(_) => "disk",
+        fn name<K: ShapeKind>(_: &K) -> &'static str {
+            K::NAME
         }
+        each_shape!(self, kind => name(kind))
     }
 
     /// A box that holds the shape.
     #[inline]
     pub fn bounds(&self) -> Bounds3 {
-        match self {
-            Self::Triangle(t) => t.bounds(),
-            Self::Parallelogram(p) => p.bounds(),
-            Self::Sphere(s) => s.bounds(),
-            Self::Disk(d) => d.bounds(),
-        }
+        each_shape!(self, kind => kind.bounds())
     }
 
     /// The nearest hit of `ray` on the shape in `0 < t < ray.t_max`.
@@ -130,88 +221,37 @@ impl Shape {
     /// [`Shape::intersect`] for a prepared ray and a bound `t_max`.
     #[inline]
     pub(crate) fn intersect_prepared(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-        match self {
-            Self::Triangle(t) => t.intersect(ray, t_max),
-            Self::Parallelogram(p) => p.intersect(ray, t_max),
-            Self::Sphere(s) => s.intersect(ray, t_max),
-            Self::Disk(d) => d.intersect(ray, t_max),
-        }
+        each_shape!(self, kind => kind.intersect(ray, t_max))
     }
 
     /// The surface point at the surface parameters `(b1, b2)` of a hit.
     #[inline]
     pub fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
-        match self {
-            Self::Triangle(t) => t.surface_point(b1, b2, t.normal()),
-            Self::Parallelogram(p) => p.surface_point(b1, b2),
-            Self::Sphere(s) => s.surface_point(b1, b2),
-            Self::Disk(d) => d.surface_point(b1, b2),
-        }
+        each_shape!(self, kind => kind.surface_point(b1, b2))
     }
 
     /// Surface area.
     #[inline]
     pub fn area(&self) -> f32 {
-        match self {
-            Self::Triangle(t) => t.area(),
-            Self::Parallelogram(p) => p.area(),
-            Self::Sphere(s) => s.area(),
-            Self::Disk(d) => d.area(),
-        }
+        each_shape!(self, kind => kind.area())
     }
 
-    /// The unit front normal of a flat shape; `None` for a sphere, whose
+    /// The unit front normal of a flat shape; `None` for a curved one, whose
     /// normal depends on the point.
     #[inline]
     pub fn flat_normal(&self) -> Option<Vec3> {
-        match self {
-            Self::Triangle(t) => Some(t.normal()),
-            Self::Parallelogram(p) => Some(p.normal()),
-            Self::Disk(d) => Some(d.normal()),
-            Self::Sphere(_) => None,
-        }
+        each_shape!(self, kind => kind.flat_normal())
     }
 
     /// Whether the shape can be rendered: finite numbers, and a surface that
     /// is not flat to a line or a point; the error says what is wrong.
     pub fn check(&self) -> Result<(), String> {
-        match self {
-            Self::Triangle(t) => {
-                check_finite(&t.vertices, "vertex")?;
-                check_spans(
-                    t.vertices[1] - t.vertices[0],
-                    t.vertices[2] - t.vertices[0],
-                    "triangle",
-                )
-            }
-            Self::Parallelogram(p) => {
-                check_finite(&[p.corner, p.edge_u, p.edge_v], "point")?;
-                check_spans(p.edge_u, p.edge_v, "rectangle")
-            }
-            Self::Disk(d) => {
-                check_finite(&[d.center, d.axis_u, d.axis_v], "point")?;
-                check_spans(d.axis_u, d.axis_v, "disk")
-            }
-            Self::Sphere(s) => {
-                check_finite(&[s.center], "centre")?;
-                let radius = s.radius;
-                if !(radius.is_finite() && radius > 0.0) {
-                    return Err(format!("radius {radius} is not a positive number"));
-                }
-                Ok(())
-            }
-        }
+        each_shape!(self, kind => kind.check())
     }
 
-    /// The centroid of a polygon and its area along its unit normal, `A n̂`:
-    /// enough to approximate the solid angle it subtends from afar
-    /// (`A |n̂ · ŵ| / d²`); `None` for curved shapes and disks.
+    /// The centroid of a polygon and `A n̂` ([`ShapeKind::centroid_and_area_normal`]).
     pub fn centroid_and_area_normal(&self) -> Option<(Vec3, Vec3)> {
-        match self {
-            Self::Triangle(t) => Some(t.centroid_and_area_normal()),
-            Self::Parallelogram(p) => Some(p.centroid_and_area_normal()),
-            Self::Sphere(_) | Self::Disk(_) => None,
-        }
+        each_shape!(self, kind => kind.centroid_and_area_normal())
     }
 }
 
@@ -234,26 +274,16 @@ pub struct ShapeSampler {
     shape: Shape,
     /// `1 / area`.
     inverse_area: f32,
-    /// The unit front normal of a flat shape (zero for a sphere).
-    normal: Vec3,
-    /// A rectangle's solid-angle set-up that does not depend on the shading
-    /// point (`None` for other shapes and for parallelograms that are not
-    /// rectangles, which fall back to area sampling).
-    rectangle: Option<sampling::warp::Rectangle>,
+    prepared: Prepared,
 }
 
 impl ShapeSampler {
     /// `shape` with its sampling set-up.
     pub fn new(shape: Shape) -> Self {
-        let rectangle = match shape {
-            Shape::Parallelogram(p) => p.spherical_rectangle(),
-            _ => None,
-        };
         Self {
             shape,
             inverse_area: 1.0 / shape.area(),
-            normal: shape.flat_normal().unwrap_or(Vec3::ZERO),
-            rectangle,
+            prepared: each_shape!(&shape, kind => kind.prepare()),
         }
     }
 
@@ -274,12 +304,8 @@ impl ShapeSampler {
     /// light sample, the match and the returned pair going through memory.
     #[inline(always)]
     pub fn sample_area(&self, u: Vec2) -> AreaSample {
-        let (position, normal) = match self.shape {
-            Shape::Triangle(t) => (t.sample_point(u), self.normal),
-            Shape::Parallelogram(p) => (p.sample_point(u), self.normal),
-            Shape::Disk(d) => (d.sample_point(u), self.normal),
-            Shape::Sphere(s) => s.sample_area(u),
-        };
+        let (position, normal) =
+            each_shape!(&self.shape, kind => kind.sample_area(u, &self.prepared));
         AreaSample {
             position,
             normal,
@@ -298,32 +324,10 @@ impl ShapeSampler {
     /// (docs/performance.md).
     #[inline(always)]
     pub fn sample_solid_angle(&self, p: Vec3, u: Vec2) -> Option<ShapeSample> {
-        let by_area = || Some(ShapeSample::Area(self.sample_area(u)));
-        match self.shape {
-            Shape::Sphere(s) => match s.sample_solid_angle(p, u) {
-                Some(sample) => Some(ShapeSample::SolidAngle(sample)),
-                None => by_area(),
-            },
-            Shape::Triangle(t) => match t.spherical_from(p) {
-                Some(spherical) => {
-                    let w = spherical.sample(u);
-                    Some(ShapeSample::SolidAngle(SolidAngleSample {
-                        position: t.plane_hit(p, w)?,
-                        normal: self.normal,
-                        pdf: spherical.pdf(),
-                    }))
-                }
-                None => by_area(),
-            },
-            Shape::Parallelogram(_) => match self.rectangle.as_ref().and_then(|r| r.seen_from(p)) {
-                Some(rectangle) => Some(ShapeSample::SolidAngle(SolidAngleSample {
-                    position: rectangle.sample(u),
-                    normal: self.normal,
-                    pdf: rectangle.pdf(),
-                })),
-                None => by_area(),
-            },
-            Shape::Disk(_) => by_area(),
+        match each_shape!(&self.shape, kind => kind.sample_solid_angle(p, u, &self.prepared)) {
+            SolidAngleDraw::Sampled(sample) => Some(ShapeSample::SolidAngle(sample)),
+            SolidAngleDraw::Lost => None,
+            SolidAngleDraw::ByArea => Some(ShapeSample::Area(self.sample_area(u))),
         }
     }
 
@@ -331,15 +335,6 @@ impl ShapeSampler {
     /// `None` where it falls back to area sampling.
     #[inline]
     pub fn solid_angle_pdf(&self, p: Vec3) -> Option<Pdf<SolidAngle>> {
-        match self.shape {
-            Shape::Sphere(s) => s.solid_angle_pdf(p),
-            Shape::Triangle(t) => t.spherical_from(p).map(|s| s.pdf()),
-            Shape::Parallelogram(_) => self
-                .rectangle
-                .as_ref()
-                .map(|r| r.pdf_from(p))
-                .filter(|pdf| pdf.is_positive()),
-            Shape::Disk(_) => None,
-        }
+        each_shape!(&self.shape, kind => kind.solid_angle_pdf(p, &self.prepared))
     }
 }

@@ -8,10 +8,14 @@
 //! front face is along `edge_u × edge_v`.
 
 use glam::{Vec2, Vec3};
+use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp::{self, Rectangle};
 
-use super::{SurfacePoint, Triangle};
+use super::{
+    Prepared, ShapeKind, SolidAngleDraw, SolidAngleSample, SurfacePoint, Triangle, check_spans,
+};
 use crate::geometry::{Bounds3, PreparedRay, PrimitiveHit};
+use crate::scene::validate::check_finite;
 
 /// The parallelogram `corner + [0,1]·edge_u + [0,1]·edge_v`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,15 +41,24 @@ impl Parallelogram {
         ]
     }
 
+    /// Unit normal along `edge_u × edge_v`.
+    #[inline]
+    pub fn normal(&self) -> Vec3 {
+        self.edge_u.cross(self.edge_v).normalize_or_zero()
+    }
+}
+
+impl ShapeKind for Parallelogram {
+    const NAME: &'static str = "rectangle";
+
     /// The box of its four corners.
-    pub fn bounds(&self) -> Bounds3 {
+    fn bounds(&self) -> Bounds3 {
         let [a, b] = self.triangles();
         a.bounds().union(b.bounds())
     }
 
-    /// The nearer hit of `ray` on its two triangles in `0 < t < t_max`, with
-    /// the surface parameters `(u, v)`.
-    pub(crate) fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
+    /// The nearer hit on its two triangles, with the surface parameters `(u, v)`.
+    fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
         let [first, second] = self.triangles();
         // Barycentrics (b1, b2) of p1, p2: the first half is corner + b1·u +
         // b2·(u + v), the second corner + b1·(u + v) + b2·v.
@@ -63,15 +76,9 @@ impl Parallelogram {
         }
     }
 
-    /// Unit normal along `edge_u × edge_v`.
-    #[inline]
-    pub fn normal(&self) -> Vec3 {
-        self.edge_u.cross(self.edge_v).normalize_or_zero()
-    }
-
     /// The surface point at `(u, v) = (b1, b2)`.
     #[inline]
-    pub fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
+    fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
         SurfacePoint {
             position: self.corner + b1 * self.edge_u + b2 * self.edge_v,
             normal: self.normal(),
@@ -80,29 +87,63 @@ impl Parallelogram {
         }
     }
 
-    /// Surface area, `|edge_u × edge_v|`.
+    /// `|edge_u × edge_v|`.
     #[inline]
-    pub fn area(&self) -> f32 {
+    fn area(&self) -> f32 {
         self.edge_u.cross(self.edge_v).length()
     }
 
+    #[inline]
+    fn flat_normal(&self) -> Option<Vec3> {
+        Some(self.normal())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_finite(&[self.corner, self.edge_u, self.edge_v], "point")?;
+        check_spans(self.edge_u, self.edge_v, "rectangle")
+    }
+
+    #[inline(always)]
+    fn sample_area(&self, u: Vec2, prepared: &Prepared) -> (Vec3, Vec3) {
+        let point = warp::sample_parallelogram(u, self.corner, self.edge_u, self.edge_v);
+        (point, prepared.normal)
+    }
+
+    /// The solid-angle set-up shared by every shading point, when the edges
+    /// are perpendicular (a rectangle).
+    fn prepare(&self) -> Prepared {
+        Prepared {
+            normal: self.normal(),
+            rectangle: Rectangle::new(self.corner, self.edge_u, self.edge_v),
+        }
+    }
+
+    #[inline(always)]
+    fn sample_solid_angle(&self, p: Vec3, u: Vec2, prepared: &Prepared) -> SolidAngleDraw {
+        match prepared.rectangle.as_ref().and_then(|r| r.seen_from(p)) {
+            Some(rectangle) => SolidAngleDraw::Sampled(SolidAngleSample {
+                position: rectangle.sample(u),
+                normal: prepared.normal,
+                pdf: rectangle.pdf(),
+            }),
+            None => SolidAngleDraw::ByArea,
+        }
+    }
+
+    #[inline]
+    fn solid_angle_pdf(&self, p: Vec3, prepared: &Prepared) -> Option<Pdf<SolidAngle>> {
+        prepared
+            .rectangle
+            .as_ref()
+            .map(|r| r.pdf_from(p))
+            .filter(|pdf| pdf.is_positive())
+    }
+
     /// The centre and `area · n̂` (`edge_u × edge_v`).
-    pub fn centroid_and_area_normal(&self) -> (Vec3, Vec3) {
-        (
+    fn centroid_and_area_normal(&self) -> Option<(Vec3, Vec3)> {
+        Some((
             self.corner + (self.edge_u + self.edge_v) * 0.5,
             self.edge_u.cross(self.edge_v),
-        )
-    }
-
-    /// A point uniform on the parallelogram (by area).
-    #[inline(always)]
-    pub fn sample_point(&self, u: Vec2) -> Vec3 {
-        warp::sample_parallelogram(u, self.corner, self.edge_u, self.edge_v)
-    }
-
-    /// The set-up of solid-angle sampling shared by every shading point;
-    /// `None` unless the edges are perpendicular (a rectangle).
-    pub fn spherical_rectangle(&self) -> Option<Rectangle> {
-        Rectangle::new(self.corner, self.edge_u, self.edge_v)
+        ))
     }
 }

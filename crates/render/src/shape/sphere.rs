@@ -13,9 +13,10 @@ use sampling::Frame;
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use super::{SolidAngleSample, SurfacePoint};
+use super::{Prepared, ShapeKind, SolidAngleDraw, SolidAngleSample, SurfacePoint};
 use crate::geometry::rounding::gamma;
 use crate::geometry::{BOUNDS_ROUNDING, Bounds3, PreparedRay, PrimitiveHit};
+use crate::scene::validate::check_finite;
 
 /// The sphere `|p − center| = radius`; its front face is the outside.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,16 +27,12 @@ pub struct Sphere {
     pub radius: f32,
 }
 
-impl Sphere {
-    /// The nearest hit of `ray` in `0 < t < t_max`.
-    #[inline]
-    pub(crate) fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-        intersect(self.center, self.radius, ray, t_max)
-    }
+impl ShapeKind for Sphere {
+    const NAME: &'static str = "sphere";
 
     /// The box `c ± r`, widened by a few ulps for the rounding of `c ± r`.
     #[inline]
-    pub fn bounds(&self) -> Bounds3 {
+    fn bounds(&self) -> Bounds3 {
         let half = Vec3::splat(self.radius.abs());
         let pad = (self.center.abs() + half) * BOUNDS_ROUNDING;
         Bounds3 {
@@ -44,11 +41,16 @@ impl Sphere {
         }
     }
 
+    #[inline]
+    fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
+        intersect(self.center, self.radius, ray, t_max)
+    }
+
     /// The point `c + r·n` and its outward unit normal `n` at `(φ/2π, θ/π) =
     /// (b1, b2)`, which is also its uv: the point is on the sphere whatever
     /// the rounding of the hit distance.
     #[inline]
-    pub fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
+    fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
         let (sin_phi, cos_phi) = (TAU * b1).sin_cos();
         let (sin_theta, cos_theta) = (PI * b2).sin_cos();
         let normal = Vec3::new(sin_theta * cos_phi, sin_theta * sin_phi, cos_theta);
@@ -61,36 +63,49 @@ impl Sphere {
         }
     }
 
-    /// Surface area, 4π r².
+    /// 4π r².
     #[inline]
-    pub fn area(&self) -> f32 {
+    fn area(&self) -> f32 {
         4.0 * PI * self.radius * self.radius
     }
 
-    /// A point uniform on the sphere (by area) and its outward normal.
+    #[inline]
+    fn flat_normal(&self) -> Option<Vec3> {
+        None
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_finite(&[self.center], "centre")?;
+        let radius = self.radius;
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(format!("radius {radius} is not a positive number"));
+        }
+        Ok(())
+    }
+
     #[inline(always)]
-    pub fn sample_area(&self, u: Vec2) -> (Vec3, Vec3) {
+    fn sample_area(&self, u: Vec2, _prepared: &Prepared) -> (Vec3, Vec3) {
         let q = warp::sample_sphere_surface(u, self.center, self.radius);
         (q, (q - self.center) / self.radius)
     }
 
     /// The nearest point of the sphere along a direction uniform in the cone
-    /// it subtends from `p`; `None` when `p` is inside (or on) the sphere,
-    /// where area sampling applies.
+    /// it subtends from `p`; by area from inside (or on) the sphere.
     #[inline(always)]
-    pub fn sample_solid_angle(&self, p: Vec3, u: Vec2) -> Option<SolidAngleSample> {
-        let cone = SphereCone::new(self.center, self.radius, p)?;
+    fn sample_solid_angle(&self, p: Vec3, u: Vec2, _prepared: &Prepared) -> SolidAngleDraw {
+        let Some(cone) = SphereCone::new(self.center, self.radius, p) else {
+            return SolidAngleDraw::ByArea;
+        };
         let (position, normal) = cone.sample(u);
-        Some(SolidAngleSample {
+        SolidAngleDraw::Sampled(SolidAngleSample {
             position,
             normal,
             pdf: cone.pdf(),
         })
     }
 
-    /// The density of [`Sphere::sample_solid_angle`] from `p`.
     #[inline]
-    pub fn solid_angle_pdf(&self, p: Vec3) -> Option<Pdf<SolidAngle>> {
+    fn solid_angle_pdf(&self, p: Vec3, _prepared: &Prepared) -> Option<Pdf<SolidAngle>> {
         SphereCone::new(self.center, self.radius, p).map(|c| c.pdf())
     }
 }

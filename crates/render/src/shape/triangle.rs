@@ -18,11 +18,13 @@
 //! the same bits whichever lane and layout it is in.
 
 use glam::{Vec2, Vec3, Vec4};
+use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp::{self, SphericalTriangle};
 
-use super::SurfacePoint;
+use super::{Prepared, ShapeKind, SolidAngleDraw, SolidAngleSample, SurfacePoint, check_spans};
 use crate::geometry::rounding::gamma;
 use crate::geometry::{Bounds3, PreparedRay, PreparedRays4, PrimitiveHit};
+use crate::scene::validate::check_finite;
 
 /// The triangle `p0 p1 p2`; its front face is the counter-clockwise one, with
 /// normal along `(p1 − p0) × (p2 − p0)`. Surface parameters `(b1, b2)`: the
@@ -41,27 +43,6 @@ impl Triangle {
         Self {
             vertices: [p0, p1, p2],
         }
-    }
-
-    /// The box of the three vertices (exact).
-    #[inline]
-    pub fn bounds(&self) -> Bounds3 {
-        let p = &self.vertices;
-        Bounds3 {
-            min: p[0].min(p[1]).min(p[2]),
-            max: p[0].max(p[1]).max(p[2]),
-        }
-    }
-
-    /// The hit of `ray` in `0 < t < t_max`; `(b1, b2)` are the barycentric
-    /// weights of `p1` and `p2`.
-    #[inline]
-    pub(crate) fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-        let [kx, ky, kz] = ray.axes;
-        let splat = |v: Vec3| [Vec4::splat(v[kx]), Vec4::splat(v[ky]), Vec4::splat(v[kz])];
-        let p = self.vertices.map(splat);
-        let hits = intersect_lanes(&p, &PreparedRays4::splat(ray), Vec4::splat(t_max), 1);
-        (hits.mask != 0).then(|| hits.lane(0))
     }
 
     /// Position `b0·p0 + b1·p1 + b2·p2` (b0 = 1 − b1 − b2).
@@ -89,7 +70,7 @@ impl Triangle {
     /// The surface point at barycentrics `(b1, b2)`, given the unit normal as
     /// [`Triangle::normal`] computes it (precomputed by the caller).
     #[inline]
-    pub fn surface_point(&self, b1: f32, b2: f32, normal: Vec3) -> SurfacePoint {
+    pub fn surface_point_with_normal(&self, b1: f32, b2: f32, normal: Vec3) -> SurfacePoint {
         SurfacePoint {
             position: self.position(b1, b2),
             normal,
@@ -98,31 +79,10 @@ impl Triangle {
         }
     }
 
-    /// Surface area, `|e1 × e2| / 2`.
-    #[inline]
-    pub fn area(&self) -> f32 {
-        let [e1, e2] = self.edges();
-        0.5 * e1.cross(e2).length()
-    }
-
-    /// The centroid and `area · n̂`.
-    pub fn centroid_and_area_normal(&self) -> (Vec3, Vec3) {
-        let [e1, e2] = self.edges();
-        (self.vertices[0] + (e1 + e2) / 3.0, 0.5 * e1.cross(e2))
-    }
-
-    /// A point uniform on the triangle (by area).
-    #[inline(always)]
-    pub fn sample_point(&self, u: Vec2) -> Vec3 {
-        let [e1, e2] = self.edges();
-        let [_, b1, b2] = warp::sample_uniform_triangle(u);
-        self.vertices[0] + e1 * b1 + e2 * b2
-    }
-
     /// The spherical triangle the triangle subtends from `p` (Arvo 1995), or
     /// `None` where it is degenerate (then area sampling applies).
     #[inline(always)]
-    pub fn spherical_from(&self, p: Vec3) -> Option<SphericalTriangle> {
+    fn spherical_from(&self, p: Vec3) -> Option<SphericalTriangle> {
         let [e1, e2] = self.edges();
         let p0 = self.vertices[0];
         SphericalTriangle::new(p, [p0, p0 + e1, p0 + e2])
@@ -131,7 +91,7 @@ impl Triangle {
     /// Where the ray `p + t·w` (t > 0) meets the triangle's plane; `None`
     /// when it runs parallel to it or away from it.
     #[inline(always)]
-    pub fn plane_hit(&self, p: Vec3, w: Vec3) -> Option<Vec3> {
+    fn plane_hit(&self, p: Vec3, w: Vec3) -> Option<Vec3> {
         let [e1, e2] = self.edges();
         let n = e1.cross(e2);
         let t = (self.vertices[0] - p).dot(n) / w.dot(n);
@@ -139,6 +99,86 @@ impl Triangle {
             return None;
         }
         Some(p + w * t)
+    }
+}
+
+impl ShapeKind for Triangle {
+    const NAME: &'static str = "triangle";
+
+    /// The box of the three vertices (exact).
+    #[inline]
+    fn bounds(&self) -> Bounds3 {
+        let p = &self.vertices;
+        Bounds3 {
+            min: p[0].min(p[1]).min(p[2]),
+            max: p[0].max(p[1]).max(p[2]),
+        }
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
+        let [kx, ky, kz] = ray.axes;
+        let splat = |v: Vec3| [Vec4::splat(v[kx]), Vec4::splat(v[ky]), Vec4::splat(v[kz])];
+        let p = self.vertices.map(splat);
+        let hits = intersect_lanes(&p, &PreparedRays4::splat(ray), Vec4::splat(t_max), 1);
+        (hits.mask != 0).then(|| hits.lane(0))
+    }
+
+    #[inline]
+    fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
+        self.surface_point_with_normal(b1, b2, self.normal())
+    }
+
+    /// `|e1 × e2| / 2`.
+    #[inline]
+    fn area(&self) -> f32 {
+        let [e1, e2] = self.edges();
+        0.5 * e1.cross(e2).length()
+    }
+
+    #[inline]
+    fn flat_normal(&self) -> Option<Vec3> {
+        Some(self.normal())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        check_finite(&self.vertices, "vertex")?;
+        let [e1, e2] = self.edges();
+        check_spans(e1, e2, "triangle")
+    }
+
+    #[inline(always)]
+    fn sample_area(&self, u: Vec2, prepared: &Prepared) -> (Vec3, Vec3) {
+        let [e1, e2] = self.edges();
+        let [_, b1, b2] = warp::sample_uniform_triangle(u);
+        (self.vertices[0] + e1 * b1 + e2 * b2, prepared.normal)
+    }
+
+    #[inline(always)]
+    fn sample_solid_angle(&self, p: Vec3, u: Vec2, prepared: &Prepared) -> SolidAngleDraw {
+        let Some(spherical) = self.spherical_from(p) else {
+            return SolidAngleDraw::ByArea;
+        };
+        let w = spherical.sample(u);
+        match self.plane_hit(p, w) {
+            Some(position) => SolidAngleDraw::Sampled(SolidAngleSample {
+                position,
+                normal: prepared.normal,
+                pdf: spherical.pdf(),
+            }),
+            None => SolidAngleDraw::Lost,
+        }
+    }
+
+    #[inline]
+    fn solid_angle_pdf(&self, p: Vec3, _prepared: &Prepared) -> Option<Pdf<SolidAngle>> {
+        self.spherical_from(p).map(|s| s.pdf())
+    }
+
+    /// The centroid and `area · n̂`.
+    fn centroid_and_area_normal(&self) -> Option<(Vec3, Vec3)> {
+        let [e1, e2] = self.edges();
+        Some((self.vertices[0] + (e1 + e2) / 3.0, 0.5 * e1.cross(e2)))
     }
 }
 
