@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use render::accel::{AccelError, AccelKind};
@@ -76,8 +77,8 @@ pub struct RenderArgs {
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Integrator, overriding the scene's.
-    #[arg(long, value_enum)]
-    integrator: Option<IntegratorName>,
+    #[arg(long, value_parser = integrator_parser())]
+    integrator: Option<IntegratorKind>,
     /// Acceleration backend (default: embree in builds with `--features
     /// embree`, else bvh8). The image does not depend on it.
     #[arg(long, value_enum)]
@@ -299,28 +300,10 @@ impl DirectArgs {
     }
 }
 
-/// Integrators selectable on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum IntegratorName {
-    /// Path tracing with NEE and MIS.
-    Path,
-    /// Direct lighting with a selectable estimator (`--strategy`).
-    Direct,
-    /// Debug: albedo at the first hit.
-    Albedo,
-    /// Debug: shading normals.
-    Normals,
-}
-
-impl From<IntegratorName> for IntegratorKind {
-    fn from(name: IntegratorName) -> Self {
-        match name {
-            IntegratorName::Path => Self::Path,
-            IntegratorName::Direct => Self::Direct,
-            IntegratorName::Albedo => Self::Albedo,
-            IntegratorName::Normals => Self::Normals,
-        }
-    }
+/// `--integrator`: every [`IntegratorKind`] by name, with its summary in the help.
+fn integrator_parser() -> impl TypedValueParser<Value = IntegratorKind> {
+    let names = IntegratorKind::ALL.map(|k| PossibleValue::new(k.name()).help(k.summary()));
+    PossibleValuesParser::new(names).try_map(|name| IntegratorKind::parse(&name))
 }
 
 /// Run `mcrender render`.
@@ -362,7 +345,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         None => 0..scene.spp,
     };
     if let Some(kind) = args.integrator {
-        scene.integrator.kind = kind.into();
+        scene.integrator.kind = kind;
     }
     if let Some(sampler) = args.sampler {
         scene.sampler = sampler;

@@ -4,7 +4,7 @@ use glam::Vec3;
 
 /// Relative widening, 2⁻²⁰ (16 ulps), of the computed boxes of analytic
 /// shapes, for the rounding of `center ± extent`.
-pub(crate) const BOUNDS_ROUNDING: f32 = 1.0 / 1_048_576.0;
+const BOUNDS_ROUNDING: f32 = 1.0 / 1_048_576.0;
 
 /// An axis-aligned box `[min, max]`; empty when some `min > max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,6 +21,17 @@ impl Bounds3 {
         min: Vec3::INFINITY,
         max: Vec3::NEG_INFINITY,
     };
+
+    /// The box `center ± half_extent` of an analytic shape, widened by a few
+    /// ulps ([`BOUNDS_ROUNDING`]) for the rounding of `center ± half_extent`.
+    #[inline]
+    pub fn around(center: Vec3, half_extent: Vec3) -> Self {
+        let pad = (center.abs() + half_extent) * BOUNDS_ROUNDING;
+        Self {
+            min: center - half_extent - pad,
+            max: center + half_extent + pad,
+        }
+    }
 
     /// The smallest box holding both `self` and `other`.
     #[inline]

@@ -12,7 +12,6 @@ mod offset;
 mod ray;
 pub(crate) mod rounding;
 
-pub(crate) use bounds::BOUNDS_ROUNDING;
 pub use bounds::Bounds3;
 pub use hit::{Hit, PrimitiveHit};
 pub use offset::{SHADOW_EPSILON, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to};

@@ -107,6 +107,36 @@ pub enum IntegratorKind {
     Normals,
 }
 
+impl IntegratorKind {
+    /// Every integrator.
+    pub const ALL: [Self; 4] = [Self::Path, Self::Direct, Self::Albedo, Self::Normals];
+
+    /// The name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Direct => "direct",
+            Self::Path => "path",
+            Self::Albedo => "albedo",
+            Self::Normals => "normals",
+        }
+    }
+
+    /// What it computes, in a few words (command-line help).
+    pub fn summary(self) -> &'static str {
+        match self {
+            Self::Direct => "Direct lighting with a selectable estimator (`--strategy`)",
+            Self::Path => "Path tracing with NEE and MIS",
+            Self::Albedo => "Debug: albedo at the first hit",
+            Self::Normals => "Debug: shading normals",
+        }
+    }
+
+    /// The integrator called `name`, or an error listing the valid names.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        sampling::names::parse_name(&Self::ALL, name, Self::name, "integrator")
+    }
+}
+
 /// The integrator with the parameters Mitsuba's plugins take.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IntegratorDescription {

@@ -13,7 +13,7 @@ use sampling::warp;
 
 use super::{Prepared, ShapeKind, SurfacePoint, check_spans};
 use crate::geometry::rounding::gamma;
-use crate::geometry::{BOUNDS_ROUNDING, Bounds3, PreparedRay, PrimitiveHit};
+use crate::geometry::{Bounds3, PreparedRay, PrimitiveHit};
 use crate::scene::validate::check_finite;
 
 /// The ellipse `center + x·axis_u + y·axis_v`, `x² + y² ≤ 1`; its front face
@@ -40,16 +40,11 @@ impl ShapeKind for Disk {
     const NAME: &'static str = "disk";
 
     /// The exact box of the ellipse, `c ± (√(u_i² + v_i²))_i` (the extreme of
-    /// `u_i cos s + v_i sin s`), widened by a few ulps for rounding.
+    /// `u_i cos s + v_i sin s`).
     #[inline]
     fn bounds(&self) -> Bounds3 {
         let (u, v) = (self.axis_u, self.axis_v);
-        let half = (u * u + v * v).sqrt();
-        let pad = (self.center.abs() + half) * BOUNDS_ROUNDING;
-        Bounds3 {
-            min: self.center - half - pad,
-            max: self.center + half + pad,
-        }
+        Bounds3::around(self.center, (u * u + v * v).sqrt())
     }
 
     #[inline]

@@ -15,7 +15,7 @@ use sampling::warp;
 
 use super::{Prepared, ShapeKind, SolidAngleDraw, SolidAngleSample, SurfacePoint};
 use crate::geometry::rounding::gamma;
-use crate::geometry::{BOUNDS_ROUNDING, Bounds3, PreparedRay, PrimitiveHit};
+use crate::geometry::{Bounds3, PreparedRay, PrimitiveHit};
 use crate::scene::validate::check_finite;
 
 /// The sphere `|p − center| = radius`; its front face is the outside.
@@ -30,15 +30,10 @@ pub struct Sphere {
 impl ShapeKind for Sphere {
     const NAME: &'static str = "sphere";
 
-    /// The box `c ± r`, widened by a few ulps for the rounding of `c ± r`.
+    /// The box `c ± r`.
     #[inline]
     fn bounds(&self) -> Bounds3 {
-        let half = Vec3::splat(self.radius.abs());
-        let pad = (self.center.abs() + half) * BOUNDS_ROUNDING;
-        Bounds3 {
-            min: self.center - half - pad,
-            max: self.center + half + pad,
-        }
+        Bounds3::around(self.center, Vec3::splat(self.radius.abs()))
     }
 
     #[inline]

@@ -45,14 +45,6 @@ fn lookup<T: Copy>(table: &[Row<T>], plugin: &Plugin) -> Result<T, LoadError> {
         .ok_or_else(|| plugin.unknown_type(&names(table)))
 }
 
-/// `<integrator>`s: the kind, and its own parameters.
-const INTEGRATORS: [Row<IntegratorKind>; 4] = [
-    ("path", IntegratorKind::Path),
-    ("direct", IntegratorKind::Direct),
-    ("albedo", IntegratorKind::Albedo),
-    ("normals", IntegratorKind::Normals),
-];
-
 /// `<sampler>`s, mapped to ours (docs/samplers.md).
 const SAMPLERS: [Row<SamplerKind>; 4] = [
     ("independent", SamplerKind::Independent),
@@ -260,29 +252,21 @@ impl Builder<'_> {
             )));
         }
         for element in &root.children {
-            let mut plugin = || Plugin::read(element, &mut self.ids);
-            match element.tag.as_str() {
+            let tag = element.tag.as_str();
+            match tag {
                 "default" => element.no_children()?,
-                "integrator" => {
-                    let mut p = plugin()?;
-                    self.integrator(&mut p)?;
-                }
-                "sensor" => {
-                    let mut p = plugin()?;
-                    self.sensor(&mut p)?;
-                }
-                "bsdf" => {
-                    let mut p = plugin()?;
-                    let fallback = format!("bsdf {}", self.scene.materials.len());
-                    self.material(&mut p, fallback)?;
-                }
-                "shape" => {
-                    let mut p = plugin()?;
-                    self.shape(&mut p)?;
-                }
-                "emitter" => {
-                    let mut p = plugin()?;
-                    self.emitter(&mut p)?;
+                "integrator" | "sensor" | "bsdf" | "shape" | "emitter" => {
+                    let p = &mut Plugin::read(element, &mut self.ids)?;
+                    match tag {
+                        "integrator" => self.integrator(p)?,
+                        "sensor" => self.sensor(p)?,
+                        "bsdf" => {
+                            let fallback = format!("bsdf {}", self.scene.materials.len());
+                            self.material(p, fallback)?;
+                        }
+                        "shape" => self.shape(p)?,
+                        _ => self.emitter(p)?,
+                    }
                 }
                 "sampler" | "film" => return Err(element.at.error("must be nested in a <sensor>")),
                 "rfilter" => return Err(element.at.error("must be nested in a <film>")),
@@ -299,8 +283,11 @@ impl Builder<'_> {
         if self.scene.integrator.is_some() {
             return Err(p.at.error("a second <integrator>"));
         }
+        // `<integrator>`s are ours by name ([`IntegratorKind::name`]), with
+        // Mitsuba's parameters.
+        let integrators = IntegratorKind::ALL.map(|kind| (kind.name(), kind));
         let mut integrator = IntegratorDescription {
-            kind: lookup(&INTEGRATORS, p)?,
+            kind: lookup(&integrators, p)?,
             ..IntegratorDescription::default()
         };
         match integrator.kind {
