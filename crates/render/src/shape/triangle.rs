@@ -83,9 +83,7 @@ impl Triangle {
     /// `None` where it is degenerate (then area sampling applies).
     #[inline(always)]
     fn spherical_from(&self, p: Vec3) -> Option<SphericalTriangle> {
-        let [e1, e2] = self.edges();
-        let p0 = self.vertices[0];
-        SphericalTriangle::new(p, [p0, p0 + e1, p0 + e2])
+        SphericalTriangle::new(p, self.vertices)
     }
 
     /// Where the ray `p + t·w` (t > 0) meets the triangle's plane; `None`
