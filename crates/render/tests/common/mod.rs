@@ -269,6 +269,35 @@ impl std::fmt::Display for ZTest {
     }
 }
 
+/// The `n`-point Gauss–Legendre rule on [a, b]: nodes and weights, exact for
+/// polynomials of degree 2n − 1 (Newton's method on the Legendre polynomial,
+/// from Chebyshev starting points; Numerical Recipes §4.6).
+pub fn gauss_legendre(n: usize, a: f64, b: f64) -> Vec<(f64, f64)> {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    (0..n)
+        .map(|i| {
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut derivative = 0.0;
+            for _ in 0..100 {
+                // P_n(x) and P_{n−1}(x) by the three-term recurrence.
+                let (mut p, mut previous) = (1.0, 0.0);
+                for k in 1..=n {
+                    let k = k as f64;
+                    (p, previous) = (((2.0 * k - 1.0) * x * p - (k - 1.0) * previous) / k, p);
+                }
+                derivative = n as f64 * (x * p - previous) / (x * x - 1.0);
+                let step = p / derivative;
+                x -= step;
+                if step.abs() < 1e-15 {
+                    break;
+                }
+            }
+            let weight = 2.0 / ((1.0 - x * x) * derivative * derivative);
+            (mid + half * x, half * weight)
+        })
+        .collect()
+}
+
 /// A camera at `eye` looking at `target` with `up` (`Vec3::ZERO`: any
 /// perpendicular), a horizontal field of view of `fov_degrees` and clip
 /// planes far outside the test scenes.
