@@ -1524,7 +1524,127 @@ fn point_light_is_seen_by_light_strategies_only() {
 }
 
 // ---------------------------------------------------------------------------
-// 7. The standard error is right
+// 7. A receiver whose pixels see different points, under every sampler
+
+/// A diffuse floor under a sphere light, seen obliquely through 40°: every
+/// pixel sees other points, its expected value the cap formula averaged over
+/// its footprint (4 × 4 Gauss–Legendre points; the box filter's pixel). Per
+/// pixel, each estimate within a Šidák-corrected bound of the film's SE
+/// (an upper bound under stratified and Sobol sampling), ≥ 99.75 % of the
+/// pixel channels; and the image mean by [`common::residual_mean_test`],
+/// whose variance estimate is right for every sampler, detecting a bias of
+/// 1 % of it (3 % under plain Monte Carlo). A sampler whose dimensions
+/// correlate (a pair reused, a block misaligned) biases the mean.
+#[test]
+fn a_varying_receiver_matches_the_cap_formula_pixel_by_pixel_under_every_sampler() {
+    let (center, radius) = (Vec3::new(0.4, 0.6, 1.2), 0.3);
+    let radiance = rgb(SPHERE_L);
+    let floor = ShapeDescription {
+        name: "floor".into(),
+        geometry: Geometry::Shape(Shape::Parallelogram(Parallelogram {
+            corner: Vec3::new(-5.0, -5.0, 0.0),
+            edge_u: Vec3::new(10.0, 0.0, 0.0),
+            edge_v: Vec3::new(0.0, 10.0, 0.0),
+        })),
+        material: 1,
+        emission: None,
+        flip_normals: false,
+    };
+    let mut builder = Builder::receiver(Vec3::ZERO, Vec3::Z).sphere(center, radius, radiance);
+    builder.shapes[0] = floor;
+    builder.camera = common::camera(
+        Vec3::new(-0.4, -1.1, 0.9),
+        Vec3::new(0.2, 0.3, 0.0),
+        Vec3::Z,
+        40.0,
+    );
+    let scene = builder.build();
+    let world = World::build(&scene).expect("the scene builds");
+    let expected = render::image_io::Image::from_fn(FILM, FILM, |x, y| {
+        let gauss = gauss_legendre(4, 0.0, 1.0);
+        let mut sum = DVec3::ZERO;
+        for &(sx, wx) in &gauss {
+            for &(sy, wy) in &gauss {
+                let film = sampling::Vec2::new(x as f32 + sx as f32, y as f32 + sy as f32);
+                let ray = world.camera.generate_ray(film);
+                let t = -ray.origin.z / ray.direction.z;
+                let p = ray.origin + ray.direction * t;
+                sum +=
+                    reflected(sphere_irradiance(p, Vec3::Z, center, radius), radiance) * (wx * wy);
+            }
+        }
+        sum.as_vec3()
+    });
+    let light = (LightAllocation::Total, LightPick::Power);
+    let configs: Vec<Config> = [
+        Strategy::Cosine,
+        Strategy::Bsdf,
+        Strategy::LightArea,
+        Strategy::LightSolidAngle,
+        Strategy::Mis,
+    ]
+    .into_iter()
+    .map(|s| config(s, Heuristic::POWER, light.0, light.1))
+    .chain(path_configs().into_iter().take(1))
+    .collect();
+    let samplers = [
+        SamplerKind::Independent,
+        SamplerKind::Stratified,
+        SamplerKind::Sobol,
+    ];
+    let jobs: Vec<(&Config, SamplerKind)> = configs
+        .iter()
+        .flat_map(|c| samplers.map(|s| (c, s)))
+        .collect();
+    let pixel_z = common::sidak_z(0.01, (3 * FILM * FILM) as usize);
+    let mean_z = common::sidak_z(0.01, 3 * jobs.len());
+    let failures: Vec<String> = jobs
+        .par_iter()
+        .flat_map_iter(|&(c, sampler)| {
+            let (spp, bias) = match (c.samples_lights(), sampler) {
+                (true, SamplerKind::Independent) => (1024, 0.03),
+                (true, _) => (1024, 0.01),
+                (false, SamplerKind::Independent) => (4096, 0.03),
+                (false, _) => (8192, 0.01),
+            };
+            let film = render_film(&world, &c.integrator(), sampler, (0, spp), 5);
+            let pixels = common::ZTest::against_reference(&film, &expected, 0.0, pixel_z, 1e-6);
+            let (z, detectable) = common::residual_mean_test(&film.mean_image(), &expected, mean_z);
+            println!(
+                "{} [{}], {spp} spp: {pixels}; image mean z {:+.2} {:+.2} {:+.2}, detects {:.2} %",
+                c.label,
+                sampler.name(),
+                z.x,
+                z.y,
+                z.z,
+                100.0 * detectable.max_element()
+            );
+            let mut failures = Vec::new();
+            if pixels.pass_fraction() < 0.9975 {
+                failures.push(format!("{} [{}]: {pixels}", c.label, sampler.name()));
+            }
+            if z.abs().max_element() > mean_z {
+                failures.push(format!(
+                    "{} [{}]: image mean z {z}",
+                    c.label,
+                    sampler.name()
+                ));
+            }
+            if detectable.max_element() > bias {
+                failures.push(format!(
+                    "{} [{}]: the mean test sees only {detectable}",
+                    c.label,
+                    sampler.name()
+                ));
+            }
+            failures
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+// ---------------------------------------------------------------------------
+// 8. The standard error is right
 
 /// The film's standard error (`PixelStats::variance_of_mean`) against the
 /// spread of independent estimates, within ±10 %: K = 2048 independent
@@ -1594,7 +1714,7 @@ fn estimated_standard_errors_match_the_spread_of_independent_estimates() {
 }
 
 // ---------------------------------------------------------------------------
-// 8. Ranking
+// 9. Ranking
 
 /// On the small sphere light straight above, sampling its cone beats sampling
 /// its area (half of whose points face away) and the hemisphere (which rarely

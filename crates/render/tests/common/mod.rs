@@ -145,6 +145,38 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
     (sum / p, (variance / (p * p)).map(f64::sqrt))
 }
 
+/// The test of an image's mean against a reference's: per channel, the z
+/// of the residuals `r_i = ours_i − expected_i` summed over pixels,
+/// `z = Σ r_i / √(Σ r_i²)`. Pixels are independent estimates whatever the
+/// sampler (each pixel's numbers are its own scrambled sequence), and under
+/// no bias every `r_i` has mean 0, so `Σ r_i²` estimates the variance of
+/// `Σ r_i` without the film's per-pixel variance — which stratified and
+/// Sobol sampling make an overestimate — and with the reference's own noise
+/// included. Also returns the relative bias of the image mean that a
+/// threshold `z` would detect with probability 0.9:
+/// `(z + 1.28) √(Σ r_i²) / |Σ expected_i|`.
+pub fn residual_mean_test(ours: &Image, expected: &Image, z: f64) -> (DVec3, DVec3) {
+    let (mut sum, mut squares, mut total) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+    for (a, b) in ours.pixels().iter().zip(expected.pixels()) {
+        let (a, b) = (a.as_dvec3(), b.as_dvec3());
+        for c in 0..3 {
+            let r = a[c] - b[c];
+            sum[c] += r;
+            squares[c] += r * r;
+            total[c] += b[c];
+        }
+    }
+    let zs = DVec3::from_array([0, 1, 2].map(|c| {
+        if squares[c] > 0.0 {
+            sum[c] / squares[c].sqrt()
+        } else {
+            0.0
+        }
+    }));
+    let detectable = (squares.map(f64::sqrt) * (z + 1.28)) / total.abs();
+    (zs, detectable)
+}
+
 /// The threshold |z| of a two-sided test at level α Šidák-corrected over n tests.
 pub fn sidak_z(alpha: f64, n: usize) -> f64 {
     use statrs::distribution::{ContinuousCDF, Normal};
