@@ -88,7 +88,10 @@ use render::shape::{Parallelogram, Shape, Sphere};
 use render::world::{LightPick, World};
 use sampling::{Sampler, SamplerKind};
 
-use common::{ZTest, cornell, image_mean_and_se, reference, render_sampled, render_with, sidak_z};
+use common::{
+    ZTest, cornell, image_mean_and_se, reference, render_sampled, render_with, residual_mean_test,
+    sidak_z,
+};
 
 // ---------------------------------------------------------------------------
 // 1. Furnaces
@@ -605,6 +608,63 @@ fn cornell_gi_image_mean_matches_mitsuba_for_every_seed() {
         }
     }
     assert!(failures.is_empty(), "image means off: {failures:?}");
+}
+
+/// Cornell GI under the stratified and Sobol samplers against Mitsuba's
+/// reference (independent of our samplers): the per-pixel test (the film's
+/// SE is an upper bound under these samplers) and the image mean by
+/// [`residual_mean_test`], whose variance is right for them, detecting a
+/// 0.5 % bias of it. Roulette and every vertex's dimension block are used, so
+/// a sampler whose dimensions correlate along a path (a block reused, a pair
+/// misaligned) shows here where the furnaces, whose estimates depend only on
+/// roulette numbers, cannot.
+#[test]
+fn cornell_gi_matches_mitsuba_under_the_stratified_and_sobol_samplers() {
+    let (scene, world) = small_cornell(GI_SIZE);
+    let size = (scene.film.width, scene.film.height);
+    let k = 256 / GI_SIZE;
+    let reference = block_mean(&reference(GI_REFERENCE), k);
+    let z = image_z_threshold(size.0, size.1);
+    let rmse = GI_REFERENCE_RMSE / f64::from(k);
+    let failures: Vec<String> = [SamplerKind::Stratified, SamplerKind::Sobol]
+        .par_iter()
+        .flat_map_iter(|&sampler| {
+            let spp = 64;
+            let film = render_sampled(
+                &world,
+                &mitsuba_path(-1, 5),
+                size,
+                spp,
+                0,
+                201,
+                Sampler::new(sampler, spp),
+            );
+            let what = format!(
+                "Cornell GI {GI_SIZE}², {spp} spp, {} sampler",
+                sampler.name()
+            );
+            let pixels = ZTest::against_reference(&film, &reference, rmse, z, 0.0);
+            let (mean_z, detectable) = residual_mean_test(&film.mean_image(), &reference, Z_MEAN);
+            println!(
+                "{what}: {pixels}; image mean z {:+.2} {:+.2} {:+.2}, detects {:.2} %",
+                mean_z.x,
+                mean_z.y,
+                mean_z.z,
+                100.0 * detectable.max_element()
+            );
+            let mut failures = Vec::new();
+            if pixels.pass_fraction() < MIN_PASS_FRACTION {
+                failures.push(format!("{what}: {pixels}"));
+            }
+            if mean_z.abs().max_element() > Z_MEAN || detectable.max_element() > 0.005 {
+                failures.push(format!(
+                    "{what}: image mean z {mean_z}, detects {detectable}"
+                ));
+            }
+            failures
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// The Cornell box at `size`², for the tests that compare two renders of ours.

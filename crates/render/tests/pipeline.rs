@@ -10,7 +10,34 @@ use render::scene::{IntegratorDescription, IntegratorKind};
 use render::world::World;
 use sampling::{Sampler, SamplerKind};
 
-use common::{cornell, reference, render_film, render_sampled, sidak_z, z_test_pass_fraction};
+use common::{
+    cornell, reference, render_film, render_sampled, residual_mean_test, sidak_z,
+    z_test_pass_fraction,
+};
+
+/// The image-mean tests of this file: |z| threshold (α = 10⁻⁴ per channel).
+const MEAN_Z: f64 = 3.9;
+
+/// The image mean of `film` against `reference`'s by
+/// [`residual_mean_test`], which must detect a relative bias `bias`.
+fn assert_image_mean(what: &str, film: &Film, reference: &render::image_io::Image, bias: f64) {
+    let (z, detectable) = residual_mean_test(&film.mean_image(), reference, MEAN_Z);
+    println!(
+        "{what}: image mean z {:+.2} {:+.2} {:+.2}, detects {:.3} % of it",
+        z.x,
+        z.y,
+        z.z,
+        100.0 * detectable.max_element()
+    );
+    assert!(
+        z.abs().max_element() <= MEAN_Z,
+        "{what}: image mean off, z = {z}"
+    );
+    assert!(
+        detectable.max_element() <= bias,
+        "{what}: the mean test sees only {detectable}"
+    );
+}
 
 #[test]
 fn emitters_seen_by_the_camera_line_up_with_mitsuba_pixel_for_pixel() {
@@ -26,6 +53,9 @@ fn emitters_seen_by_the_camera_line_up_with_mitsuba_pixel_for_pixel() {
         "only {:.4} % of pixel channels agree",
         fraction * 100.0
     );
+    // A uniform bias (the light's radiance scaled) passes per-pixel tests
+    // on noise alone: the image mean sees 0.5 % of it.
+    assert_image_mean("emitters (max_depth 1)", &film, &reference, 0.005);
 }
 
 #[test]
@@ -43,6 +73,7 @@ fn direct_lighting_matches_mitsuba_per_pixel() {
         "only {:.4} % of pixel channels agree",
         fraction * 100.0
     );
+    assert_image_mean("direct lighting (max_depth 2)", &film, &reference, 0.005);
 }
 
 #[test]
