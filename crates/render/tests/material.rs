@@ -70,6 +70,18 @@ const FAMILY_ALPHA: f64 = 0.01;
 /// Samples per χ² test (and per Monte Carlo estimate).
 const SAMPLES: u32 = 400_000;
 
+/// Samples of each front-side χ² test: with the 256 cells of its grid, it
+/// sees a relative RMS density error of [`DETECTABLE_ERROR`] with
+/// probability 0.9 (`sampling::gof::detectable_density_error`). The
+/// back-side tests keep [`SAMPLES`]: a two-sided material's back draws the
+/// front's directions mirrored, bit for bit
+/// ([`one_sided_is_black_from_the_back_and_two_sided_mirrors`]), so
+/// their χ² tests the mirroring, not the lobes.
+const FRONT_SAMPLES: u32 = 1_300_000;
+
+/// The density error every front-side χ² test sees.
+const DETECTABLE_ERROR: f64 = 0.01;
+
 /// The materials under test: diffuse, Phong of exponents 1, 20, 200, and
 /// specular-only Phong (one with `ks = 1` in a channel).
 const MATERIALS: [(&str, Bsdf); 7] = [
@@ -408,10 +420,10 @@ fn chi_square_case(k: usize, case: &Case) -> (ChiSquareOutcome, Tally, SphereGri
     let grid = match exponent(case.model) {
         // A sharp lobe would sit in a few rows of a grid of the whole
         // sphere: zoom on the cap of 0.5 rad around the mirror direction.
-        Some(m) if m >= 100.0 => SphereGrid::cap(mirror(case.wo), 0.5f64.cos(), 24, 24),
+        Some(m) if m >= 100.0 => SphereGrid::cap(mirror(case.wo), 0.5f64.cos(), 16, 16),
         // The whole sphere with its pole at the normal; the horizon is a
-        // row boundary (20 rows a side).
-        _ => SphereGrid::whole(48, 40),
+        // row boundary (8 rows a side).
+        _ => SphereGrid::whole(16, 16),
     };
     let mut tally = Tally::default();
     let mut index = 0u32;
@@ -442,7 +454,7 @@ fn chi_square_case(k: usize, case: &Case) -> (ChiSquareOutcome, Tally, SphereGri
         }
     };
     let config = ChiSquareConfig {
-        samples: SAMPLES,
+        samples: if side > 0.0 { FRONT_SAMPLES } else { SAMPLES },
         seed: seed(k),
     };
     let outcome = chi_square_sphere(sample, completed, &grid, &config);
@@ -465,8 +477,9 @@ fn chi_square_cases(range: std::ops::Range<usize>) {
         } else {
             "sphere"
         };
+        let detectable = outcome.detectable_error(alpha, 0.9);
         println!(
-            "{:40} [{grid_name}] p = {:.4}  χ² = {:.1}/{} dof  ∫pdf = {:.6}  None: {} vs {:.1} ± {:.1}",
+            "{:40} [{grid_name}] p = {:.4}  χ² = {:.1}/{} dof  ∫pdf = {:.6}  None: {} vs {:.1} ± {:.1}  sees {:.2} %",
             case.label,
             outcome.p_value,
             outcome.statistic,
@@ -475,7 +488,15 @@ fn chi_square_cases(range: std::ops::Range<usize>) {
             tally.failures,
             expected_failures,
             bound,
+            100.0 * detectable,
         );
+        if case.side() > 0.0 && detectable > DETECTABLE_ERROR {
+            failed.push(format!(
+                "{}: sees only a {:.2} % density error",
+                case.label,
+                100.0 * detectable
+            ));
+        }
         if !outcome.passes(alpha) {
             failed.push(format!(
                 "{}: χ² rejects at α = {alpha:.2e}: {outcome}",

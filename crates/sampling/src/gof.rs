@@ -339,6 +339,54 @@ impl ChiSquareOutcome {
             && (self.integral - 1.0).abs() <= INTEGRAL_TOLERANCE
             && self.p_value >= alpha
     }
+
+    /// The smallest density error this test rejects at significance `alpha`
+    /// with probability `power`: the relative error ε of the sampled density
+    /// against the claimed one, its root mean square over the (pooled) cells
+    /// weighted by their expected probabilities, `ε² = Σ q_i ε_i²`. Such an
+    /// error makes `X²` non-central with `λ = N ε²` (Cohen's w² = ε²), and
+    /// the test rejects with probability `power` where the non-central law
+    /// — in Patnaik's approximation (1949) a scaled central one, `c χ²_ν`
+    /// with `c = (k + 2λ)/(k + λ)`, `ν = (k + λ)²/(k + 2λ)`, `k` the degrees
+    /// of freedom — has that much mass above the critical value. `NaN`
+    /// without degrees of freedom.
+    pub fn detectable_error(&self, alpha: f64, power: f64) -> f64 {
+        detectable_density_error(self.degrees_of_freedom, self.samples, alpha, power)
+    }
+}
+
+/// [`ChiSquareOutcome::detectable_error`] of a test with `degrees_of_freedom`
+/// and `samples`.
+pub fn detectable_density_error(
+    degrees_of_freedom: usize,
+    samples: u64,
+    alpha: f64,
+    power: f64,
+) -> f64 {
+    let Ok(null) = ChiSquared::new(degrees_of_freedom as f64) else {
+        return f64::NAN;
+    };
+    let k = degrees_of_freedom as f64;
+    let critical = null.inverse_cdf(1.0 - alpha);
+    // The mass above `critical` grows with λ: bisect for where it is `power`.
+    let rejects = |lambda: f64| {
+        let scale = (k + 2.0 * lambda) / (k + lambda);
+        let dof = (k + lambda) * (k + lambda) / (k + 2.0 * lambda);
+        ChiSquared::new(dof).is_ok_and(|law| 1.0 - law.cdf(critical / scale) >= power)
+    };
+    let (mut low, mut high) = (0.0, 1.0);
+    while !rejects(high) {
+        high *= 2.0;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (low + high);
+        if rejects(mid) {
+            high = mid;
+        } else {
+            low = mid;
+        }
+    }
+    (high / samples as f64).sqrt()
 }
 
 impl fmt::Display for ChiSquareOutcome {

@@ -4,7 +4,10 @@
 //! histogram against the warp's pdf with `sampling::gof`. The family of all
 //! cases in this file is held at level [`ALPHA`] by Šidák's correction, so a
 //! correct set of warps fails this file with probability 1 %, and with fixed
-//! seeds it either always passes or never does.
+//! seeds it either always passes or never does. Every case must be able to
+//! see a density error of [`DETECTABLE_ERROR`] (relative RMS over its
+//! cells) with probability 0.9 ([`sampling::gof::detectable_density_error`]):
+//! 2.2·10⁶ samples in about 800 cells.
 //!
 //! Directions are binned on the sphere, on a grid zoomed onto the warp's
 //! support where that is narrow (cones, sharp lobes, spherical polygons), with
@@ -26,12 +29,17 @@ const ALPHA: f64 = 0.01;
 
 /// Samples per case; case `k` of the file (in [`GROUPS`] order) has seed
 /// `SEED + k`, so that no two cases share their random numbers.
-const SAMPLES: u32 = 1_000_000;
+const SAMPLES: u32 = 2_200_000;
 const SEED: u64 = 2024;
 
-/// 100 × 50 cells: 5000, as in pbrt-v4's and Mitsuba's tests.
-const N_PHI: usize = 100;
-const N_COS: usize = 50;
+/// 40 × 20 cells: 800. More cells see finer errors but need more samples
+/// for the same power (the threshold grows as √cells); pbrt-v4's and
+/// Mitsuba's 5000 cells with 10⁶ samples see 2.2 %.
+const N_PHI: usize = 40;
+const N_COS: usize = 20;
+
+/// The relative RMS density error every case sees with probability 0.9.
+const DETECTABLE_ERROR: f64 = 0.01;
 
 /// One χ² test: what it tests, and how.
 struct Case {
@@ -437,8 +445,9 @@ fn planar() -> Vec<Case> {
             x1: 1.0,
             y0: -1.0,
             y1: 1.0,
-            n_x: 80,
-            n_y: 80,
+            // A square of 32² cells around the disk (804 of them inside).
+            n_x: 32,
+            n_y: 32,
         },
         sample_concentric_disk,
         |p| concentric_disk_pdf(p).value().into(),
@@ -475,7 +484,19 @@ fn run(index: usize) {
                 samples: SAMPLES,
                 seed,
             });
-            eprintln!("{}: {outcome}", case.label);
+            let detectable = outcome.detectable_error(alpha, 0.9);
+            eprintln!(
+                "{}: {outcome}; sees {:.2} %",
+                case.label,
+                100.0 * detectable
+            );
+            if detectable > DETECTABLE_ERROR {
+                return Some(format!(
+                    "{}: sees only a {:.2} % density error: {outcome}",
+                    case.label,
+                    100.0 * detectable
+                ));
+            }
             (!outcome.passes(alpha)).then(|| format!("{} (seed {seed}): {outcome}", case.label))
         })
         .collect();

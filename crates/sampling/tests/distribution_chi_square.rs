@@ -11,7 +11,9 @@
 
 use sampling::Vec2;
 use sampling::distribution::{DiscreteDistribution, PiecewiseConstant2D};
-use sampling::gof::{ChiSquareConfig, RectGrid, chi_square_rect, chi_square_table, sidak_alpha};
+use sampling::gof::{
+    ChiSquareConfig, ChiSquareOutcome, RectGrid, chi_square_rect, chi_square_table, sidak_alpha,
+};
 use sampling::rng::SampleStream;
 
 /// The level of the whole file, split over its [`CASES`] χ² tests.
@@ -20,6 +22,16 @@ const CASES: usize = 4;
 
 fn alpha() -> f64 {
     sidak_alpha(ALPHA, CASES)
+}
+
+/// Every test sees a relative RMS density error of 1 % with probability 0.9.
+fn assert_powerful(what: &str, outcome: &ChiSquareOutcome) {
+    let detectable = outcome.detectable_error(alpha(), 0.9);
+    assert!(
+        detectable <= 0.01,
+        "{what}: sees only a {:.2} % error: {outcome}",
+        100.0 * detectable
+    );
 }
 
 /// Counts of `samples` draws of `d` with uniforms from seed `seed`.
@@ -45,6 +57,7 @@ fn assert_frequencies_match(weights: &[f32], samples: u32, seed: u64) {
         .map(|i| f64::from(d.probability(i).value()) * f64::from(samples))
         .collect();
     let outcome = chi_square_table(&counts, &expected);
+    assert_powerful(&format!("{} weights", weights.len()), &outcome);
     assert!(
         outcome.passes(alpha()),
         "{} weights: {outcome}",
@@ -55,7 +68,7 @@ fn assert_frequencies_match(weights: &[f32], samples: u32, seed: u64) {
 #[test]
 fn ten_entries_with_zeros_are_drawn_in_proportion() {
     let weights = [0.0, 3.0, 1.0, 0.0, 0.0, 5.0, 2.0, 0.5, 7.0, 0.0];
-    assert_frequencies_match(&weights, 100_000, 1);
+    assert_frequencies_match(&weights, 300_000, 1);
 }
 
 #[test]
@@ -69,7 +82,7 @@ fn a_thousand_entries_with_zeros_and_tiny_weights_are_drawn_in_proportion() {
             _ => (1.0 + (0.1 * i as f32).sin()).powi(2) * (1 + i % 13) as f32 + 0.1,
         })
         .collect();
-    assert_frequencies_match(&weights, 400_000, 2);
+    assert_frequencies_match(&weights, 2_500_000, 2);
 }
 
 #[test]
@@ -77,7 +90,7 @@ fn the_remainder_is_a_fresh_uniform() {
     // Joint table of (index, remainder in 8 bins): expected p_i N / 8 each.
     let weights = [2.0, 0.0, 1.0, 4.0, 0.5, 3.0];
     const BINS: usize = 8;
-    let samples = 200_000u32;
+    let samples = 800_000u32;
     let d = DiscreteDistribution::new(&weights).expect("valid weights");
     let mut counts = vec![0u64; weights.len() * BINS];
     for i in 0..samples {
@@ -95,6 +108,7 @@ fn the_remainder_is_a_fresh_uniform() {
         })
         .collect();
     let outcome = chi_square_table(&counts, &expected);
+    assert_powerful("remainder", &outcome);
     assert!(outcome.passes(alpha()), "{outcome}");
 }
 
@@ -135,12 +149,13 @@ fn two_dimensional_samples_follow_the_pdf() {
         // Three test cells across each cell of the distribution.
         &RectGrid::unit(3 * WIDTH, 3 * HEIGHT),
         &ChiSquareConfig {
-            samples: 300_000,
+            samples: 2_000_000,
             seed: 4,
         },
     );
     assert_eq!(mismatched, 0, "sample and pdf disagree");
     assert_eq!(impossible, 0, "samples in cells of value zero");
+    assert_powerful("2D", &outcome);
     assert!(outcome.passes(alpha()), "{outcome}");
 }
 

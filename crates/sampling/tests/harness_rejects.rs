@@ -115,3 +115,49 @@ fn a_half_vector_pdf_is_not_a_reflected_direction_pdf() {
     );
     assert!((outcome.integral - 1.0).abs() < 1e-6, "{outcome}");
 }
+
+/// The power that [`ChiSquareOutcome::detectable_error`] claims is the
+/// power the harness has: cosine samples tested against the cosine density
+/// perturbed by `1 ± ε` in alternate φ columns of the grid (zero mean,
+/// relative RMS error ε in every cell) with ε the detectable error at power
+/// 0.9 are rejected in about 90 % of 64 independent runs (a binomial 4σ
+/// band, [0.75, 1]), and the exact density in about α of them (at most 6 of
+/// 64 at α = 0.02).
+#[test]
+fn a_density_error_of_the_detectable_size_is_rejected_with_the_stated_power() {
+    const RUNS: u64 = 64;
+    const ALPHA: f64 = 0.02;
+    let grid = SphereGrid::cap(Vec3::Z, 0.0, 16, 8);
+    let config = |seed| ChiSquareConfig {
+        samples: 40_000,
+        seed: 0xA11 + seed,
+    };
+    let cosine = |w: Vec3| cosine_hemisphere_pdf(w).value() as f64;
+    let probe = chi_square_sphere(sample_cosine_hemisphere, cosine, &grid, &config(0));
+    let epsilon = probe.detectable_error(ALPHA, 0.9);
+    let perturbed = move |w: Vec3| {
+        let phi = f64::from(w.y).atan2(f64::from(w.x)).rem_euclid(2.0 * PI);
+        let column = (phi / (2.0 * PI) * 16.0) as u32;
+        let sign = if column % 2 == 0 { 1.0 } else { -1.0 };
+        cosine(w) * (1.0 + sign * epsilon)
+    };
+    let rejections = |pdf: &(dyn Fn(Vec3) -> f64 + Sync)| {
+        (0..RUNS)
+            .filter(|&seed| {
+                let outcome =
+                    chi_square_sphere(sample_cosine_hemisphere, pdf, &grid, &config(seed));
+                outcome.p_value < ALPHA
+            })
+            .count()
+    };
+    let (caught, false_alarms) = (rejections(&perturbed), rejections(&cosine));
+    eprintln!(
+        "ε = {epsilon:.4} ({} dof): rejected {caught} of {RUNS}; exact density rejected {false_alarms}",
+        probe.degrees_of_freedom
+    );
+    assert!(
+        caught >= 48,
+        "only {caught} of {RUNS} caught at ε = {epsilon}"
+    );
+    assert!(false_alarms <= 6, "{false_alarms} of {RUNS} false alarms");
+}

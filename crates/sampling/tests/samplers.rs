@@ -8,8 +8,9 @@
 //! - stratified: every 1D stratum and every 2D cell holds exactly one of the
 //!   render's `N` samples;
 //! - every kind: the value of one (sample, dimension) across independent
-//!   pixels is uniform on [0, 1) — χ² on 32 bins, Šidák-corrected over all
-//!   tests at α = 10⁻³ — which is what makes every estimator unbiased.
+//!   pixels is uniform on [0, 1) — χ² on 16 bins, Šidák-corrected over all
+//!   tests at α = 10⁻³, each seeing a 1 % density error — which is what
+//!   makes every estimator unbiased.
 //!
 //! All exact checks are deterministic; the χ² test uses fixed seeds.
 
@@ -123,14 +124,20 @@ fn stratified_strata_hold_one_sample_each() {
     }
 }
 
+/// Every sampler's values of one (sample index, dimension) across 6·10⁵
+/// pixels are uniform: χ² in 16 bins, α = 10⁻³ Šidák-corrected over the
+/// tests, each seeing a relative RMS density error of 1 % with probability
+/// 0.9 (`sampling::gof::detectable_density_error`).
 #[test]
 fn every_value_is_uniform_across_pixels() {
-    const BINS: usize = 32;
-    const PIXELS: u32 = 1 << 13;
-    let dimensions = 0..12u32;
-    let indices = [0u32, 1, 13, 63];
+    const BINS: usize = 16;
+    const PIXELS: u32 = 600_000;
+    let dimensions = 0..8u32;
+    let indices = [0u32, 13, 63];
     let tests = SamplerKind::ALL.len() * dimensions.len() * indices.len() * 2;
     let alpha = sidak_alpha(1e-3, tests);
+    let detectable = sampling::gof::detectable_density_error(BINS - 1, PIXELS.into(), alpha, 0.9);
+    assert!(detectable <= 0.01, "sees only {detectable}");
     let expected = vec![PIXELS as f64 / BINS as f64; BINS];
     for kind in SamplerKind::ALL {
         let sampler = Sampler::new(kind, 64);
