@@ -138,7 +138,7 @@ fn a_density_error_of_the_detectable_size_is_rejected_with_the_stated_power() {
     let perturbed = move |w: Vec3| {
         let phi = f64::from(w.y).atan2(f64::from(w.x)).rem_euclid(2.0 * PI);
         let column = (phi / (2.0 * PI) * 16.0) as u32;
-        let sign = if column % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if column.is_multiple_of(2) { 1.0 } else { -1.0 };
         cosine(w) * (1.0 + sign * epsilon)
     };
     let rejections = |pdf: &(dyn Fn(Vec3) -> f64 + Sync)| {
