@@ -240,20 +240,30 @@ fn compare_writes_every_file_and_ranks_light_sampling_first() {
 }
 
 /// `--samplers`: every strategy with every sampler, named `strategy+sampler`;
-/// on the light-sampled Cornell box (8², 1 to 256 spp, against a 16384-spp
-/// Sobol reference of another seed) Sobol beats independent sampling:
-/// measured relMSE at 256 spp 5.6e-4 → 4.8e-5 and fitted RMSE slope −0.52 →
-/// −1.02; the test asks for a 3× lower relMSE and a slope below −0.75
+/// on the light-sampled Cornell box (8², 1 to 256 spp, against a 65536-spp
+/// reference of the independent sampler and another seed, so that a bias of
+/// Sobol's own would show as an error, not hide in the reference) Sobol
+/// beats independent sampling:
+/// measured relMSE at 256 spp 5.3e-4 → 5.8e-5 and fitted RMSE slope −0.54 →
+/// −0.94 (the reference's own error, 2·10⁻⁶ in relMSE, flattens Sobol's
+/// slope at 256 spp); the test asks for a 3× lower relMSE and a slope below −0.75
 /// (independent sampling's is −0.5).
 #[test]
 fn compare_ranks_samplers_as_techniques() {
     let dir = scratch("compare-samplers");
     let cornell = cornell_xml();
-    // The reference: Sobol at 64× the budget, another seed.
+    // The reference: independent sampling at 256× the budget, another seed.
     let flags = ["-D", "res=8", "--strategy", "light-solid-angle"];
-    let mut args = vec!["render", &cornell, "--sampler", "sobol", "--seed", "9"];
+    let mut args = vec![
+        "render",
+        &cornell,
+        "--sampler",
+        "independent",
+        "--seed",
+        "9",
+    ];
     args.extend(flags);
-    args.extend(["--spp", "16384", "-o", "reference.exr"]);
+    args.extend(["--spp", "65536", "-o", "reference.exr"]);
     assert_success(&run(&dir, &args), "reference");
     let reference = dir.join("reference.exr");
     let output = run(
