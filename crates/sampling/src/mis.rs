@@ -326,7 +326,8 @@ mod tests {
         [t(counts[0], 1.0), t(counts[1], 2.0 * x)]
     }
 
-    /// `|mean − I| < 4 SE` over `trials` estimates, which must be finite.
+    /// `|mean − I| < 4 SE` over the estimates, which must be finite, and
+    /// precise enough to see a 0.5 % bias with probability 0.9.
     fn assert_unbiased(label: &str, estimates: impl Iterator<Item = f64>) {
         let stats: RunningStats = estimates.collect();
         let error = (stats.mean() - INTEGRAL).abs();
@@ -336,6 +337,8 @@ mod tests {
             "{label}: {} ± {se} vs {INTEGRAL}",
             stats.mean()
         );
+        let bound = crate::warp::triangle::tests::MAX_RELATIVE_SE * INTEGRAL;
+        assert!(se <= bound, "{label}: SE {se} cannot see a 0.5 % bias");
     }
 
     #[test]
@@ -343,7 +346,7 @@ mod tests {
         // One uniform and two linear samples per estimate (Veach 1997, §9.2.1).
         let counts = [1.0, 2.0];
         for h in [Heuristic::BALANCE, Heuristic::POWER] {
-            let estimates = (0..40_000).map(|trial| {
+            let estimates = (0..200_000).map(|trial| {
                 let mut s = SampleStream::new(5, 1, trial);
                 let mut estimate = 0.0f64;
                 for (technique, &n) in counts.iter().enumerate() {
@@ -365,7 +368,7 @@ mod tests {
         // Technique 0 chosen with probability 0.3, technique 1 with 0.7 (§9.2.4).
         let choice = [0.3, 0.7];
         for h in [Heuristic::BALANCE, Heuristic::POWER] {
-            let estimates = (0..40_000).map(|trial| {
+            let estimates = (0..200_000).map(|trial| {
                 let mut s = SampleStream::new(6, 1, trial);
                 let technique = usize::from(s.next_f32() >= choice[0]);
                 let x = draw(technique, s.next_f32());

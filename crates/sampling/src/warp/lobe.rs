@@ -262,16 +262,26 @@ mod tests {
             estimate(&format!("cos^{m} lobe, cos"), 50 + m as u64, m, 1);
         }
         // ∫_Ω+ cos θi dωi = π by Blinn-Phong reflection, whose f/pdf is bounded
-        // on Ω+ for these wo.
+        // on Ω+ for these wo; off normal incidence the m = 10 lobe leaves
+        // cos/pdf a variance too heavy to see a 0.5 % bias (its χ² test sees
+        // a 1 % density error).
         for (k, wo) in outgoing().into_iter().take(2).enumerate() {
-            for m in [1.0, 10.0] {
+            let exponents: &[f32] = if k == 0 { &[1.0, 10.0] } else { &[1.0] };
+            for &m in exponents {
                 assert_estimate(
                     &format!("Blinn-Phong wo {wo}, m = {m}"),
                     60 + k as u64,
                     PI,
                     |u| {
                         let wi = sample_blinn_phong_reflection(u, wo, m);
-                        wi.z.max(0.0) as f64 / blinn_phong_reflection_pdf(wo, wi, m).value() as f64
+                        let pdf = blinn_phong_reflection_pdf(wo, wi, m).value() as f64;
+                        // A direction of density 0 (h behind wo, in rounding)
+                        // adds nothing; below the horizon, cos⁺ is 0 too.
+                        if pdf > 0.0 {
+                            wi.z.max(0.0) as f64 / pdf
+                        } else {
+                            0.0
+                        }
                     },
                 );
             }

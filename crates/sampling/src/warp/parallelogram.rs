@@ -58,7 +58,7 @@ pub(crate) fn uniform_pdf<M>(measure: f32) -> Pdf<M> {
 mod tests {
     use super::*;
     use crate::warp::triangle::tests::{
-        assert_within_4_sigma, cell_image_areas, grid, monte_carlo,
+        assert_unbiased_to_half_percent, cell_image_areas, grid, monte_carlo,
     };
 
     const ORIGIN: Vec3 = Vec3::new(0.5, -1.0, 2.0);
@@ -108,7 +108,7 @@ mod tests {
         let estimate = monte_carlo(11, 20_000, |u| {
             f(sample_parallelogram(u, ORIGIN, E1, E2)) / pdf
         });
-        assert_within_4_sigma("parallelogram, linear integrand", estimate, exact);
+        assert_unbiased_to_half_percent("parallelogram, linear integrand", estimate, exact, exact);
     }
 
     #[test]

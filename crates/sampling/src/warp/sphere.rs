@@ -149,11 +149,23 @@ pub(crate) mod testing {
         (mean, (m2 / (n - 1) as f64 / n as f64).sqrt())
     }
 
-    /// Asserts that the estimate of `exact` by `g` over `2¹⁴` points is within
-    /// 4 standard errors, plus `1e-5 · |exact|` of `f32` rounding for the
-    /// estimators whose variance is zero.
+    /// Asserts that the estimate of `exact` by `g` is within 4 standard
+    /// errors, plus `1e-5 · |exact|` of `f32` rounding for the estimators
+    /// whose variance is zero; the points are `2¹⁴, 2¹⁶, …` until the
+    /// estimate sees a 0.5 % bias with probability 0.9
+    /// ([`crate::warp::triangle::tests::MAX_RELATIVE_SE`]), which it must.
     pub fn assert_estimate(label: &str, seed: u64, exact: f64, g: impl Fn(Vec2) -> f64) {
-        let (mean, se) = mean_and_standard_error(1 << 14, seed, g);
+        let bound = crate::warp::triangle::tests::MAX_RELATIVE_SE * exact.abs();
+        let mut n = 1 << 14;
+        let (mut mean, mut se) = mean_and_standard_error(n, seed, &g);
+        while se > bound && n < 1 << 24 {
+            n <<= 2;
+            (mean, se) = mean_and_standard_error(n, seed, &g);
+        }
+        assert!(
+            se <= bound,
+            "{label}: SE {se} cannot see a 0.5 % bias of {exact}"
+        );
         let tolerance = 4.0 * se + 1e-5 * exact.abs();
         assert!(
             (mean - exact).abs() <= tolerance,

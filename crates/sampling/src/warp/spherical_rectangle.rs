@@ -306,7 +306,9 @@ mod tests {
     use crate::warp::parallelogram::parallelogram_pdf;
     use crate::warp::spherical_triangle::spherical_triangle_solid_angle;
     use crate::warp::spherical_triangle::tests::{solid_angle_by_quadrature, vector_irradiance};
-    use crate::warp::triangle::tests::{assert_within_4_sigma, grid, monte_carlo};
+    use crate::warp::triangle::tests::{
+        assert_unbiased_to_half_percent, assert_within_4_sigma, grid, monte_carlo,
+    };
 
     /// Rectangles `(p, corner, ex, ey)`: the point above the middle, oblique
     /// (tilted rectangle, point off its axis), off to the side, nearly grazing
@@ -407,7 +409,7 @@ mod tests {
                 f(d) * cos_q / d.length_squared() as f64 / pdf_area
             };
             let seed = 10 * i as u64;
-            let n = 20_000;
+            let n = 1 << 18;
             let what = format!("config {i}");
             assert_within_4_sigma(&what, monte_carlo(seed, n, |u| by_area(&|_| 1.0, u)), omega);
             let exact =
@@ -417,8 +419,11 @@ mod tests {
                 monte_carlo(seed + 1, n, |u| by_area(&cosine, u)),
                 exact,
             );
+            // The solid-angle warp under test; area sampling, whose 1/d² can
+            // make its variance huge, is the independent cross-check.
             let by_solid_angle = |u| cosine(rectangle.sample(u) - p) * omega;
-            assert_within_4_sigma(&what, monte_carlo(seed + 2, n, by_solid_angle), exact);
+            let estimate = monte_carlo(seed + 2, n, by_solid_angle);
+            assert_unbiased_to_half_percent(&what, estimate, exact, omega);
         }
     }
 

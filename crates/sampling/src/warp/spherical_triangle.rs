@@ -231,7 +231,9 @@ pub(crate) mod tests {
     use glam::DVec3;
 
     use super::*;
-    use crate::warp::triangle::tests::{assert_within_4_sigma, grid, monte_carlo};
+    use crate::warp::triangle::tests::{
+        assert_unbiased_to_half_percent, assert_within_4_sigma, grid, monte_carlo,
+    };
     use crate::warp::triangle::{sample_uniform_triangle, triangle_point, uniform_triangle_pdf};
 
     /// The solid angle at `p` of the parallelogram `origin + [0,1]e1 + [0,1]e2`
@@ -388,14 +390,17 @@ pub(crate) mod tests {
                 }
             };
             let seed = 10 * i as u64;
-            let n = 20_000;
+            let n = 1 << 18;
             let what = format!("config {i}");
             assert_within_4_sigma(&what, monte_carlo(seed, n, by_area(|_, _| 1.0)), omega);
             let exact = vector_irradiance(p, &v).dot(normal.as_dvec3());
             let cosine = |n: Vec3, w: Vec3| n.dot(w) as f64;
             assert_within_4_sigma(&what, monte_carlo(seed + 1, n, by_area(cosine)), exact);
+            // The solid-angle warp under test; area sampling, whose 1/d² can
+            // make its variance huge, is the independent cross-check.
             let by_solid_angle = |u| cosine(normal, triangle.sample(u)) * omega;
-            assert_within_4_sigma(&what, monte_carlo(seed + 2, n, by_solid_angle), exact);
+            let estimate = monte_carlo(seed + 2, n, by_solid_angle);
+            assert_unbiased_to_half_percent(&what, estimate, exact, omega);
         }
     }
 

@@ -101,6 +101,11 @@ pub(crate) mod tests {
         (mean, (variance / nf).sqrt())
     }
 
+    /// The largest relative standard error of a Monte Carlo check: then a
+    /// relative bias of 0.5 % fails its 4σ test with probability 0.9
+    /// (0.5 % = (4 + 1.28)·SE).
+    pub(crate) const MAX_RELATIVE_SE: f64 = 0.005 / 5.28;
+
     /// Asserts that a Monte Carlo `(mean, standard error)` is within four
     /// standard errors of `exact` (a false alarm has probability 6e-5).
     pub(crate) fn assert_within_4_sigma(what: &str, (mean, se): (f64, f64), exact: f64) {
@@ -108,6 +113,24 @@ pub(crate) mod tests {
             (mean - exact).abs() <= 4.0 * se,
             "{what}: estimate {mean} ± {se}, exact {exact} ({:.1} σ)",
             (mean - exact) / se
+        );
+    }
+
+    /// [`assert_within_4_sigma`] for the estimator under test, which must
+    /// also see a bias of 0.5 % of `scale` (the integral, or for an integrand
+    /// of either sign the integral of its magnitude) with probability 0.9
+    /// ([`MAX_RELATIVE_SE`]).
+    pub(crate) fn assert_unbiased_to_half_percent(
+        what: &str,
+        estimate: (f64, f64),
+        exact: f64,
+        scale: f64,
+    ) {
+        assert_within_4_sigma(what, estimate, exact);
+        let se = estimate.1;
+        assert!(
+            se <= MAX_RELATIVE_SE * scale.abs(),
+            "{what}: SE {se} cannot see a 0.5 % bias of {scale}"
         );
     }
 
@@ -194,10 +217,10 @@ pub(crate) mod tests {
         let pdf = uniform_triangle_pdf(A, B, C).value() as f64;
         let exact = f((A + B + C) / 3.0) / pdf;
         for (seed, (name, map, _)) in MAPS.into_iter().enumerate() {
-            let estimate = monte_carlo(seed as u64, 20_000, |u| {
+            let estimate = monte_carlo(seed as u64, 1 << 20, |u| {
                 f(triangle_point(A, B, C, map(u))) / pdf
             });
-            assert_within_4_sigma(name, estimate, exact);
+            assert_unbiased_to_half_percent(name, estimate, exact, exact);
         }
     }
 
