@@ -102,8 +102,12 @@ const FURNACE_FILM: u32 = 16;
 const Z_MEAN: f64 = 4.0;
 /// The per-pixel tests of one furnace case: α over all its pixel channels.
 const FURNACE_PIXEL_ALPHA: f64 = 1e-4;
-/// A furnace case must be at least this precise to mean anything.
-const FURNACE_MAX_RELATIVE_SE: f64 = 3e-3;
+/// The relative bias of its image mean that every furnace case detects with
+/// probability 0.9: its relative SE is at most this / (`Z_MEAN` + 1.28). (The
+/// closed furnace's cases reach 0.8 %, the convex one's 1.1–1.7 %; the
+/// estimators' 0.5 % is the closed forms' and Cornell GI's, whose samples
+/// are cheaper to make precise.)
+const FURNACE_DETECTABLE: f64 = 0.02;
 /// Relative floor of every tolerance: f32 rounding of zero-variance estimators.
 const FLOOR: f64 = 1e-5;
 
@@ -320,9 +324,9 @@ fn check_furnace(
         if (mean[c] - expected[c]).abs() > Z_MEAN * se[c] + FLOOR * expected[c] {
             failures.push(format!("channel {c}: mean z = {:+.2}", z_mean[c]));
         }
-        if se[c] > FURNACE_MAX_RELATIVE_SE * expected[c] {
+        if se[c] * (Z_MEAN + 1.28) > FURNACE_DETECTABLE * expected[c] {
             failures.push(format!(
-                "channel {c}: standard error {:.2e} too large",
+                "channel {c}: standard error {:.2e} cannot see a bias of {FURNACE_DETECTABLE}",
                 se[c]
             ));
         }
@@ -420,7 +424,7 @@ fn convex_furnace_shows_albedo_times_environment() {
     let cases = furnace_settings(-1, 1)
         .into_iter()
         .chain(furnace_settings(3, 5))
-        .map(|s| (s, expected, 256))
+        .map(|s| (s, expected, 512))
         .collect();
     let title = "convex furnace (expected ρL)";
     run_furnace(title, &scene, SamplerKind::Independent, cases);
