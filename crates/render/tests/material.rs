@@ -535,7 +535,7 @@ fn sample_weights_are_exact_and_estimate_the_albedo() {
     let mut failed = Vec::new();
     for (k, case) in cases().iter().enumerate() {
         let mut tally = Tally::default();
-        for i in 0..SAMPLES {
+        for i in 0..FRONT_SAMPLES {
             let mut stream = SampleStream::new(seed(k) + 2000, 0, i);
             let u_lobe = stream.next_f32();
             let drawn = case.material.sample(case.wo, u_lobe, stream.next_2d(), UV);
