@@ -1651,8 +1651,8 @@ fn a_varying_receiver_matches_the_cap_formula_pixel_by_pixel_under_every_sampler
 /// estimates (the 256 pixels of 8 renders, independent sampler, 256 samples
 /// each). For normal estimates of true standard error σ, (K − 1) s²/σ² ~
 /// χ²(K − 1), so the spread s estimates σ to ±1.6 % (one standard
-/// deviation) and s/σ lies in [0.930, 1.073] but with probability 10⁻⁴; the
-/// mean of the 2048 estimated SEs is far more precise than that. The test
+/// deviation) and s/σ lies in [0.940, 1.061] but with probability 10⁻⁴; the
+/// mean of the 2048 estimated variances is far more precise than that. The test
 /// accepts the ratio of the spread to the mean estimated SE in that band:
 /// an estimated SE 10 % too large or too small falls outside, and so do a
 /// variance of the mean that forgot to divide by n (a ratio of 1/16) or
