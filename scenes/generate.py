@@ -6,6 +6,9 @@
                            sphere lights of equal power and decreasing size.
     many-lights/scene.xml  one large rectangle light and 100 small sphere lights
                            over a diffuse floor: light picking and allocation.
+    sky/scene.xml, sky.pfm two diffuse spheres on a floor under a procedural
+                           latitude-longitude sky (128 × 64) whose 2 × 2-texel sun
+                           carries most of the light: environment-map sampling.
 
 Run `python3 scenes/generate.py`; the outputs are committed, this is how they were made.
 """
@@ -139,9 +142,87 @@ def many_lights():
     return "\n".join(out) + "\n"
 
 
-for name, text in [("veach-mis/scene.xml", veach()), ("many-lights/scene.xml", many_lights())]:
+def sky_image(width=128, height=64):
+    """A blue sky brightening to a white horizon, a dim brown ground, and a
+    2 × 2-texel sun of 3000× the sky's radiance about 25° above the horizon
+    (rows from the top, +y; Mitsuba's u = atan2(x, -z) / 2π)."""
+    rows = []
+    for y in range(height):
+        theta = math.pi * (y + 0.5) / height
+        row = []
+        for x in range(width):
+            if theta < math.pi / 2:
+                t = math.cos(theta)
+                c = [0.9 - 0.6 * t, 1.0 - 0.4 * t, 1.2]
+            else:
+                c = [0.12, 0.09, 0.06]
+            if x in (40, 41) and y in (18, 19):
+                c = [3000.0, 2700.0, 2300.0]
+            row.append(c)
+        rows.append(row)
+    return rows
+
+
+def write_pfm(path, rows):
+    """A little-endian colour PFM; PFM stores the bottom row first."""
+    import struct
+    height, width = len(rows), len(rows[0])
+    with open(path, "wb") as f:
+        f.write(f"PF\n{width} {height}\n-1.0\n".encode())
+        for row in reversed(rows):
+            f.write(struct.pack("<" + "f" * 3 * width, *[v for c in row for v in c]))
+
+
+def sky():
+    out = ['<scene version="3.0.0">',
+           '    <default name="spp" value="64"/>',
+           '    <default name="res" value="128"/>',
+           '    <integrator type="direct"/>',
+           '    <sensor type="perspective">',
+           '        <float name="fov" value="40"/>',
+           '        <transform name="to_world">',
+           '            <lookat origin="0,2.5,6" target="0,0.6,0" up="0,1,0"/>',
+           '        </transform>',
+           '        <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>',
+           '        <film type="hdrfilm">',
+           '            <integer name="width" value="$res"/>',
+           '            <integer name="height" value="$res"/>',
+           '            <rfilter type="box"/>',
+           '        </film>',
+           '    </sensor>',
+           '    <emitter type="envmap">',
+           '        <string name="filename" value="sky.pfm"/>',
+           '        <float name="scale" value="0.5"/>',
+           '        <transform name="to_world"><rotate y="1" angle="30"/></transform>',
+           '    </emitter>',
+           '    <shape type="rectangle" id="floor">',
+           '        <transform name="to_world">',
+           '            <matrix value="4 0 0 0 0 0 1 0 0 -4 0 0 0 0 0 1"/>',
+           '        </transform>',
+           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>',
+           '    </shape>',
+           '    <shape type="sphere" id="left">',
+           '        <point name="center" x="-0.9" y="0.7" z="0"/>',
+           '        <float name="radius" value="0.7"/>',
+           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.3, 0.2"/></bsdf>',
+           '    </shape>',
+           '    <shape type="sphere" id="right">',
+           '        <point name="center" x="0.9" y="0.5" z="0.6"/>',
+           '        <float name="radius" value="0.5"/>',
+           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.3, 0.6, 0.8"/></bsdf>',
+           '    </shape>',
+           '</scene>']
+    return "\n".join(out) + "\n"
+
+
+
+
+for name, text in [("veach-mis/scene.xml", veach()), ("many-lights/scene.xml", many_lights()),
+                   ("sky/scene.xml", sky())]:
     path = os.path.join(HERE, name)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write(text)
     print("wrote", path)
+write_pfm(os.path.join(HERE, "sky", "sky.pfm"), sky_image())
+print("wrote", os.path.join(HERE, "sky", "sky.pfm"))

@@ -386,7 +386,9 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
             args.direct.apply(settings)?;
-            warn_about_unseen_lights(settings.strategy, &world);
+            if let Some(warning) = settings.unseen_lights_warning(&world) {
+                eprintln!("mcrender: warning: {warning}");
+            }
         }
         Integrator::Path(settings) => {
             if args.direct.any() {
@@ -589,19 +591,6 @@ fn checkpoint_interval(seconds: Option<f64>) -> Result<Duration> {
     match seconds.unwrap_or(60.0) {
         s if s.is_finite() && (0.0..1e9).contains(&s) => Ok(Duration::from_secs_f64(s)),
         s => bail!("--checkpoint-every must be a number of seconds from 0 to 1e9, got {s}"),
-    }
-}
-
-/// Direction-sampling strategies cannot hit delta lights: say so, rather
-/// than leave their light silently missing.
-fn warn_about_unseen_lights(strategy: Strategy, world: &World) {
-    let delta = world.lights().iter().filter(|l| l.is_delta()).count();
-    if delta > 0 && !strategy.samples_lights() {
-        eprintln!(
-            "mcrender: warning: strategy {} cannot see the scene's {delta} point light(s): \
-             their light is missing from this image (use light-area, light-solid-angle or mis)",
-            strategy.name()
-        );
     }
 }
 

@@ -44,10 +44,18 @@ impl LightPick {
     fn weights(self, lights: &[Light]) -> Vec<f32> {
         match self {
             Self::Uniform => vec![1.0; lights.len()],
-            Self::Power => lights
-                .iter()
-                .map(|l| l.power().element_sum() / 3.0)
-                .collect(),
+            Self::Power => {
+                let powers: Vec<f32> = lights
+                    .iter()
+                    .map(|l| l.power().element_sum() / 3.0)
+                    .collect();
+                // All black: any pick is as good (each gives nothing).
+                if powers.iter().all(|&p| p == 0.0) {
+                    Self::Uniform.weights(lights)
+                } else {
+                    powers
+                }
+            }
             Self::Area => {
                 let areas: Vec<Option<f32>> = lights.iter().map(Light::area).collect();
                 let (sum, count) = areas
@@ -242,11 +250,23 @@ impl World {
             }
         }
         let mut environment = None;
-        for &emitter in &scene.emitters {
+        for emitter in &scene.emitters {
             if emitter.is_infinite() {
+                // Mitsuba's rule too: the escaped ray's radiance is one light's.
+                if let Some(first) = environment {
+                    let first: &Light = &lights[first];
+                    return Err(LoadError::element(
+                        &scene.source,
+                        emitter.kind_name(),
+                        format!(
+                            "a scene has at most one light at infinity, and it already has a {}",
+                            first.kind_name()
+                        ),
+                    ));
+                }
                 environment = Some(lights.len());
             }
-            lights.push(emitter);
+            lights.push(emitter.clone());
         }
         let light_picks = LightPick::ALL.map(|pick| {
             let weights = pick.weights(&lights);

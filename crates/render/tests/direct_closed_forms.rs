@@ -1769,7 +1769,7 @@ fn shadow_rays_to_a_sphere_light_are_not_blocked_by_the_light_itself() {
     let hit = world
         .intersect(Vec3::new(0.0, 0.0, 0.05), -Vec3::Z, 1.0)
         .expect("the receiver");
-    let light = world.lights()[0];
+    let light = &world.lights()[0];
     for sampling in [LightSampling::SolidAngle, LightSampling::Area] {
         let (mut visible, mut blocked) = (0u32, 0u32);
         for i in 0..1 << 20 {

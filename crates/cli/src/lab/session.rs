@@ -186,15 +186,12 @@ impl LabScene {
         integrator
     }
 
-    /// Warns when `strategy` cannot see the scene's point lights.
+    /// Warns on stderr when `strategy` cannot see the scene's point lights.
     pub fn warn_about_unseen_lights(&self, strategy: Strategy) {
-        let delta = self.world.lights().iter().filter(|l| l.is_delta()).count();
-        if delta > 0 && !strategy.samples_lights() {
-            eprintln!(
-                "mcrender: warning: strategy {} cannot see the scene's {delta} point light(s): \
-                 its error includes their missing light",
-                strategy.name()
-            );
+        if let Integrator::Direct(settings) = self.integrator(strategy)
+            && let Some(warning) = settings.unseen_lights_warning(&self.world)
+        {
+            eprintln!("mcrender: warning: {warning}");
         }
     }
 }

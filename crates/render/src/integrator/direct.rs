@@ -158,6 +158,21 @@ pub struct Queues {
     direction_sums: Vec<Rgb>,
 }
 
+impl DirectSettings {
+    /// A warning where the strategy misses some of `world`'s light: no
+    /// direction sample can hit a point light.
+    pub fn unseen_lights_warning(&self, world: &World) -> Option<String> {
+        let delta = world.lights().iter().filter(|l| l.is_delta()).count();
+        (delta > 0 && !self.strategy.samples_lights()).then(|| {
+            format!(
+                "strategy {} cannot see the scene's {delta} point light(s): their light is \
+                 missing from its estimate (light-area, light-solid-angle and mis see them)",
+                self.strategy.name()
+            )
+        })
+    }
+}
+
 /// The direct-lighting estimates of a batch of camera rays (traced by the
 /// caller): every pixel's light samples queue their shadow rays, and its
 /// direction samples the visibility rays to the emitters they meet; each queue

@@ -20,6 +20,7 @@
 
 mod area;
 mod constant;
+mod envmap;
 mod point;
 
 use std::fmt;
@@ -29,6 +30,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
+pub use envmap::EnvironmentMap;
 pub use point::PointLight;
 
 use crate::scene::Rgb;
@@ -37,6 +39,7 @@ use crate::scene::Rgb;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightSampling {
     /// Uniform points on the surface, then dω = |cos θq| / ‖p − q‖² dq.
+    /// Lights at infinity have no surface: they sample their solid angle.
     Area,
     /// Directions uniform in the solid angle the light subtends (the cone of a
     /// sphere, spherical triangles and rectangles); area where not available.
@@ -151,6 +154,7 @@ macro_rules! each_light {
             Light::Area($kind) => $body,
             Light::Point($kind) => $body,
             Light::Constant($kind) => $body,
+            Light::Environment($kind) => $body,
         }
     };
 }
@@ -161,7 +165,7 @@ macro_rules! each_light {
 // `repr(u8)`: a tag byte of its own, one compare per match, where the niche
 // the compiler chose otherwise (inside the area light) took several.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 #[repr(u8)]
 pub enum Light {
     /// A one-sided area emitter of uniform radiance.
@@ -170,6 +174,8 @@ pub enum Light {
     Point(PointLight),
     /// Radiance from every direction at infinity.
     Constant(ConstantLight),
+    /// Radiance at infinity from a latitude-longitude image.
+    Environment(EnvironmentMap),
 }
 
 impl fmt::Display for Light {
@@ -251,7 +257,8 @@ impl Light {
         each_light!(self, kind => kind.check())
     }
 
-    /// The light's kind as the scene file names it (`area`, `point`, `constant`).
+    /// The light's kind as the scene file names it (`area`, `point`,
+    /// `constant`, `envmap`).
     pub fn kind_name(&self) -> &'static str {
         fn name<K: Emitter>(_: &K) -> &'static str {
             K::NAME

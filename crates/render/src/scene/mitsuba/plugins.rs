@@ -7,12 +7,13 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 use sampling::SamplerKind;
 
 use super::xml::{Child, Document, Ids, PROPERTY_TAGS, Plugin, Position, shorten};
 use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
-use crate::light::{ConstantLight, Light, PointLight};
+use crate::image_io::read_image;
+use crate::light::{ConstantLight, EnvironmentMap, Light, PointLight};
 use crate::scene::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
@@ -125,11 +126,11 @@ const SHAPES: [Row<ShapeBuilder>; 6] = [
 ];
 
 /// Builds a top-level `<emitter>`.
-type EmitterBuilder = fn(&mut Plugin) -> Result<Light, LoadError>;
+type EmitterBuilder = fn(&Builder, &mut Plugin) -> Result<Light, LoadError>;
 
 /// Top-level `<emitter>`s (an `area` emitter belongs to a shape).
-const EMITTERS: [Row<EmitterBuilder>; 2] = [
-    ("point", |p| {
+const EMITTERS: [Row<EmitterBuilder>; 3] = [
+    ("point", |_, p| {
         let intensity = p.color("intensity")?.unwrap_or(Vec3::ONE);
         let position = match (p.vector("position")?, p.transform("to_world")?) {
             (Some(_), Some(_)) => {
@@ -147,10 +148,23 @@ const EMITTERS: [Row<EmitterBuilder>; 2] = [
             intensity,
         }))
     }),
-    ("constant", |p| {
+    ("constant", |_, p| {
         Ok(Light::Constant(ConstantLight {
             radiance: p.color("radiance")?.unwrap_or(Vec3::ONE),
         }))
+    }),
+    ("envmap", |b, p| {
+        let filename = p
+            .string("filename")?
+            .ok_or_else(|| p.at.error("needs <string name=\"filename\">"))?;
+        let scale = p.float("scale")?.unwrap_or(1.0);
+        let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
+        let path = b.base_dir.join(&filename);
+        let image = read_image(&path).map_err(|e| p.at.error(e.to_string()))?;
+        let frame = Mat3::from_mat4(to_world);
+        EnvironmentMap::new(image, scale, frame, &filename)
+            .map(Light::Environment)
+            .map_err(|m| p.at.error(m))
     }),
 ];
 
@@ -482,7 +496,7 @@ impl Builder<'_> {
             .find(|(name, _)| *name == p.ty)
             .map(|&(_, build)| build)
             .ok_or_else(|| p.unknown_type(&known))?;
-        let emitter = build(p)?;
+        let emitter = build(self, p)?;
         p.finish()?;
         self.scene.emitters.push(emitter);
         Ok(())
