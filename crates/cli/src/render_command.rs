@@ -119,12 +119,14 @@ struct DirectArgs {
     /// Distribution that picks lights with `--light-allocation total`.
     #[arg(long, value_enum)]
     light_pick: Option<PickName>,
-    /// MIS heuristic.
+    /// MIS heuristic (default: power, β = 2).
     #[arg(long, value_enum)]
     mis_heuristic: Option<HeuristicName>,
-    /// Exponent β of the power heuristic.
-    #[arg(long, default_value_t = 2.0)]
-    mis_beta: f32,
+    /// Exponent β > 0 of the power heuristic (default 2). Given alone it
+    /// selects the power heuristic; with `--mis-heuristic balance` (which has
+    /// no exponent) it is refused.
+    #[arg(long, value_name = "B")]
+    mis_beta: Option<f32>,
 }
 
 /// The teaching knobs of the path tracer (`--integrator path`).
@@ -244,7 +246,7 @@ enum PickName {
 /// `--mis-heuristic` values.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum HeuristicName {
-    /// (n p)^β / Σ (n p)^β, β from `--mis-beta`.
+    /// (n p)^β / Σ (n p)^β, β from `--mis-beta` (default 2).
     Power,
     /// n p / Σ n p.
     Balance,
@@ -271,13 +273,18 @@ impl DirectArgs {
         if let Some(pick) = self.pick() {
             settings.pick = pick;
         }
-        if let Some(heuristic) = self.mis_heuristic {
-            settings.heuristic = match heuristic {
-                HeuristicName::Balance => Heuristic::BALANCE,
-                HeuristicName::Power => Heuristic::power(self.mis_beta)
-                    .map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?,
-            };
-        }
+        settings.heuristic = match (self.mis_heuristic, self.mis_beta) {
+            (Some(HeuristicName::Balance), Some(_)) => bail!(
+                "--mis-beta is the exponent of the power heuristic: \
+                 it does not apply to --mis-heuristic balance"
+            ),
+            (Some(HeuristicName::Balance), None) => Heuristic::BALANCE,
+            (_, Some(beta)) => {
+                Heuristic::power(beta).map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?
+            }
+            (Some(HeuristicName::Power), None) => Heuristic::POWER,
+            (None, None) => settings.heuristic,
+        };
         Ok(())
     }
 
@@ -297,6 +304,7 @@ impl DirectArgs {
             || self.bsdf_samples.is_some()
             || self.light_allocation.is_some()
             || self.mis_heuristic.is_some()
+            || self.mis_beta.is_some()
     }
 }
 

@@ -294,6 +294,28 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--integrator", "photon"],
         ),
         render_ok("--exposure nan", &["--exposure", "nan"], &["--exposure"]),
+        render_ok(
+            "--mis-beta with the balance heuristic",
+            &[
+                "--strategy",
+                "mis",
+                "--mis-heuristic",
+                "balance",
+                "--mis-beta",
+                "3",
+            ],
+            &["--mis-beta", "balance"],
+        ),
+        render_ok(
+            "--mis-beta 0",
+            &["--strategy", "mis", "--mis-beta", "0"],
+            &["--mis-beta", "β > 0"],
+        ),
+        render_ok(
+            "--mis-beta with the path tracer",
+            &["--integrator", "path", "--mis-beta", "3"],
+            &["--integrator direct"],
+        ),
         case("unknown subcommand", &[], &["frobnicate"], &["frobnicate"]),
         render_ok(
             "output in a missing directory",
