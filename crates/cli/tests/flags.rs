@@ -1,0 +1,1304 @@
+//! Every flag of `mcrender render`, `compare`, `convergence` and `merge` does
+//! what its help says, shown by its effect on the images and numbers, not by
+//! an exit status: one row of [`ROWS`] per flag, and a flag that has no row
+//! here names the test that checks it in [`ELSEWHERE`]
+//! ([`every_flag_has_a_row`] fails on a flag of a `--help` that is in
+//! neither). Where a flag has a scene-file equivalent (the integrator's
+//! `emitter_samples`, `bsdf_samples`, `strategy`, `max_depth`; the sampler's
+//! `sample_count`), its row also checks that both give the same image, byte
+//! for byte.
+//!
+//! Two scenes are written here. **sky**: a diffuse plane (ρ = 1/2) under a
+//! constant environment (L = 1) that fills the film. Every point of the plane
+//! sees the same integral, Lr = ρL = 1/2, and each estimator's per-sample
+//! value X has a closed-form variance (u = cos θ):
+//!
+//! | estimator | X | Var X |
+//! |---|---|---|
+//! | light sampling (uniform on the sphere, pdf 1/4π) | 4ρ max(u, 0), u uniform on [−1, 1] | 16ρ²/6 − ρ² = 5/12 |
+//! | `uniform-hemisphere`, path `--bounce uniform` | 2ρu, u uniform on [0, 1] | 4ρ²/3 − ρ² = 1/12 |
+//! | `theta-phi` | ρπ sin θ cos θ, θ uniform on [0, π/2] | ρ²(π²/8 − 1) |
+//! | `cosine`, `bsdf`, path `--nee off` with cosine or BSDF bounces | ρ | 0 |
+//!
+//! The pixel footprint adds nothing (the integrand is the same everywhere),
+//! so the pixels are independent and identically distributed, and the
+//! spread of their variances over the film is the standard error of its
+//! mean. **lamps**: a Blinn-Phong plane lit by two rectangle lights outside
+//! the view, a small bright one and a large dim one (powers ≈ 10 : 3, areas
+//! ≈ 1 : 3, so the three light picks differ), for the flags that choose
+//! between lights and techniques.
+//!
+//! Tolerances: an image mean is within 4 of its standard errors of the
+//! expected value (or of another render's mean, with both errors); a film's
+//! mean variance of the mean is within 4 of its standard errors of the
+//! closed form. Every seed is fixed, so each check passes or fails always;
+//! at 4σ a correct estimator fails one check in 16 000. The breakages they
+//! catch (e.g. the per-sample variance instead of the variance of the mean:
+//! 8× the closed form at 8 spp, 50 standard errors off) are listed in
+//! docs/testing.md. Films are 32² at 8 spp or smaller: the file runs in a
+//! few seconds.
+
+// Not every helper of the shared module is used here.
+#[allow(dead_code)]
+mod common;
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+
+use common::{assert_success, cornell_xml, read, read_json, run, scratch};
+use render::image_io::Image;
+use serde_json::Value;
+
+// ------------------------------------------------------------------ table --
+
+/// One row: the commands and the flag, what the row checks, and the check
+/// (run in a scratch directory of its own).
+struct Row {
+    commands: &'static [&'static str],
+    flag: &'static str,
+    checks: &'static str,
+    run: fn(&Path),
+}
+
+const ROWS: &[Row] = &[
+    Row {
+        commands: &["render"],
+        flag: "--variance",
+        checks: "sky, light sampling, 8 spp: the mean variance is (5/12)/8, the variance of the mean",
+        run: variance,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--spp",
+        checks: "sky: 32 spp give a variance of (5/12)/32 and stats spp 32; = `-D spp=32` (sample_count) byte for byte under the stratified sampler",
+        run: spp,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--light-samples",
+        checks: "sky, light sampling: 4 samples give (5/12)/(4·8), mean still 1/2; = emitter_samples 4",
+        run: light_samples,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--bsdf-samples",
+        checks: "sky, uniform-hemisphere: 4 samples give (1/12)/(4·8), mean still 1/2; = bsdf_samples 4",
+        run: bsdf_samples,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--strategy",
+        checks: "sky: each strategy's variance is its closed form and its mean 1/2; lamps: the 7 images all differ; = strategy in the XML",
+        run: strategy,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--light-allocation",
+        checks: "lamps: per-light traces one shadow ray per light (3 rays a sample, total 2), another image, the same mean; total is the default",
+        run: light_allocation,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--light-pick",
+        checks: "lamps, direct and path: uniform, power, area give three images with the same mean; power is the default",
+        run: light_pick,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--mis-heuristic",
+        checks: "lamps, mis: balance changes the image, not its mean; power is the default",
+        run: mis_heuristic,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--mis-beta",
+        checks: "lamps, mis: --mis-beta 3 alone = --mis-heuristic power --mis-beta 3 ≠ the default; --mis-beta 2 = the default; the same mean",
+        run: mis_beta,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--nee",
+        checks: "sky, path: off leaves cosine bounces alone, variance 0 and mean 1/2 exactly; on (the default) has variance; lamps: off keeps the mean",
+        run: nee,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--bounce",
+        checks: "sky, path, --nee off: uniform has variance (1/12)/8, cosine and bsdf 0; lamps: three images, the same mean; bsdf is the default",
+        run: bounce,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--nee-sampling",
+        checks: "lamps, path: area, solid-angle, auto give three images with the same mean; auto is the default",
+        run: nee_sampling,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--exposure",
+        checks: "Cornell box: the PNG at EV −1 and +1 is the sRGB code of the EXR × 2^EV, byte for byte; the EXR does not change",
+        run: render_exposure,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--integrator",
+        checks: "Cornell box, albedo, 4 spp: every pixel is a mean of 4 of the walls' reflectances (or black); ≥ 40 % white, red at the left, green at the right",
+        run: albedo,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--max-depth",
+        checks: "Cornell box: --max-depth 3 = -D max_depth=3 byte for byte, and brighter than depth 2 in every channel",
+        run: max_depth,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--reference",
+        checks: "the RMSE reported is the RMSE against the file, computed here; no reference is rendered",
+        run: reference,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--threads",
+        checks: "1 and 2 threads: the same images byte for byte and the same numbers",
+        run: lab_threads,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--seed",
+        checks: "compare's image is `render --seed S` byte for byte; another seed, other numbers",
+        run: lab_seed,
+    },
+    Row {
+        commands: &["compare"],
+        flag: "--exposure",
+        checks: "each PNG preview is the sRGB code of its EXR × 2^EV, byte for byte",
+        run: compare_exposure,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--camera",
+        checks: "an OBJ scene with an orbiter file renders at the file's window size (12×8)",
+        run: lab_camera,
+    },
+    Row {
+        commands: &["merge"],
+        flag: "--exposure",
+        checks: "the merged PNG is the sRGB code of the merged EXR × 2^EV, byte for byte",
+        run: merge_exposure,
+    },
+];
+
+/// The flags checked by another test: commands, flag, `file::test`.
+const ELSEWHERE: &[(&[&str], &str, &str)] = &[
+    (&["render"], "-D", "cli.rs::define_overrides_scene_defaults"),
+    (
+        &["render"],
+        "--camera",
+        "cli.rs::obj_scene_with_orbiter_camera",
+    ),
+    (
+        &["render"],
+        "--output",
+        "cli.rs::default_render_is_the_cornell_box_at_256",
+    ),
+    (
+        &["render"],
+        "--spp-range",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
+    (
+        &["render"],
+        "--checkpoint",
+        "checkpoint.rs::a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit",
+    ),
+    (
+        &["render"],
+        "--checkpoint-every",
+        "checkpoint.rs::a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit",
+    ),
+    (
+        &["render"],
+        "--resume",
+        "checkpoint.rs::a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit",
+    ),
+    (&["render"], "--time", "cli.rs::time_limit_stops_early"),
+    (
+        &["render"],
+        "--seed",
+        "cli.rs::threads_do_not_change_the_image_but_the_seed_does",
+    ),
+    (
+        &["render"],
+        "--threads",
+        "cli.rs::threads_do_not_change_the_image_but_the_seed_does",
+    ),
+    (
+        &["render"],
+        "--sampler",
+        "cli.rs::samplers_are_deterministic_and_distinct",
+    ),
+    (
+        &["render"],
+        "--accel",
+        "cli.rs::accel_backends_render_the_same_image",
+    ),
+    (&["render"], "--stats", "cli.rs::stats_and_variance_files"),
+    (
+        &["compare"],
+        "-D",
+        "lab.rs::compare_writes_every_file_and_ranks_light_sampling_first",
+    ),
+    (
+        &["compare"],
+        "--strategies",
+        "lab.rs::compare_writes_every_file_and_ranks_light_sampling_first",
+    ),
+    (
+        &["compare"],
+        "--spp",
+        "lab.rs::compare_writes_every_file_and_ranks_light_sampling_first",
+    ),
+    (
+        &["compare"],
+        "--out",
+        "lab.rs::compare_writes_every_file_and_ranks_light_sampling_first",
+    ),
+    (
+        &["compare"],
+        "--samplers",
+        "lab.rs::compare_ranks_samplers_as_techniques",
+    ),
+    (
+        &["compare"],
+        "--time",
+        "lab.rs::compare_at_equal_time_against_a_reference_file",
+    ),
+    (
+        &["convergence"],
+        "-D",
+        "lab.rs::convergence_of_an_unbiased_strategy_has_slope_minus_one_half",
+    ),
+    (
+        &["convergence"],
+        "--strategy",
+        "lab.rs::convergence_of_an_unbiased_strategy_has_slope_minus_one_half",
+    ),
+    (
+        &["convergence"],
+        "--max-spp",
+        "lab.rs::convergence_of_an_unbiased_strategy_has_slope_minus_one_half",
+    ),
+    (
+        &["convergence"],
+        "--out",
+        "lab.rs::convergence_of_an_unbiased_strategy_has_slope_minus_one_half",
+    ),
+    (
+        &["convergence"],
+        "--sampler",
+        "lab.rs::convergence_names_its_sampler",
+    ),
+    (
+        &["merge"],
+        "--output",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
+    (
+        &["merge"],
+        "--variance",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
+    (
+        &["merge"],
+        "--state",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
+];
+
+/// Runs every row, each in its own directory, and reports the rows that
+/// failed by flag.
+#[test]
+fn every_flag_has_the_effect_it_promises() {
+    let dir = scratch("rows");
+    let mut failed = Vec::new();
+    for row in ROWS {
+        let name = format!("{}{}", row.commands.join("+"), row.flag);
+        let row_dir = dir.join(&name);
+        std::fs::create_dir_all(&row_dir).expect("create the row's directory");
+        if catch_unwind(AssertUnwindSafe(|| (row.run)(&row_dir))).is_err() {
+            failed.push(format!("{name}: {}", row.checks));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{} rows failed (their messages are above):\n  {}",
+        failed.len(),
+        failed.join("\n  ")
+    );
+}
+
+/// Every flag of the four commands' `--help` has a row here or names the
+/// test (one that exists) that checks it elsewhere.
+#[test]
+fn every_flag_has_a_row() {
+    let dir = scratch("help");
+    let tests = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
+    for (_, _, place) in ELSEWHERE {
+        let (file, test) = place.split_once("::").expect("file::test");
+        let source = std::fs::read_to_string(tests.join(file)).expect("read the test file");
+        assert!(source.contains(&format!("fn {test}()")), "no test {place}");
+    }
+    let mut missing = Vec::new();
+    for command in ["render", "compare", "convergence", "merge"] {
+        let help = assert_success(&run(&dir, &[command, "--help"]), command).stdout;
+        for flag in help_flags(&help) {
+            let covered = |commands: &[&str], f: &str| commands.contains(&command) && f == flag;
+            if !ROWS.iter().any(|r| covered(r.commands, r.flag))
+                && !ELSEWHERE.iter().any(|(c, f, _)| covered(c, f))
+            {
+                missing.push(format!("{command} {flag}"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "flags with no row and no test elsewhere: {}",
+        missing.join(", ")
+    );
+}
+
+/// The flags of a `--help` text: `--long` names, or `-X` where there is no
+/// long one (not `--help`).
+fn help_flags(help: &str) -> Vec<String> {
+    help.lines()
+        .map(str::trim_start)
+        .filter(|line| line.starts_with('-') && !line.starts_with("- "))
+        .filter_map(|line| {
+            let names: Vec<&str> = line
+                .split([' ', ','])
+                .filter(|word| !word.is_empty())
+                .take_while(|word| word.starts_with('-'))
+                .collect();
+            let long = names.iter().find(|n| n.starts_with("--"));
+            long.or(names.first()).map(|n| (*n).to_owned())
+        })
+        .filter(|flag| flag != "--help")
+        .collect()
+}
+
+// ----------------------------------------------------------------- scenes --
+
+/// A Mitsuba scene: `integrator`, a `$res`² film (default 32) at `$spp`
+/// (default 8) samples per pixel, seen from (0, 0, 4) down −z with a 40°
+/// field of view (the plane z = 0 is seen over |x|, |y| < 1.46), and `body`.
+fn scene(integrator: &str, body: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+<default name="res" value="32"/>
+<default name="spp" value="8"/>
+{integrator}
+<sensor type="perspective">
+<float name="fov" value="40"/>
+<transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+<sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>
+<film type="hdrfilm"><integer name="width" value="$res"/><integer name="height" value="$res"/><rfilter type="box"/></film>
+</sensor>
+{body}
+</scene>
+"#
+    )
+}
+
+/// The 20 × 20 plane z = 0 with `bsdf`.
+fn plane(bsdf: &str) -> String {
+    format!(
+        r#"<shape type="rectangle"><transform name="to_world"><scale value="10"/></transform>{bsdf}</shape>"#
+    )
+}
+
+/// A diffuse plane, ρ = 1/2, under a constant environment, L = 1.
+fn sky_body() -> String {
+    let ground = plane(r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>"#);
+    format!(r#"<emitter type="constant"><rgb name="radiance" value="1"/></emitter>{ground}"#)
+}
+
+/// A Blinn-Phong plane; a 0.8² lamp of radiance 16 at (2.4, 0, 1.2) and a
+/// 1.4² lamp of radiance 1.5 at (−2.6, 0, 1.5), both facing the origin.
+fn lamps_body() -> String {
+    let ground = plane(
+        r#"<bsdf type="phong"><rgb name="diffuse_reflectance" value="0.4"/><rgb name="specular_reflectance" value="0.3"/><float name="exponent" value="20"/></bsdf>"#,
+    );
+    let lamp = |half: f32, origin: &str, radiance: f32| {
+        format!(
+            r#"<shape type="rectangle"><transform name="to_world"><scale value="{half}"/><lookat origin="{origin}" target="0, 0, 0" up="0, 0, 1"/></transform><emitter type="area"><rgb name="radiance" value="{radiance}"/></emitter></shape>"#
+        )
+    };
+    format!(
+        "{ground}{}{}",
+        lamp(0.4, "2.4, 0, 1.2", 16.0),
+        lamp(0.7, "-2.6, 0, 1.5", 1.5)
+    )
+}
+
+/// Writes `name` (a scene) into `dir`; returns its name, the argument.
+fn write<'a>(dir: &Path, name: &'a str, contents: &str) -> &'a str {
+    std::fs::write(dir.join(name), contents).expect("write the scene");
+    name
+}
+
+/// `sky.xml` with the direct integrator.
+fn sky(dir: &Path) -> &'static str {
+    write(
+        dir,
+        "sky.xml",
+        &scene(r#"<integrator type="direct"/>"#, &sky_body()),
+    )
+}
+
+/// `sky-path.xml`: the sky with the path tracer.
+fn sky_path(dir: &Path) -> &'static str {
+    write(
+        dir,
+        "sky-path.xml",
+        &scene(r#"<integrator type="path"/>"#, &sky_body()),
+    )
+}
+
+/// `lamps.xml` with the direct integrator (`mis`).
+fn lamps(dir: &Path) -> &'static str {
+    write(
+        dir,
+        "lamps.xml",
+        &lamps_xml(r#"<integrator type="direct"/>"#),
+    )
+}
+
+/// `lamps-path.xml`: the lamps with the path tracer.
+fn lamps_path(dir: &Path) -> &'static str {
+    write(
+        dir,
+        "lamps-path.xml",
+        &lamps_xml(r#"<integrator type="path"/>"#),
+    )
+}
+
+fn lamps_xml(integrator: &str) -> String {
+    scene(integrator, &lamps_body())
+}
+
+// ---------------------------------------------------------------- renders --
+
+/// What one `mcrender render` wrote: the image, its variance of the mean,
+/// the statistics, and the bytes of the image file.
+struct Render {
+    image: Image,
+    variance: Image,
+    stats: Value,
+    bytes: Vec<u8>,
+}
+
+/// `mcrender render ARGS -o NAME.pfm --variance NAME.var.pfm --stats NAME.json` in `dir`.
+fn render(dir: &Path, name: &str, args: &[&str]) -> Render {
+    let (image, variance, stats) = (
+        format!("{name}.pfm"),
+        format!("{name}.var.pfm"),
+        format!("{name}.json"),
+    );
+    let mut all = vec!["render"];
+    all.extend_from_slice(args);
+    all.extend(["-o", &image, "--variance", &variance, "--stats", &stats]);
+    assert_success(&run(dir, &all), name);
+    Render {
+        image: read(&dir.join(&image)),
+        variance: read(&dir.join(&variance)),
+        stats: read_json(&dir.join(&stats)),
+        bytes: std::fs::read(dir.join(&image)).expect("read the image file"),
+    }
+}
+
+/// The mean of `values` and its standard error (sample deviation / √n).
+fn mean_and_se(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = values.clone().count() as f64;
+    let mean = values.clone().sum::<f64>() / n;
+    let s2 = values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    (mean, (s2 / n).sqrt())
+}
+
+impl Render {
+    /// The image mean of channel `c` and its standard error, √(Σ var) / P
+    /// over the P pixels (whose estimates are independent).
+    fn mean(&self, c: usize) -> (f64, f64) {
+        let pixels = self.image.pixels().len() as f64;
+        let sum = |image: &Image| image.pixels().iter().map(|p| f64::from(p[c])).sum::<f64>();
+        (
+            sum(&self.image) / pixels,
+            sum(&self.variance).sqrt() / pixels,
+        )
+    }
+
+    /// The mean over the pixels of their variance of the mean (red; the sky
+    /// is grey) and its standard error from its spread over the pixels.
+    fn pooled_variance(&self) -> (f64, f64) {
+        mean_and_se(self.variance.pixels().iter().map(|p| f64::from(p.x)))
+    }
+}
+
+/// Every channel's image mean is within 4 standard errors of `expected`
+/// (and 10⁻⁹, the film's fixed point, where the variance is 0).
+fn assert_mean_is(r: &Render, expected: f64, what: &str) {
+    for c in 0..3 {
+        let (mean, se) = r.mean(c);
+        assert!(
+            (mean - expected).abs() <= 4.0 * se + 1e-9,
+            "{what}: channel {c}: mean {mean} ± {se}, expected {expected}"
+        );
+    }
+}
+
+/// Every channel's image means agree within 4 standard errors of their difference.
+fn assert_same_mean(a: &Render, b: &Render, what: &str) {
+    for c in 0..3 {
+        let ((ma, sa), (mb, sb)) = (a.mean(c), b.mean(c));
+        let se = sa.hypot(sb);
+        assert!(
+            (ma - mb).abs() <= 4.0 * se,
+            "{what}: channel {c}: means {ma} and {mb} differ by more than 4 × {se}"
+        );
+    }
+}
+
+/// The film's mean variance of the mean is `per_sample / samples` within 4
+/// standard errors (and below 10⁻¹² where the closed form is 0).
+fn assert_variance_is(r: &Render, per_sample: f64, samples: f64, what: &str) {
+    let (pooled, se) = r.pooled_variance();
+    let expected = per_sample / samples;
+    if expected == 0.0 {
+        assert!(pooled < 1e-12, "{what}: variance {pooled}, expected 0");
+    } else {
+        assert!(
+            (pooled - expected).abs() <= 4.0 * se,
+            "{what}: mean variance of the mean {pooled:.5e} ± {se:.1e}, expected {expected:.5e} \
+             ({per_sample} / {samples}); ratio {:.3}",
+            pooled / expected
+        );
+    }
+}
+
+fn assert_identical(a: &Render, b: &Render, what: &str) {
+    assert!(a.bytes == b.bytes, "{what}: the images differ");
+}
+
+/// The renders' images differ pairwise.
+fn assert_all_differ(renders: &[(&str, &Render)], what: &str) {
+    for (i, (name_a, a)) in renders.iter().enumerate() {
+        for (name_b, b) in &renders[i + 1..] {
+            assert!(
+                a.bytes != b.bytes,
+                "{what}: {name_a} and {name_b} give the same image"
+            );
+        }
+    }
+}
+
+// -------------------------------------------------- the sampling knobs --
+
+/// Var X of light sampling in the sky (module table).
+const LIGHT_VARIANCE: f64 = 5.0 / 12.0;
+/// Var X of uniform hemisphere directions in the sky.
+const UNIFORM_VARIANCE: f64 = 1.0 / 12.0;
+/// The sky's Lr = ρL.
+const SKY: f64 = 0.5;
+
+fn variance(dir: &Path) {
+    let sky = sky(dir);
+    let r = render(dir, "light", &[sky, "--strategy", "light-solid-angle"]);
+    assert_variance_is(&r, LIGHT_VARIANCE, 8.0, "light-solid-angle at 8 spp");
+    assert_mean_is(&r, SKY, "light-solid-angle");
+}
+
+fn spp(dir: &Path) {
+    let sky = sky(dir);
+    let r = render(
+        dir,
+        "spp32",
+        &[sky, "--strategy", "light-solid-angle", "--spp", "32"],
+    );
+    assert_variance_is(&r, LIGHT_VARIANCE, 32.0, "--spp 32");
+    assert_eq!(r.stats["spp"], 32);
+    let stratified = ["--strategy", "light-solid-angle", "--sampler", "stratified"];
+    let flag = render(
+        dir,
+        "flag",
+        &[&[sky, "--spp", "32"][..], &stratified].concat(),
+    );
+    let define = render(
+        dir,
+        "define",
+        &[&[sky, "-D", "spp=32"][..], &stratified].concat(),
+    );
+    assert_identical(&flag, &define, "--spp 32 against -D spp=32");
+}
+
+fn light_samples(dir: &Path) {
+    let sky = sky(dir);
+    let args = [
+        sky,
+        "--strategy",
+        "light-solid-angle",
+        "--light-samples",
+        "4",
+    ];
+    let r = render(dir, "four", &args);
+    assert_variance_is(&r, LIGHT_VARIANCE, 4.0 * 8.0, "--light-samples 4");
+    assert_mean_is(&r, SKY, "--light-samples 4");
+    let lamps = lamps(dir);
+    let xml =
+        r#"<integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>"#;
+    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(xml))]);
+    let from_flag = render(dir, "flag", &[lamps, "--light-samples", "4"]);
+    assert_identical(
+        &from_xml,
+        &from_flag,
+        "emitter_samples 4 against --light-samples 4",
+    );
+}
+
+fn bsdf_samples(dir: &Path) {
+    let sky = sky(dir);
+    let args = [
+        sky,
+        "--strategy",
+        "uniform-hemisphere",
+        "--bsdf-samples",
+        "4",
+    ];
+    let r = render(dir, "four", &args);
+    assert_variance_is(&r, UNIFORM_VARIANCE, 4.0 * 8.0, "--bsdf-samples 4");
+    assert_mean_is(&r, SKY, "--bsdf-samples 4");
+    let lamps = lamps(dir);
+    let xml = r#"<integrator type="direct"><integer name="bsdf_samples" value="4"/></integrator>"#;
+    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(xml))]);
+    let from_flag = render(dir, "flag", &[lamps, "--bsdf-samples", "4"]);
+    assert_identical(
+        &from_xml,
+        &from_flag,
+        "bsdf_samples 4 against --bsdf-samples 4",
+    );
+}
+
+fn strategy(dir: &Path) {
+    let sky = sky(dir);
+    let theta_phi = 0.25 * (std::f64::consts::PI.powi(2) / 8.0 - 1.0);
+    for (name, per_sample) in [
+        ("uniform-hemisphere", Some(UNIFORM_VARIANCE)),
+        ("theta-phi", Some(theta_phi)),
+        ("cosine", Some(0.0)),
+        ("bsdf", Some(0.0)),
+        ("light-area", Some(LIGHT_VARIANCE)),
+        ("light-solid-angle", Some(LIGHT_VARIANCE)),
+        ("mis", None),
+    ] {
+        let r = render(dir, name, &[sky, "--strategy", name]);
+        if let Some(per_sample) = per_sample {
+            assert_variance_is(&r, per_sample, 8.0, name);
+        }
+        assert_mean_is(&r, SKY, name);
+    }
+    let lamps = lamps(dir);
+    let names = [
+        "uniform-hemisphere",
+        "theta-phi",
+        "cosine",
+        "bsdf",
+        "light-area",
+        "light-solid-angle",
+        "mis",
+    ];
+    let renders: Vec<Render> = names
+        .iter()
+        .map(|name| render(dir, &format!("lamps-{name}"), &[lamps, "--strategy", name]))
+        .collect();
+    let named: Vec<(&str, &Render)> = names.iter().copied().zip(&renders).collect();
+    assert_all_differ(&named, "lamps, --strategy");
+    let xml =
+        r#"<integrator type="direct"><string name="strategy" value="light-area"/></integrator>"#;
+    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(xml))]);
+    assert_identical(
+        &from_xml,
+        &renders[4],
+        "strategy light-area against --strategy",
+    );
+}
+
+/// The lamps rendered with `flags` (after `lamps.xml` or `lamps-path.xml`),
+/// named by them.
+fn lamps_with(dir: &Path, scene: &str, flags: &[&str]) -> Render {
+    let name = format!("{scene}{}", flags.join("")).replace(['-', '.'], "");
+    render(dir, &name, &[&[scene][..], flags].concat())
+}
+
+fn light_allocation(dir: &Path) {
+    let lamps = lamps(dir);
+    let light = ["--strategy", "light-solid-angle"];
+    let default = lamps_with(dir, lamps, &light);
+    let total = lamps_with(
+        dir,
+        lamps,
+        &[&light[..], &["--light-allocation", "total"]].concat(),
+    );
+    let per_light = lamps_with(
+        dir,
+        lamps,
+        &[&light[..], &["--light-allocation", "per-light"]].concat(),
+    );
+    assert_identical(&default, &total, "total is the default");
+    assert_all_differ(
+        &[("total", &total), ("per-light", &per_light)],
+        "allocation",
+    );
+    assert_same_mean(&total, &per_light, "per-light against total");
+    // Every camera ray meets the plane; every light sample faces a lamp.
+    let samples = 32 * 32 * 8;
+    assert_eq!(
+        total.stats["rays"],
+        2 * samples,
+        "total: camera + 1 shadow ray"
+    );
+    assert_eq!(
+        per_light.stats["rays"],
+        3 * samples,
+        "per-light: camera + 2 shadow rays"
+    );
+}
+
+fn light_pick(dir: &Path) {
+    for (scene, base) in [
+        (lamps(dir), &["--strategy", "light-solid-angle"][..]),
+        (lamps_path(dir), &[][..]),
+    ] {
+        let default = lamps_with(dir, scene, base);
+        let picks = ["uniform", "power", "area"];
+        let renders: Vec<Render> = picks
+            .iter()
+            .map(|pick| lamps_with(dir, scene, &[base, &["--light-pick", pick]].concat()))
+            .collect();
+        let named: Vec<(&str, &Render)> = picks.iter().copied().zip(&renders).collect();
+        assert_all_differ(&named, scene);
+        assert_identical(&default, &renders[1], "power is the default");
+        for (pick, r) in &named {
+            assert_same_mean(r, &default, &format!("{scene}: --light-pick {pick}"));
+        }
+    }
+}
+
+fn mis_heuristic(dir: &Path) {
+    let lamps = lamps(dir);
+    let default = lamps_with(dir, lamps, &["--strategy", "mis"]);
+    let power = lamps_with(
+        dir,
+        lamps,
+        &["--strategy", "mis", "--mis-heuristic", "power"],
+    );
+    let balance = lamps_with(
+        dir,
+        lamps,
+        &["--strategy", "mis", "--mis-heuristic", "balance"],
+    );
+    assert_identical(&default, &power, "power is the default");
+    assert_all_differ(&[("power", &power), ("balance", &balance)], "heuristics");
+    assert_same_mean(&balance, &power, "balance against power");
+}
+
+fn mis_beta(dir: &Path) {
+    let lamps = lamps(dir);
+    let mis = ["--strategy", "mis"];
+    let default = lamps_with(dir, lamps, &mis);
+    let alone = lamps_with(dir, lamps, &[&mis[..], &["--mis-beta", "3"]].concat());
+    let with_power = lamps_with(
+        dir,
+        lamps,
+        &[&mis[..], &["--mis-heuristic", "power", "--mis-beta", "3"]].concat(),
+    );
+    let two = lamps_with(dir, lamps, &[&mis[..], &["--mis-beta", "2"]].concat());
+    assert_identical(
+        &alone,
+        &with_power,
+        "--mis-beta 3 alone is the power heuristic's β",
+    );
+    assert_identical(&two, &default, "β = 2 is the default");
+    assert_all_differ(&[("β 3", &alone), ("β 2", &default)], "--mis-beta");
+    assert_same_mean(&alone, &default, "β 3 against β 2");
+}
+
+fn nee(dir: &Path) {
+    let sky = sky_path(dir);
+    let off = render(dir, "sky-off", &[sky, "--nee", "off"]);
+    assert_variance_is(
+        &off,
+        0.0,
+        8.0,
+        "--nee off: BSDF (cosine) bounces into the sky",
+    );
+    for c in 0..3 {
+        let (mean, _) = off.mean(c);
+        assert!((mean - SKY).abs() < 1e-6, "--nee off: mean {mean}");
+    }
+    let default = render(dir, "sky-default", &[sky]);
+    let on = render(dir, "sky-on", &[sky, "--nee", "on"]);
+    assert_identical(&default, &on, "on is the default");
+    let (pooled, _) = on.pooled_variance();
+    assert!(
+        pooled > 1e-4,
+        "--nee on: variance {pooled}: is light sampling on?"
+    );
+    assert_mean_is(&on, SKY, "--nee on");
+    let lamps = lamps_path(dir);
+    let default = lamps_with(dir, lamps, &[]);
+    let off = lamps_with(dir, lamps, &["--nee", "off"]);
+    assert_same_mean(&off, &default, "lamps: --nee off against on");
+}
+
+fn bounce(dir: &Path) {
+    let sky = sky_path(dir);
+    for (name, per_sample) in [
+        ("uniform", UNIFORM_VARIANCE),
+        ("cosine", 0.0),
+        ("bsdf", 0.0),
+    ] {
+        let r = render(dir, name, &[sky, "--nee", "off", "--bounce", name]);
+        assert_variance_is(&r, per_sample, 8.0, &format!("--nee off --bounce {name}"));
+        assert_mean_is(&r, SKY, name);
+    }
+    let lamps = lamps_path(dir);
+    let default = lamps_with(dir, lamps, &[]);
+    let bounces = ["uniform", "cosine", "bsdf"];
+    let renders: Vec<Render> = bounces
+        .iter()
+        .map(|b| lamps_with(dir, lamps, &["--bounce", b]))
+        .collect();
+    let named: Vec<(&str, &Render)> = bounces.iter().copied().zip(&renders).collect();
+    assert_all_differ(&named, "lamps, --bounce");
+    assert_identical(&default, &renders[2], "bsdf is the default");
+    for (name, r) in &named {
+        assert_same_mean(r, &default, &format!("lamps: --bounce {name}"));
+    }
+}
+
+fn nee_sampling(dir: &Path) {
+    let lamps = lamps_path(dir);
+    let default = lamps_with(dir, lamps, &[]);
+    let ways = ["area", "solid-angle", "auto"];
+    let renders: Vec<Render> = ways
+        .iter()
+        .map(|w| lamps_with(dir, lamps, &["--nee-sampling", w]))
+        .collect();
+    let named: Vec<(&str, &Render)> = ways.iter().copied().zip(&renders).collect();
+    assert_all_differ(&named, "--nee-sampling");
+    assert_identical(&default, &renders[2], "auto is the default");
+    for (name, r) in &named {
+        assert_same_mean(r, &default, &format!("--nee-sampling {name}"));
+    }
+}
+
+// ------------------------------------------------------------- exposure --
+
+/// The 8-bit sRGB code of a linear value (IEC 61966-2-1: 12.92 v up to
+/// 0.0031308, 1.055 v^(1/2.4) − 0.055 above), clamped to [0, 1] and rounded
+/// to nearest: written here from the standard.
+fn srgb_code(v: f64) -> u8 {
+    let v = v.clamp(0.0, 1.0);
+    let encoded = if v <= 0.0031308 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (encoded * 255.0).round() as u8
+}
+
+/// The PNG `png` holds the sRGB codes of `linear` × 2^`ev`, byte for byte.
+fn assert_png_is_exposed(png: &Path, linear: &Image, ev: i32) {
+    let decoded = image::open(png)
+        .unwrap_or_else(|e| panic!("decode {}: {e}", png.display()))
+        .to_rgb8();
+    assert_eq!(
+        (decoded.width(), decoded.height()),
+        (linear.width(), linear.height())
+    );
+    let gain = 2f64.powi(ev);
+    let expected: Vec<u8> = linear
+        .pixels()
+        .iter()
+        .flat_map(|p| p.to_array().map(|v| srgb_code(f64::from(v) * gain)))
+        .collect();
+    let wrong = decoded
+        .as_raw()
+        .iter()
+        .zip(&expected)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(
+        wrong,
+        0,
+        "{}: {wrong} codes are not the EXR's × 2^{ev}",
+        png.display()
+    );
+}
+
+fn render_exposure(dir: &Path) {
+    let cornell = cornell_xml();
+    let base = [cornell.as_str(), "-D", "res=16", "--spp", "4"];
+    let exr = |name: &str, extra: &[&str]| {
+        assert_success(
+            &run(
+                dir,
+                &[&["render"][..], &base, extra, &["-o", name]].concat(),
+            ),
+            name,
+        );
+        std::fs::read(dir.join(name)).expect("read the EXR")
+    };
+    let plain = exr("plain.exr", &[]);
+    assert!(
+        plain == exr("exposed.exr", &["--exposure", "1"]),
+        "--exposure changed the EXR"
+    );
+    let linear = read(&dir.join("plain.exr"));
+    for ev in [-1, 1] {
+        let name = format!("ev{ev}.png");
+        let ev_text = ev.to_string();
+        exr(&name, &["--exposure", &ev_text]);
+        assert_png_is_exposed(&dir.join(&name), &linear, ev);
+    }
+}
+
+fn compare_exposure(dir: &Path) {
+    let cornell = cornell_xml();
+    let args = [
+        "compare",
+        &cornell,
+        "-D",
+        "res=8",
+        "--strategies",
+        "cosine,mis",
+        "--spp",
+        "4",
+        "--exposure=-1",
+        "--out",
+        "out",
+    ];
+    assert_success(&run(dir, &args), "compare --exposure -1");
+    for name in ["cosine", "mis"] {
+        let linear = read(&dir.join(format!("out/{name}.exr")));
+        assert_png_is_exposed(&dir.join(format!("out/{name}.png")), &linear, -1);
+    }
+}
+
+fn merge_exposure(dir: &Path) {
+    let cornell = cornell_xml();
+    for (range, state) in [("0..2", "a.state"), ("2..4", "b.state")] {
+        let args = [
+            "render",
+            &cornell,
+            "-D",
+            "res=8",
+            "--spp",
+            "4",
+            "--spp-range",
+            range,
+            "--checkpoint",
+            state,
+            "-o",
+            "part.exr",
+        ];
+        assert_success(&run(dir, &args), range);
+    }
+    for (output, exposure) in [("m.exr", "0"), ("m.png", "1")] {
+        let args = [
+            "merge",
+            "a.state",
+            "b.state",
+            "-o",
+            output,
+            "--exposure",
+            exposure,
+        ];
+        assert_success(&run(dir, &args), output);
+    }
+    assert_png_is_exposed(&dir.join("m.png"), &read(&dir.join("m.exr")), 1);
+}
+
+// ------------------------------------------------- integrator and depth --
+
+/// The Cornell box's reflectances (its scene.xml): white, red, green.
+const WALLS: [[f32; 3]; 3] = [
+    [0.885809, 0.698859, 0.666422],
+    [0.570068, 0.0430135, 0.0443706],
+    [0.105421, 0.37798, 0.076425],
+];
+
+fn albedo(dir: &Path) {
+    let cornell = cornell_xml();
+    let args = [
+        cornell.as_str(),
+        "-D",
+        "res=16",
+        "--spp",
+        "4",
+        "--integrator",
+        "albedo",
+    ];
+    let r = render(dir, "albedo", &args);
+    let (width, pixels) = (r.image.width() as usize, r.image.pixels());
+    // Each pixel: k_white·white + k_red·red + k_green·green, each k a
+    // multiple of 1/4 (4 samples, each on one wall or missing the box).
+    let walls = glam::DMat3::from_cols_array_2d(&WALLS.map(|w| w.map(f64::from)));
+    let mut exactly = [0usize; 3];
+    for (i, p) in pixels.iter().enumerate() {
+        let k = walls.inverse() * p.as_dvec3();
+        let quarters = k * 4.0;
+        assert!(
+            (quarters - quarters.round()).abs().max_element() < 1e-4
+                && quarters.min_element() > -1e-4
+                && quarters.element_sum() < 4.0 + 1e-4,
+            "pixel {i} {p} is not a mean of 4 albedos: weights {k}"
+        );
+        for (wall, count) in WALLS.iter().zip(&mut exactly) {
+            if p.to_array() == *wall {
+                *count += 1;
+                let side = if *wall == WALLS[1] {
+                    i % width < 4
+                } else {
+                    i % width >= 12
+                };
+                assert!(
+                    *wall == WALLS[0] || side,
+                    "pixel {i} has {wall:?} on the wrong side"
+                );
+            }
+        }
+    }
+    assert!(
+        exactly[0] * 10 >= pixels.len() * 4,
+        "white pixels: {exactly:?}"
+    );
+    assert!(
+        exactly[1] >= 8 && exactly[2] >= 8,
+        "red, green pixels: {exactly:?}"
+    );
+}
+
+fn max_depth(dir: &Path) {
+    let cornell = cornell_xml();
+    let base = [cornell.as_str(), "-D", "res=16", "--spp", "4"];
+    let flag = render(dir, "flag", &[&base[..], &["--max-depth", "3"]].concat());
+    let define = render(dir, "define", &[&base[..], &["-D", "max_depth=3"]].concat());
+    let two = render(dir, "two", &base);
+    assert_identical(&flag, &define, "--max-depth 3 against -D max_depth=3");
+    for c in 0..3 {
+        let ((deeper, _), (direct, _)) = (flag.mean(c), two.mean(c));
+        assert!(
+            deeper > direct * 1.05,
+            "channel {c}: depth 3 {deeper}, depth 2 {direct}"
+        );
+    }
+}
+
+// -------------------------------------------------------------- the lab --
+
+/// RMSE over every pixel and channel, computed here (not by `render::metrics`).
+fn rmse(a: &Image, b: &Image) -> f64 {
+    let squares: f64 = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .flat_map(|(x, y)| (*x - *y).to_array())
+        .map(|d| f64::from(d) * f64::from(d))
+        .sum();
+    (squares / (3 * a.pixels().len()) as f64).sqrt()
+}
+
+fn reference(dir: &Path) {
+    let cornell = cornell_xml();
+    let args = [
+        "render",
+        &cornell,
+        "-D",
+        "res=8",
+        "--strategy",
+        "mis",
+        "--spp",
+        "64",
+        "--seed",
+        "5",
+        "-o",
+        "ref.exr",
+    ];
+    assert_success(&run(dir, &args), "reference");
+    let reference = read(&dir.join("ref.exr"));
+    let scene = [cornell.as_str(), "-D", "res=8", "--reference", "ref.exr"];
+    let compare = [
+        &["compare"][..],
+        &scene,
+        &["--strategies", "cosine", "--spp", "4", "--out", "c"],
+    ];
+    assert_success(&run(dir, &compare.concat()), "compare --reference");
+    let table = read_json(&dir.join("c/table.json"));
+    let reported = table["rows"][0]["rmse"].as_f64().expect("rmse");
+    let computed = rmse(&read(&dir.join("c/cosine.exr")), &reference);
+    assert!(
+        (reported - computed).abs() <= 1e-9 * computed,
+        "compare: {reported} against {computed}"
+    );
+    let convergence = [
+        &["convergence"][..],
+        &scene,
+        &["--strategy", "cosine", "--max-spp", "4", "--out", "v"],
+    ];
+    assert_success(&run(dir, &convergence.concat()), "convergence --reference");
+    let document = read_json(&dir.join("v/convergence.json"));
+    assert_eq!(document["reference"]["source"], "file");
+    let last = &document["series"]["points"][2];
+    assert_eq!(last["spp"], 4);
+    let reported = last["rmse"].as_f64().expect("rmse");
+    let computed = rmse(&read(&dir.join("v/cosine.exr")), &reference);
+    assert!(
+        (reported - computed).abs() <= 1e-9 * computed,
+        "convergence: {reported} against {computed}"
+    );
+    for out in ["c", "v"] {
+        assert!(
+            !dir.join(out).join("reference.exr").exists(),
+            "{out}: rendered a reference"
+        );
+    }
+}
+
+/// The numbers of a lab JSON without its timings (`seconds`, `efficiency…`,
+/// and `reference_note`, which quotes the reference's seconds).
+fn without_timings(value: &Value) -> Value {
+    let timing = |key: &str| {
+        key.contains("seconds") || key.contains("efficiency") || key == "reference_note"
+    };
+    match value {
+        Value::Object(map) => Value::Object(
+            map.iter()
+                .filter(|(k, _)| !timing(k))
+                .map(|(k, v)| (k.clone(), without_timings(v)))
+                .collect(),
+        ),
+        Value::Array(items) => Value::Array(items.iter().map(without_timings).collect()),
+        other => other.clone(),
+    }
+}
+
+/// Runs `compare` (to `out-NAME/table.json`) and `convergence` (to
+/// `out-NAME/v/convergence.json`) of the 8² Cornell box with `flags`;
+/// returns both documents without their timings, and compare's cosine image.
+fn lab_run(dir: &Path, name: &str, flags: &[&str]) -> (Value, Value, Vec<u8>) {
+    let cornell = cornell_xml();
+    let out = format!("out-{name}");
+    let scene = [cornell.as_str(), "-D", "res=8"];
+    let compare = [
+        &["compare"][..],
+        &scene,
+        &["--strategies", "cosine,mis", "--spp", "8", "--out", &out],
+        flags,
+    ];
+    assert_success(&run(dir, &compare.concat()), &out);
+    let series = format!("{out}/v");
+    let convergence = [
+        &["convergence"][..],
+        &scene,
+        &["--strategy", "mis", "--max-spp", "8", "--out", &series],
+        flags,
+    ];
+    assert_success(&run(dir, &convergence.concat()), &series);
+    let table = without_timings(&read_json(&dir.join(&out).join("table.json")));
+    let document = without_timings(&read_json(&dir.join(&series).join("convergence.json")));
+    let image = std::fs::read(dir.join(&out).join("cosine.exr")).expect("read cosine.exr");
+    (table, document, image)
+}
+
+fn lab_threads(dir: &Path) {
+    let one = lab_run(dir, "one", &["--threads", "1"]);
+    let two = lab_run(dir, "two", &["--threads", "2"]);
+    assert!(one.2 == two.2, "the images differ");
+    assert_eq!(one.0, two.0, "compare's numbers differ");
+    assert_eq!(one.1, two.1, "convergence's numbers differ");
+}
+
+fn lab_seed(dir: &Path) {
+    let three = lab_run(dir, "three", &["--seed", "3"]);
+    let four = lab_run(dir, "four", &["--seed", "4"]);
+    assert!(three.2 != four.2, "--seed 3 and 4: the same image");
+    assert_ne!(three.0["rows"], four.0["rows"], "compare: the same numbers");
+    assert_ne!(
+        three.1["series"], four.1["series"],
+        "convergence: the same numbers"
+    );
+    let cornell = cornell_xml();
+    let args = [
+        "render",
+        &cornell,
+        "-D",
+        "res=8",
+        "--strategy",
+        "cosine",
+        "--spp",
+        "8",
+        "--seed",
+        "3",
+        "-o",
+        "render.exr",
+    ];
+    assert_success(&run(dir, &args), "render --seed 3");
+    let rendered = std::fs::read(dir.join("render.exr")).expect("read render.exr");
+    assert!(
+        rendered == three.2,
+        "compare --seed 3 is not render --seed 3"
+    );
+}
+
+fn lab_camera(dir: &Path) {
+    let obj = Path::new(env!("CARGO_MANIFEST_DIR")).join("../render/tests/data/obj/lit.obj");
+    let obj = obj.to_str().expect("a UTF-8 path");
+    write(
+        dir,
+        "cam.txt",
+        "c 0 0 0\np 0 0\nr -60 0\ns 5 3\nf 45 12 8\n",
+    );
+    let compare = [
+        "compare",
+        obj,
+        "--camera",
+        "cam.txt",
+        "--strategies",
+        "mis",
+        "--spp",
+        "2",
+        "--out",
+        "c",
+    ];
+    assert_success(&run(dir, &compare), "compare --camera");
+    let table = read_json(&dir.join("c/table.json"));
+    assert_eq!((&table["width"], &table["height"]), (&12.into(), &8.into()));
+    let convergence = [
+        "convergence",
+        obj,
+        "--camera",
+        "cam.txt",
+        "--strategy",
+        "mis",
+        "--max-spp",
+        "2",
+        "--out",
+        "v",
+    ];
+    assert_success(&run(dir, &convergence), "convergence --camera");
+    let document = read_json(&dir.join("v/convergence.json"));
+    assert_eq!(
+        (&document["width"], &document["height"]),
+        (&12.into(), &8.into())
+    );
+}
