@@ -2,7 +2,8 @@
 //! and `diff` write the files and numbers they promise; on the Cornell box
 //! (a small light) light sampling beats uniform hemisphere sampling by more
 //! than 10× in relMSE at equal spp; an unbiased strategy's RMSE falls with
-//! slope −1/2; an image differs from itself by zero; bad input is one line.
+//! slope −1/2; `diff` of an image with itself is zero, and of two images
+//! written here the numbers worked out by hand; bad input is one line.
 //!
 //! Films are 32² (or smaller) so the whole file runs in seconds.
 
@@ -423,12 +424,10 @@ fn convergence_names_its_sampler() {
 // ------------------------------------------------------------------- diff --
 
 #[test]
-fn diff_of_an_image_with_itself_is_zero_and_matches_the_metrics() {
+fn diff_of_an_image_with_itself_is_zero() {
     let dir = scratch("diff");
     let a = render_cornell(&dir, "a.exr", 16, 4, "cosine");
-    let b = render_cornell(&dir, "b.exr", 16, 16, "mis");
     let a_text = a.to_str().unwrap();
-
     let output = run(&dir, &["diff", a_text, a_text, "--heatmap", "same.png"]);
     let rows = diff_numbers(&assert_success(&output, "diff a a").stdout);
     assert_eq!(rows.len(), 3, "RMSE, relMSE, MAE rows");
@@ -436,31 +435,82 @@ fn diff_of_an_image_with_itself_is_zero_and_matches_the_metrics() {
         assert_eq!(values, &[0.0; 4], "{metric}");
     }
     assert!(read(&dir.join("same.png")).width() > 16);
+}
 
-    let output = run(
-        &dir,
-        &["diff", a_text, b.to_str().unwrap(), "--heatmap", "ab.png"],
-    );
-    let rows = diff_numbers(&assert_success(&output, "diff a b").stdout);
-    let expected = render::metrics::compare(&read(&a), &read(&b)).unwrap();
-    for (metric, values) in rows {
-        let want = match metric.as_str() {
-            "RMSE" => expected.rmse,
-            "relMSE" => expected.rel_mse,
-            _ => expected.mae,
-        };
-        assert!(values[3] > 0.0, "{metric}");
-        for (got, want) in values
-            .iter()
-            .zip(want.channels.iter().chain([&want.overall]))
-        {
+/// Writes a little-endian PFM of `pixels` (RGB, one row: PFM's rows run
+/// bottom to top, and the metrics do not depend on the order), by hand.
+fn write_pfm(path: &Path, pixels: &[[f32; 3]]) {
+    let mut bytes = format!("PF\n{} 1\n-1.0\n", pixels.len()).into_bytes();
+    for value in pixels.iter().flatten() {
+        bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    std::fs::write(path, bytes).expect("write a PFM");
+}
+
+/// `diff` of two 4-pixel images written here against numbers worked out by
+/// hand (not by `render::metrics`): x − r is (0.5, 0, 0), (0, −1, 0.25),
+/// (−0.25, 0, 0.5), (0, 0.5, 0), so per channel Σ(x − r)² = 0.3125, 1.25,
+/// 0.3125 and Σ|x − r| = 0.75, 1.5, 0.75; overall means are over all 12
+/// values (overall RMSE is not the mean of the channels' RMSEs); relMSE
+/// divides each (x − r)² by r² + ε with Mitsuba's ε = 10⁻².
+#[test]
+fn diff_matches_numbers_worked_out_by_hand() {
+    let dir = scratch("diff-by-hand");
+    let reference = [
+        [1.0, 0.0, 0.5],
+        [0.0, 2.0, 1.0],
+        [0.5, 0.5, 0.0],
+        [2.0, 0.0, 1.0],
+    ];
+    let image = [
+        [1.5, 0.0, 0.5],
+        [0.0, 1.0, 1.25],
+        [0.25, 0.5, 0.5],
+        [2.0, 0.5, 1.0],
+    ];
+    write_pfm(&dir.join("x.pfm"), &image);
+    write_pfm(&dir.join("r.pfm"), &reference);
+    let e = 1e-2;
+    let relative = [
+        0.25 / (1.0 + e) + 0.0625 / (0.25 + e),
+        1.0 / (4.0 + e) + 0.25 / e,
+        0.0625 / (1.0 + e) + 0.25 / e,
+    ];
+    let expected: [(&str, [f64; 4]); 3] = [
+        (
+            "RMSE",
+            [
+                (0.3125f64 / 4.0).sqrt(),
+                (1.25f64 / 4.0).sqrt(),
+                (0.3125f64 / 4.0).sqrt(),
+                (1.875f64 / 12.0).sqrt(),
+            ],
+        ),
+        (
+            "relMSE",
+            [
+                relative[0] / 4.0,
+                relative[1] / 4.0,
+                relative[2] / 4.0,
+                relative.iter().sum::<f64>() / 12.0,
+            ],
+        ),
+        ("MAE", [0.75 / 4.0, 1.5 / 4.0, 0.75 / 4.0, 3.0 / 12.0]),
+    ];
+    let output = run(&dir, &["diff", "x.pfm", "r.pfm", "--heatmap", "map.png"]);
+    let rows = diff_numbers(&assert_success(&output, "diff x r").stdout);
+    assert!(read(&dir.join("map.png")).width() > 4, "the heat map");
+    assert_eq!(rows.len(), 3, "RMSE, relMSE, MAE rows");
+    for ((metric, got), (name, want)) in rows.iter().zip(expected) {
+        assert_eq!(metric, name);
+        for (g, w) in got.iter().zip(want) {
+            // `diff` prints 7 significant digits.
             assert!(
-                (got - want).abs() <= 1e-5 * want.abs(),
-                "{metric}: {got} vs {want}"
+                (g - w).abs() <= 1e-6 * w,
+                "{metric}: {got:?}, expected {want:?}"
             );
         }
     }
-    assert!(dir.join("ab.png").exists());
 }
 
 #[test]
