@@ -1,5 +1,5 @@
-//! End-to-end tests of `mcrender warp`: the list, one picture per family, and
-//! the one-line error of an unknown name.
+//! End-to-end tests of `mcrender warp`: the list, every warp's picture and
+//! its histogram against its pdf, and the one-line error of an unknown name.
 
 // Not every helper of the shared module is used here.
 #[allow(dead_code)]
@@ -51,18 +51,53 @@ fn list_names_every_warp() {
     }
 }
 
+/// The warps drawn in the plane (the others give directions).
+const PLANE: &[&str] = &[
+    "concentric-disk",
+    "triangle-sqrt",
+    "triangle-heitz",
+    "parallelogram",
+];
+
+/// Histogram samples of [`every_warp_matches_its_pdf`], N = 2²⁰.
+const SAMPLES: u32 = 1 << 20;
+
+/// The numbers of `warp`'s summary line: samples outside the grid, the pdf's
+/// integral over the grid, and the total variation distance between the
+/// histogram and the pdf's cell probabilities.
+fn summary(stdout: &str, name: &str) -> (u64, f64, f64) {
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with(&format!("{name}: ")))
+        .unwrap_or_else(|| panic!("{name}: no summary line in:\n{stdout}"));
+    let after = |marker: &str| {
+        line.split_once(marker)
+            .and_then(|(_, rest)| rest.split([' ', ';', ')']).next())
+            .and_then(|n| n.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("no number after {marker:?} in {line}"))
+    };
+    let outside = after("samples (") as u64;
+    (
+        outside,
+        after("integrates to "),
+        after("total variation distance "),
+    )
+}
+
+/// Every warp: the picture, and the summary's numbers. No sample falls
+/// outside the grid; the pdf integrates to 1 over it (8² midpoint sub-cells
+/// a cell: within 0.003, and 0.02 for `theta-phi`, whose 1/sin θ pole the
+/// midpoint rule misses); and the histogram is as close to the pdf as
+/// sampling noise allows. For K cells and N samples a correct warp's
+/// expected total variation distance is ½ Σ √(2 eₖ / (π N)) ≤ ½ √(2K / (πN))
+/// (0.0176 for the 2048 cells of a direction warp, 0.0125 for the 1024 of a
+/// plane warp, at N = 2²⁰), with a standard deviation near 3·10⁻⁴; the test
+/// allows 1.2 times that bound plus the pdf's missing mass. A pdf that does
+/// not match its warp adds its own distance (cos²⁰ drawn against cos²²: 0.033).
 #[test]
-fn one_render_per_family_writes_a_png_of_the_expected_size() {
+fn every_warp_matches_its_pdf() {
     let dir = scratch("render");
-    for name in [
-        "cosine",
-        "uniform-sphere",
-        "blinn-phong",
-        "concentric-disk",
-        "triangle-heitz",
-        "spherical-triangle",
-        "spherical-rectangle",
-    ] {
+    for name in NAMES {
         let out = format!("{name}.png");
         let printed = assert_success(
             &run(
@@ -73,7 +108,7 @@ fn one_render_per_family_writes_a_png_of_the_expected_size() {
                     "--n",
                     "512",
                     "--histogram-samples",
-                    "65536",
+                    &SAMPLES.to_string(),
                     "--exponent",
                     "10",
                     "--seed",
@@ -87,6 +122,20 @@ fn one_render_per_family_writes_a_png_of_the_expected_size() {
         assert!(printed.stdout.contains(&out), "{name}: {}", printed.stdout);
         let image = read(&dir.join(&out));
         assert_eq!((image.width(), image.height()), SIZE, "{name}");
+        let (outside, mass, distance) = summary(&printed.stdout, name);
+        assert_eq!(outside, 0, "{name}: samples outside the grid");
+        let mass_tolerance = if *name == "theta-phi" { 0.02 } else { 0.003 };
+        assert!(
+            (mass - 1.0).abs() <= mass_tolerance,
+            "{name}: the pdf integrates to {mass}"
+        );
+        let cells = if PLANE.contains(name) { 1024.0 } else { 2048.0 };
+        let noise = 0.5 * (2.0 * cells / (std::f64::consts::PI * f64::from(SAMPLES))).sqrt();
+        let limit = 1.2 * noise + (1.0 - mass).abs();
+        assert!(
+            distance <= limit,
+            "{name}: total variation distance {distance} above {limit:.4} (noise alone ≤ {noise:.4})"
+        );
     }
 }
 
