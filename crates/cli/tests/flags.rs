@@ -1106,14 +1106,15 @@ fn max_depth(dir: &Path) {
 
 // -------------------------------------------------------------- the lab --
 
-/// RMSE over every pixel and channel, computed here (not by `render::metrics`).
+/// RMSE over every pixel and channel, computed here (not by `render::metrics`),
+/// in f64 like the lab (an f32 difference would be off by up to 4·10⁻⁸).
 fn rmse(a: &Image, b: &Image) -> f64 {
     let squares: f64 = a
         .pixels()
         .iter()
         .zip(b.pixels())
-        .flat_map(|(x, y)| (*x - *y).to_array())
-        .map(|d| f64::from(d) * f64::from(d))
+        .flat_map(|(x, y)| (x.as_dvec3() - y.as_dvec3()).to_array())
+        .map(|d| d * d)
         .sum();
     (squares / (3 * a.pixels().len()) as f64).sqrt()
 }
