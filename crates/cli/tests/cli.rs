@@ -5,6 +5,8 @@
 //! Each test works in its own scratch directory under `CARGO_TARGET_TMPDIR`,
 //! runs the binary there, and keeps films tiny so the file runs in seconds.
 
+// Not every helper of the shared module is used here.
+#[allow(dead_code)]
 mod common;
 
 use std::path::Path;

@@ -45,7 +45,7 @@ mod common;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use common::{assert_success, cornell_xml, read, read_json, run, scratch};
+use common::{assert_success, cornell_xml, read, read_json, render_cornell, run, scratch};
 use render::image_io::Image;
 use serde_json::Value;
 
@@ -640,50 +640,43 @@ fn spp(dir: &Path) {
     assert_identical(&flag, &define, "--spp 32 against -D spp=32");
 }
 
-fn light_samples(dir: &Path) {
+/// `flag 4` with `strategy` on the sky: the variance of the mean is
+/// `per_sample` / (4 × 8 spp) and the mean still ρL; and on the lamps, `flag
+/// 4` is the direct integrator's `parameter` 4 in the XML, byte for byte.
+fn four_samples(dir: &Path, flag: &str, strategy: &str, per_sample: f64, parameter: &str) {
     let sky = sky(dir);
-    let args = [
-        sky,
-        "--strategy",
-        "light-solid-angle",
-        "--light-samples",
-        "4",
-    ];
-    let r = render(dir, "four", &args);
-    assert_variance_is(&r, LIGHT_VARIANCE, 4.0 * 8.0, "--light-samples 4");
-    assert_mean_is(&r, SKY, "--light-samples 4");
-    let lamps = lamps(dir);
-    let xml =
-        r#"<integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>"#;
-    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(xml))]);
-    let from_flag = render(dir, "flag", &[lamps, "--light-samples", "4"]);
+    let r = render(dir, "four", &[sky, "--strategy", strategy, flag, "4"]);
+    assert_variance_is(&r, per_sample, 4.0 * 8.0, &format!("{flag} 4"));
+    assert_mean_is(&r, SKY, &format!("{flag} 4"));
+    let xml = format!(
+        r#"<integrator type="direct"><integer name="{parameter}" value="4"/></integrator>"#
+    );
+    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(&xml))]);
+    let from_flag = render(dir, "flag", &[lamps(dir), flag, "4"]);
     assert_identical(
         &from_xml,
         &from_flag,
-        "emitter_samples 4 against --light-samples 4",
+        &format!("{parameter} 4 against {flag} 4"),
+    );
+}
+
+fn light_samples(dir: &Path) {
+    four_samples(
+        dir,
+        "--light-samples",
+        "light-solid-angle",
+        LIGHT_VARIANCE,
+        "emitter_samples",
     );
 }
 
 fn bsdf_samples(dir: &Path) {
-    let sky = sky(dir);
-    let args = [
-        sky,
-        "--strategy",
-        "uniform-hemisphere",
+    four_samples(
+        dir,
         "--bsdf-samples",
-        "4",
-    ];
-    let r = render(dir, "four", &args);
-    assert_variance_is(&r, UNIFORM_VARIANCE, 4.0 * 8.0, "--bsdf-samples 4");
-    assert_mean_is(&r, SKY, "--bsdf-samples 4");
-    let lamps = lamps(dir);
-    let xml = r#"<integrator type="direct"><integer name="bsdf_samples" value="4"/></integrator>"#;
-    let from_xml = render(dir, "xml", &[write(dir, "xml.xml", &lamps_xml(xml))]);
-    let from_flag = render(dir, "flag", &[lamps, "--bsdf-samples", "4"]);
-    assert_identical(
-        &from_xml,
-        &from_flag,
-        "bsdf_samples 4 against --bsdf-samples 4",
+        "uniform-hemisphere",
+        UNIFORM_VARIANCE,
+        "bsdf_samples",
     );
 }
 
@@ -738,97 +731,85 @@ fn lamps_with(dir: &Path, scene: &str, flags: &[&str]) -> Render {
     render(dir, &name, &[&[scene][..], flags].concat())
 }
 
+/// The lamps (`scene`, after the flags `base`) with `flag` set to each of
+/// `values`: the images differ pairwise, that of `values[default]` is the
+/// image without the flag byte for byte, and every mean is that one's within
+/// noise. The renders, in the order of `values`.
+fn each_value(
+    dir: &Path,
+    scene: &str,
+    base: &[&str],
+    flag: &str,
+    values: &[&str],
+    default: usize,
+) -> Vec<Render> {
+    let plain = lamps_with(dir, scene, base);
+    let renders: Vec<Render> = values
+        .iter()
+        .map(|value| lamps_with(dir, scene, &[base, &[flag, value]].concat()))
+        .collect();
+    let what = format!("{scene} {} {flag}", base.join(" "));
+    let named: Vec<(&str, &Render)> = values.iter().copied().zip(&renders).collect();
+    assert_all_differ(&named, &what);
+    let is_default = format!("{what} {} is the default", values[default]);
+    assert_identical(&renders[default], &plain, &is_default);
+    for (value, r) in &named {
+        assert_same_mean(r, &plain, &format!("{what} {value}"));
+    }
+    renders
+}
+
 fn light_allocation(dir: &Path) {
-    let lamps = lamps(dir);
     let light = ["--strategy", "light-solid-angle"];
-    let default = lamps_with(dir, lamps, &light);
-    let total = lamps_with(
-        dir,
-        lamps,
-        &[&light[..], &["--light-allocation", "total"]].concat(),
-    );
-    let per_light = lamps_with(
-        dir,
-        lamps,
-        &[&light[..], &["--light-allocation", "per-light"]].concat(),
-    );
-    assert_identical(&default, &total, "total is the default");
-    assert_all_differ(
-        &[("total", &total), ("per-light", &per_light)],
-        "allocation",
-    );
-    assert_same_mean(&total, &per_light, "per-light against total");
+    let values = ["total", "per-light"];
+    let r = each_value(dir, lamps(dir), &light, "--light-allocation", &values, 0);
     // Every camera ray meets the plane; every light sample faces a lamp.
     let samples = 32 * 32 * 8;
     assert_eq!(
-        total.stats["rays"],
+        r[0].stats["rays"],
         2 * samples,
         "total: camera + 1 shadow ray"
     );
     assert_eq!(
-        per_light.stats["rays"],
+        r[1].stats["rays"],
         3 * samples,
         "per-light: camera + 2 shadow rays"
     );
 }
 
 fn light_pick(dir: &Path) {
-    for (scene, base) in [
-        (lamps(dir), &["--strategy", "light-solid-angle"][..]),
-        (lamps_path(dir), &[][..]),
-    ] {
-        let default = lamps_with(dir, scene, base);
-        let picks = ["uniform", "power", "area"];
-        let renders: Vec<Render> = picks
-            .iter()
-            .map(|pick| lamps_with(dir, scene, &[base, &["--light-pick", pick]].concat()))
-            .collect();
-        let named: Vec<(&str, &Render)> = picks.iter().copied().zip(&renders).collect();
-        assert_all_differ(&named, scene);
-        assert_identical(&default, &renders[1], "power is the default");
-        for (pick, r) in &named {
-            assert_same_mean(r, &default, &format!("{scene}: --light-pick {pick}"));
-        }
-    }
+    let picks = ["uniform", "power", "area"];
+    let light = ["--strategy", "light-solid-angle"];
+    each_value(dir, lamps(dir), &light, "--light-pick", &picks, 1);
+    each_value(dir, lamps_path(dir), &[], "--light-pick", &picks, 1);
 }
 
 fn mis_heuristic(dir: &Path) {
-    let lamps = lamps(dir);
-    let default = lamps_with(dir, lamps, &["--strategy", "mis"]);
-    let power = lamps_with(
+    let heuristics = ["power", "balance"];
+    each_value(
         dir,
-        lamps,
-        &["--strategy", "mis", "--mis-heuristic", "power"],
+        lamps(dir),
+        &["--strategy", "mis"],
+        "--mis-heuristic",
+        &heuristics,
+        0,
     );
-    let balance = lamps_with(
-        dir,
-        lamps,
-        &["--strategy", "mis", "--mis-heuristic", "balance"],
-    );
-    assert_identical(&default, &power, "power is the default");
-    assert_all_differ(&[("power", &power), ("balance", &balance)], "heuristics");
-    assert_same_mean(&balance, &power, "balance against power");
 }
 
 fn mis_beta(dir: &Path) {
     let lamps = lamps(dir);
     let mis = ["--strategy", "mis"];
-    let default = lamps_with(dir, lamps, &mis);
-    let alone = lamps_with(dir, lamps, &[&mis[..], &["--mis-beta", "3"]].concat());
+    let r = each_value(dir, lamps, &mis, "--mis-beta", &["2", "3"], 0);
     let with_power = lamps_with(
         dir,
         lamps,
         &[&mis[..], &["--mis-heuristic", "power", "--mis-beta", "3"]].concat(),
     );
-    let two = lamps_with(dir, lamps, &[&mis[..], &["--mis-beta", "2"]].concat());
     assert_identical(
-        &alone,
+        &r[1],
         &with_power,
         "--mis-beta 3 alone is the power heuristic's β",
     );
-    assert_identical(&two, &default, "β = 2 is the default");
-    assert_all_differ(&[("β 3", &alone), ("β 2", &default)], "--mis-beta");
-    assert_same_mean(&alone, &default, "β 3 against β 2");
 }
 
 fn nee(dir: &Path) {
@@ -844,19 +825,14 @@ fn nee(dir: &Path) {
         let (mean, _) = off.mean(c);
         assert!((mean - SKY).abs() < 1e-6, "--nee off: mean {mean}");
     }
-    let default = render(dir, "sky-default", &[sky]);
     let on = render(dir, "sky-on", &[sky, "--nee", "on"]);
-    assert_identical(&default, &on, "on is the default");
     let (pooled, _) = on.pooled_variance();
     assert!(
         pooled > 1e-4,
         "--nee on: variance {pooled}: is light sampling on?"
     );
     assert_mean_is(&on, SKY, "--nee on");
-    let lamps = lamps_path(dir);
-    let default = lamps_with(dir, lamps, &[]);
-    let off = lamps_with(dir, lamps, &["--nee", "off"]);
-    assert_same_mean(&off, &default, "lamps: --nee off against on");
+    each_value(dir, lamps_path(dir), &[], "--nee", &["on", "off"], 0);
 }
 
 fn bounce(dir: &Path) {
@@ -870,35 +846,13 @@ fn bounce(dir: &Path) {
         assert_variance_is(&r, per_sample, 8.0, &format!("--nee off --bounce {name}"));
         assert_mean_is(&r, SKY, name);
     }
-    let lamps = lamps_path(dir);
-    let default = lamps_with(dir, lamps, &[]);
     let bounces = ["uniform", "cosine", "bsdf"];
-    let renders: Vec<Render> = bounces
-        .iter()
-        .map(|b| lamps_with(dir, lamps, &["--bounce", b]))
-        .collect();
-    let named: Vec<(&str, &Render)> = bounces.iter().copied().zip(&renders).collect();
-    assert_all_differ(&named, "lamps, --bounce");
-    assert_identical(&default, &renders[2], "bsdf is the default");
-    for (name, r) in &named {
-        assert_same_mean(r, &default, &format!("lamps: --bounce {name}"));
-    }
+    each_value(dir, lamps_path(dir), &[], "--bounce", &bounces, 2);
 }
 
 fn nee_sampling(dir: &Path) {
-    let lamps = lamps_path(dir);
-    let default = lamps_with(dir, lamps, &[]);
     let ways = ["area", "solid-angle", "auto"];
-    let renders: Vec<Render> = ways
-        .iter()
-        .map(|w| lamps_with(dir, lamps, &["--nee-sampling", w]))
-        .collect();
-    let named: Vec<(&str, &Render)> = ways.iter().copied().zip(&renders).collect();
-    assert_all_differ(&named, "--nee-sampling");
-    assert_identical(&default, &renders[2], "auto is the default");
-    for (name, r) in &named {
-        assert_same_mean(r, &default, &format!("--nee-sampling {name}"));
-    }
+    each_value(dir, lamps_path(dir), &[], "--nee-sampling", &ways, 2);
 }
 
 // ------------------------------------------------------------- exposure --
@@ -1120,57 +1074,47 @@ fn rmse(a: &Image, b: &Image) -> f64 {
 }
 
 fn reference(dir: &Path) {
+    let reference = read(&render_cornell(dir, "ref.exr", 8, 64, "mis", 5));
     let cornell = cornell_xml();
-    let args = [
-        "render",
-        &cornell,
-        "-D",
-        "res=8",
-        "--strategy",
-        "mis",
-        "--spp",
-        "64",
-        "--seed",
-        "5",
-        "-o",
-        "ref.exr",
-    ];
-    assert_success(&run(dir, &args), "reference");
-    let reference = read(&dir.join("ref.exr"));
     let scene = [cornell.as_str(), "-D", "res=8", "--reference", "ref.exr"];
-    let compare = [
-        &["compare"][..],
-        &scene,
-        &["--strategies", "cosine", "--spp", "4", "--out", "c"],
-    ];
-    assert_success(&run(dir, &compare.concat()), "compare --reference");
-    let table = read_json(&dir.join("c/table.json"));
-    let reported = table["rows"][0]["rmse"].as_f64().expect("rmse");
-    let computed = rmse(&read(&dir.join("c/cosine.exr")), &reference);
-    assert!(
-        (reported - computed).abs() <= 1e-9 * computed,
-        "compare: {reported} against {computed}"
-    );
-    let convergence = [
-        &["convergence"][..],
-        &scene,
-        &["--strategy", "cosine", "--max-spp", "4", "--out", "v"],
-    ];
-    assert_success(&run(dir, &convergence.concat()), "convergence --reference");
-    let document = read_json(&dir.join("v/convergence.json"));
-    assert_eq!(document["reference"]["source"], "file");
-    let last = &document["series"]["points"][2];
-    assert_eq!(last["spp"], 4);
-    let reported = last["rmse"].as_f64().expect("rmse");
-    let computed = rmse(&read(&dir.join("v/cosine.exr")), &reference);
-    assert!(
-        (reported - computed).abs() <= 1e-9 * computed,
-        "convergence: {reported} against {computed}"
-    );
-    for out in ["c", "v"] {
+    // The command's options, its output directory and where its JSON holds
+    // the RMSE of cosine at 4 spp.
+    for (command, options, out, pointer) in [
+        (
+            "compare",
+            ["--strategies", "cosine", "--spp"],
+            "c",
+            "/rows/0/rmse",
+        ),
+        (
+            "convergence",
+            ["--strategy", "cosine", "--max-spp"],
+            "v",
+            "/series/points/2/rmse",
+        ),
+    ] {
+        let args = [&[command][..], &scene, &options, &["4", "--out", out]].concat();
+        assert_success(&run(dir, &args), command);
+        let out = dir.join(out);
+        let json = if command == "compare" {
+            "table.json"
+        } else {
+            "convergence.json"
+        };
+        let document = read_json(&out.join(json));
+        assert_eq!(document["reference"]["source"], "file", "{command}");
+        let reported = document
+            .pointer(pointer)
+            .and_then(Value::as_f64)
+            .expect("the RMSE");
+        let computed = rmse(&read(&out.join("cosine.exr")), &reference);
         assert!(
-            !dir.join(out).join("reference.exr").exists(),
-            "{out}: rendered a reference"
+            (reported - computed).abs() <= 1e-9 * computed,
+            "{command}: RMSE {reported}, against the reference {computed}"
+        );
+        assert!(
+            !out.join("reference.exr").exists(),
+            "{command}: rendered a reference"
         );
     }
 }
@@ -1238,23 +1182,8 @@ fn lab_seed(dir: &Path) {
         three.1["series"], four.1["series"],
         "convergence: the same numbers"
     );
-    let cornell = cornell_xml();
-    let args = [
-        "render",
-        &cornell,
-        "-D",
-        "res=8",
-        "--strategy",
-        "cosine",
-        "--spp",
-        "8",
-        "--seed",
-        "3",
-        "-o",
-        "render.exr",
-    ];
-    assert_success(&run(dir, &args), "render --seed 3");
-    let rendered = std::fs::read(dir.join("render.exr")).expect("read render.exr");
+    let rendered = render_cornell(dir, "render.exr", 8, 8, "cosine", 3);
+    let rendered = std::fs::read(rendered).expect("read render.exr");
     assert!(
         rendered == three.2,
         "compare --seed 3 is not render --seed 3"

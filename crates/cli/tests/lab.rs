@@ -9,10 +9,12 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
-use common::{assert_success, cornell_xml, read, read_json, read_text, run, scratch, stderr};
+use common::{
+    assert_success, cornell_xml, read, read_json, read_text, render_cornell, run, scratch, stderr,
+};
 use serde_json::Value;
 
 // ---------------------------------------------------------------- helpers --
@@ -53,29 +55,6 @@ fn row<'a>(table: &'a Value, strategy: &str) -> &'a Value {
         .iter()
         .find(|r| r["strategy"] == strategy)
         .unwrap_or_else(|| panic!("no row for {strategy}"))
-}
-
-/// Renders the Cornell box with the direct integrator into `dir/name`.
-fn render_cornell(dir: &Path, name: &str, res: u32, spp: u32, strategy: &str) -> PathBuf {
-    let cornell = cornell_xml();
-    let (res, spp) = (format!("res={res}"), spp.to_string());
-    let output = run(
-        dir,
-        &[
-            "render",
-            &cornell,
-            "-D",
-            &res,
-            "--spp",
-            &spp,
-            "--strategy",
-            strategy,
-            "-o",
-            name,
-        ],
-    );
-    assert_success(&output, "render");
-    dir.join(name)
 }
 
 /// The numbers of `diff`'s table rows: metric → [R, G, B, overall].
@@ -308,7 +287,7 @@ fn compare_ranks_samplers_as_techniques() {
 #[test]
 fn compare_at_equal_time_against_a_reference_file() {
     let dir = scratch("equal-time");
-    let reference = render_cornell(&dir, "ref.exr", 16, 256, "mis");
+    let reference = render_cornell(&dir, "ref.exr", 16, 256, "mis", 0);
     let cornell = cornell_xml();
     let output = run(
         &dir,
@@ -426,7 +405,7 @@ fn convergence_names_its_sampler() {
 #[test]
 fn diff_of_an_image_with_itself_is_zero() {
     let dir = scratch("diff");
-    let a = render_cornell(&dir, "a.exr", 16, 4, "cosine");
+    let a = render_cornell(&dir, "a.exr", 16, 4, "cosine", 0);
     let a_text = a.to_str().unwrap();
     let output = run(&dir, &["diff", a_text, a_text, "--heatmap", "same.png"]);
     let rows = diff_numbers(&assert_success(&output, "diff a a").stdout);
@@ -516,8 +495,8 @@ fn diff_matches_numbers_worked_out_by_hand() {
 #[test]
 fn diff_of_images_of_different_sizes_is_an_error() {
     let dir = scratch("diff-sizes");
-    let a = render_cornell(&dir, "a16.exr", 16, 1, "mis");
-    let b = render_cornell(&dir, "b8.png", 8, 1, "mis");
+    let a = render_cornell(&dir, "a16.exr", 16, 1, "mis", 0);
+    let b = render_cornell(&dir, "b8.png", 8, 1, "mis", 0);
     let output = run(&dir, &["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
     assert_one_line_error(
         &output,
@@ -532,7 +511,7 @@ fn diff_of_images_of_different_sizes_is_an_error() {
 fn bad_lab_input_is_one_line() {
     let dir = scratch("bad-input");
     let cornell = cornell_xml();
-    let small = render_cornell(&dir, "small.exr", 8, 1, "mis");
+    let small = render_cornell(&dir, "small.exr", 8, 1, "mis", 0);
     std::fs::write(dir.join("file"), "not a directory").unwrap();
     let small = small.to_str().unwrap();
     let cases: Vec<(&str, Vec<&str>, Vec<&str>)> = vec![

@@ -1,5 +1,6 @@
-//! Helpers shared by the end-to-end tests (`cli.rs`, `lab.rs`): scratch
-//! directories, the test scene, running the binary and reading what it wrote.
+//! Helpers shared by the end-to-end tests (`cli.rs`, `lab.rs`, `flags.rs`, …):
+//! scratch directories, the test scene and renders of it, running the binary
+//! and reading what it wrote.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -22,6 +23,36 @@ pub fn cornell_xml() -> String {
         .join("../render/tests/data/cornell-box/scene.xml")
         .display()
         .to_string()
+}
+
+/// Renders the Cornell box at `res`² with the direct integrator's `strategy`
+/// at `spp` and `seed` into `dir/name`.
+pub fn render_cornell(
+    dir: &Path,
+    name: &str,
+    res: u32,
+    spp: u32,
+    strategy: &str,
+    seed: u64,
+) -> PathBuf {
+    let cornell = cornell_xml();
+    let (res, spp, seed) = (format!("res={res}"), spp.to_string(), seed.to_string());
+    let args = [
+        "render",
+        &cornell,
+        "-D",
+        &res,
+        "--spp",
+        &spp,
+        "--strategy",
+        strategy,
+        "--seed",
+        &seed,
+        "-o",
+        name,
+    ];
+    assert_success(&run(dir, &args), name);
+    dir.join(name)
 }
 
 /// A command running the binary in `dir`.
