@@ -34,7 +34,7 @@
 //! closed form. Every seed is fixed, so each check passes or fails always;
 //! at 4σ a correct estimator fails one check in 16 000. The breakages they
 //! catch (e.g. the per-sample variance instead of the variance of the mean:
-//! 8× the closed form at 8 spp, 50 standard errors off) are listed in
+//! 8× the closed form at 8 spp, 60 standard errors off) are listed in
 //! docs/testing.md. Films are 32² at 8 spp or smaller: the file runs in a
 //! few seconds.
 
