@@ -5,6 +5,8 @@
 //! Each test works in its own scratch directory under `CARGO_TARGET_TMPDIR`,
 //! runs the binary there, and keeps films tiny so the file runs in seconds.
 
+// Not every helper of the shared module is used here.
+#[allow(dead_code)]
 mod common;
 
 use std::path::Path;
@@ -294,6 +296,28 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--integrator", "photon"],
         ),
         render_ok("--exposure nan", &["--exposure", "nan"], &["--exposure"]),
+        render_ok(
+            "--mis-beta with the balance heuristic",
+            &[
+                "--strategy",
+                "mis",
+                "--mis-heuristic",
+                "balance",
+                "--mis-beta",
+                "3",
+            ],
+            &["--mis-beta", "balance"],
+        ),
+        render_ok(
+            "--mis-beta 0",
+            &["--strategy", "mis", "--mis-beta", "0"],
+            &["--mis-beta", "β > 0"],
+        ),
+        render_ok(
+            "--mis-beta with the path tracer",
+            &["--integrator", "path", "--mis-beta", "3"],
+            &["--integrator direct"],
+        ),
         case("unknown subcommand", &[], &["frobnicate"], &["frobnicate"]),
         render_ok(
             "output in a missing directory",
