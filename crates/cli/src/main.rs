@@ -5,20 +5,13 @@
 //! Every failure is one line on stderr naming the file, line or element and
 //! what is wrong, and a non-zero exit status; never a panic or a backtrace.
 
-mod info;
-mod lab;
-mod merge_command;
-mod output;
-mod render_command;
-mod scene_args;
-mod state_file;
-mod workers;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::scene_args::SceneArgs;
+use mcrender_cli::scene_args::SceneArgs;
+use mcrender_cli::{info, lab, merge_command, one_line, render_command};
 
 /// A physically based Monte Carlo renderer and estimator lab.
 #[derive(Parser)]
@@ -101,21 +94,4 @@ fn usage_error(error: &clap::Error) -> ExitCode {
         .join("; ");
     eprintln!("mcrender: error: {message} (see `mcrender --help`)");
     ExitCode::from(2)
-}
-
-/// The error and its causes on one line, `: `-separated, skipping a cause whose
-/// text its parent already shows (some errors print their source themselves).
-fn one_line(error: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in error.chain() {
-        let text = cause.to_string().replace(['\n', '\r'], " ");
-        if line.ends_with(text.as_str()) {
-            continue;
-        }
-        if !line.is_empty() {
-            line.push_str(": ");
-        }
-        line.push_str(&text);
-    }
-    line
 }
