@@ -32,7 +32,10 @@
 //! which keeps the `1/(π² sin θ)` of the regular `(θ, φ)` map smooth at the
 //! pole. The nodes lie inside the cells: a jump of the pdf on a cell's edge
 //! (a hemisphere's horizon on a row boundary) costs nothing, and a pole is
-//! never evaluated.
+//! never evaluated. The pdf is evaluated in batches, one per level of
+//! refinement (`quadrature`), so a vectorised pdf — an array function, one
+//! written in Python — is tested by [`chi_square_sphere_batch`] and
+//! [`chi_square_rect_batch`] exactly as a scalar one is.
 //!
 //! What no quadrature that does not know a pdf's features can promise: a
 //! feature that falls between all the nodes of a cell is missed. A polygon's
@@ -66,6 +69,7 @@
 //! assert!(outcome.passes(0.01), "{outcome}");
 //! ```
 
+use std::convert::Infallible;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 
@@ -75,6 +79,10 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 use crate::frame::Frame;
 use crate::rng::SampleStream;
 
+mod quadrature;
+
+use quadrature::{PlaneChart, Rect, SphereChart, cell_integrals, split};
+
 /// Cells expected to hold fewer samples than this are pooled (Cochran 1954).
 pub const MIN_EXPECTED_COUNT: f64 = 5.0;
 
@@ -83,23 +91,6 @@ pub const INTEGRAL_TOLERANCE: f64 = 1e-3;
 
 /// How far from 1 the length of a sampled direction may be.
 const UNIT_LENGTH_TOLERANCE: f64 = 1e-3;
-
-/// Every cell is first integrated as `MIN_SPLIT × MIN_SPLIT` sub-cells, so
-/// that a polygon's corner or sliver between the nodes of a coarser rule is
-/// still seen.
-const MIN_SPLIT: usize = 4;
-
-/// How many times a sub-cell may be split in four by the adaptive quadrature
-/// (down to 1/1024 of a cell across).
-const MAX_QUADRATURE_DEPTH: u32 = 8;
-
-/// The relative precision of an integral of an f32 pdf at f32 directions:
-/// differences below it are rounding, not a sign to refine.
-const PDF_PRECISION: f64 = 1e-5;
-
-/// The quadrature's error budget for a cell, as a fraction of the Poisson
-/// noise `√E` of its count: errors this small do not move the statistic.
-const QUADRATURE_TOLERANCE_NOISE: f64 = 0.05;
 
 /// How many samples to draw, and from which stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -206,32 +197,37 @@ impl SphereGrid {
         Some(row * self.n_phi + bin(phi / TAU, self.n_phi))
     }
 
-    /// `∫ pdf dω` over each cell, in cell order.
-    fn cell_integrals(&self, pdf: &impl Fn(Vec3) -> f64, samples: f64) -> Vec<f64> {
-        let integrand = SphereIntegrand {
-            frame: self.frame,
-            pdf,
-        };
+    /// `∫ pdf dω` over each cell, in cell order, the pdf called in batches.
+    fn cell_integrals<E>(
+        &self,
+        pdf: &mut impl FnMut(&[Vec3]) -> Result<Vec<f64>, E>,
+        samples: f64,
+    ) -> Result<Vec<f64>, E> {
         // θ of 1 − cos θ = t: 2 asin(√(t/2)), exact where acos(1 − t) is not.
         let theta_of = |t: f64| 2.0 * (0.5 * t).sqrt().min(1.0).asin();
         // Rows are uniform in 1 − cos θ, columns in φ, as in `cell_of`.
-        let mut integrals: Vec<f64> = split([0.0, 1.0 - self.cos_min], self.n_cos)
+        let mut cells: Vec<Rect> = split([0.0, 1.0 - self.cos_min], self.n_cos)
             .flat_map(|t| split([0.0, TAU], self.n_phi).map(move |phi| (phi, t.map(theta_of))))
-            .map(|(phi, theta)| cell_integral(&integrand, phi, theta, samples))
             .collect();
+        let grid_cells = cells.len();
         if self.has_rest() {
             // The rest, θ ∈ [θ_max, π], is one cell of the statistic: its
             // integral is summed over a grid a quarter as fine in each
             // direction.
             let theta_max = theta_of(1.0 - self.cos_min);
             let (n_phi, n_theta) = (self.n_phi.div_ceil(4), self.n_cos.div_ceil(4));
-            let rest = split([0.0, TAU], n_phi)
-                .flat_map(|phi| split([theta_max, PI], n_theta).map(move |theta| (phi, theta)))
-                .map(|(phi, theta)| cell_integral(&integrand, phi, theta, samples))
-                .sum();
+            cells
+                .extend(split([0.0, TAU], n_phi).flat_map(|phi| {
+                    split([theta_max, PI], n_theta).map(move |theta| (phi, theta))
+                }));
+        }
+        let chart = SphereChart { frame: self.frame };
+        let mut integrals = cell_integrals(&chart, &cells, samples, pdf)?;
+        if self.has_rest() {
+            let rest = integrals.drain(grid_cells..).sum();
             integrals.push(rest);
         }
-        integrals
+        Ok(integrals)
     }
 }
 
@@ -280,13 +276,16 @@ impl RectGrid {
         (inside(x) && inside(y)).then(|| bin(y, self.n_y) * self.n_x + bin(x, self.n_x))
     }
 
-    /// `∫ pdf dx dy` over each cell, in cell order.
-    fn cell_integrals(&self, pdf: &impl Fn(Vec2) -> f64, samples: f64) -> Vec<f64> {
-        let integrand = PlaneIntegrand(pdf);
-        split([self.y0, self.y1], self.n_y)
+    /// `∫ pdf dx dy` over each cell, in cell order, the pdf called in batches.
+    fn cell_integrals<E>(
+        &self,
+        pdf: &mut impl FnMut(&[Vec2]) -> Result<Vec<f64>, E>,
+        samples: f64,
+    ) -> Result<Vec<f64>, E> {
+        let cells: Vec<Rect> = split([self.y0, self.y1], self.n_y)
             .flat_map(|y| split([self.x0, self.x1], self.n_x).map(move |x| (x, y)))
-            .map(|(x, y)| cell_integral(&integrand, x, y, samples))
-            .collect()
+            .collect();
+        cell_integrals(&PlaneChart, &cells, samples, pdf)
     }
 }
 
@@ -353,6 +352,19 @@ impl ChiSquareOutcome {
     pub fn detectable_error(&self, alpha: f64, power: f64) -> f64 {
         detectable_density_error(self.degrees_of_freedom, self.samples, alpha, power)
     }
+}
+
+/// A χ² test's outcome with the histograms it compared, cell by cell in the
+/// grid's order (for a [`SphereGrid`] with a rest, the rest last), before
+/// pooling.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChiSquareHistograms {
+    /// The test's outcome.
+    pub outcome: ChiSquareOutcome,
+    /// Samples counted in each cell.
+    pub observed: Vec<f64>,
+    /// Samples the pdf expects in each cell, `N ∫_cell pdf`.
+    pub expected: Vec<f64>,
 }
 
 /// [`ChiSquareOutcome::detectable_error`] of a test with `degrees_of_freedom`
@@ -424,11 +436,37 @@ impl fmt::Display for ChiSquareOutcome {
 /// # Panics
 /// If the grid has no cells or `cos_min` is not in `[−1, 1)`.
 pub fn chi_square_sphere(
-    sample: impl FnMut(Vec2) -> Vec3,
+    mut sample: impl FnMut(Vec2) -> Vec3,
     pdf: impl Fn(Vec3) -> f64,
     grid: &SphereGrid,
     config: &ChiSquareConfig,
 ) -> ChiSquareOutcome {
+    let Ok(histograms) = chi_square_sphere_batch(
+        |u| Ok::<_, Infallible>(u.iter().map(|&u| sample(u)).collect()),
+        |w| Ok(w.iter().map(|&w| pdf(w)).collect()),
+        grid,
+        config,
+    );
+    histograms.outcome
+}
+
+/// [`chi_square_sphere`] with a warp and a pdf that take whole arrays (a
+/// vectorised function, one written in another language) and may fail:
+/// `sample` is called once, with the [`ChiSquareConfig::samples`] points of
+/// the unit square in stream order, `pdf` once for the first quadrature rule
+/// of every cell and once per level of refinement. The outcome is that of
+/// [`chi_square_sphere`] on the same functions, bit for bit; the histograms
+/// come with it. The first error of either function ends the test.
+///
+/// # Panics
+/// If the grid has no cells, `cos_min` is not in `[−1, 1)`, or a function
+/// returns other than one value per point.
+pub fn chi_square_sphere_batch<E>(
+    sample: impl FnOnce(&[Vec2]) -> Result<Vec<Vec3>, E>,
+    mut pdf: impl FnMut(&[Vec3]) -> Result<Vec<f64>, E>,
+    grid: &SphereGrid,
+    config: &ChiSquareConfig,
+) -> Result<ChiSquareHistograms, E> {
     assert!(
         grid.n_phi > 0 && grid.n_cos > 0,
         "a sphere grid needs cells: {grid:?}"
@@ -437,7 +475,7 @@ pub fn chi_square_sphere(
         (-1.0..1.0).contains(&grid.cos_min),
         "cos_min must lie in [−1, 1): {grid:?}"
     );
-    let integrals = grid.cell_integrals(&pdf, f64::from(config.samples));
+    let integrals = grid.cell_integrals(&mut pdf, f64::from(config.samples))?;
     histogram_test(sample, |w| grid.cell_of(w), &integrals, config)
 }
 
@@ -449,17 +487,39 @@ pub fn chi_square_sphere(
 /// # Panics
 /// If the grid has no cells or an empty rectangle.
 pub fn chi_square_rect(
-    sample: impl FnMut(Vec2) -> Vec2,
+    mut sample: impl FnMut(Vec2) -> Vec2,
     pdf: impl Fn(Vec2) -> f64,
     grid: &RectGrid,
     config: &ChiSquareConfig,
 ) -> ChiSquareOutcome {
+    let Ok(histograms) = chi_square_rect_batch(
+        |u| Ok::<_, Infallible>(u.iter().map(|&u| sample(u)).collect()),
+        |p| Ok(p.iter().map(|&p| pdf(p)).collect()),
+        grid,
+        config,
+    );
+    histograms.outcome
+}
+
+/// [`chi_square_rect`] with a warp and a pdf that take whole arrays and may
+/// fail, called as [`chi_square_sphere_batch`]'s are; the outcome is that of
+/// [`chi_square_rect`] on the same functions, bit for bit.
+///
+/// # Panics
+/// If the grid has no cells, an empty rectangle, or a function returns other
+/// than one value per point.
+pub fn chi_square_rect_batch<E>(
+    sample: impl FnOnce(&[Vec2]) -> Result<Vec<Vec2>, E>,
+    mut pdf: impl FnMut(&[Vec2]) -> Result<Vec<f64>, E>,
+    grid: &RectGrid,
+    config: &ChiSquareConfig,
+) -> Result<ChiSquareHistograms, E> {
     assert!(grid.n_x > 0 && grid.n_y > 0, "a grid needs cells: {grid:?}");
     assert!(
         grid.x0 < grid.x1 && grid.y0 < grid.y1,
         "an empty rectangle: {grid:?}"
     );
-    let integrals = grid.cell_integrals(&pdf, f64::from(config.samples));
+    let integrals = grid.cell_integrals(&mut pdf, f64::from(config.samples))?;
     histogram_test(sample, |p| grid.cell_of(p), &integrals, config)
 }
 
@@ -494,30 +554,43 @@ pub fn sidak_alpha(alpha: f64, tests: usize) -> f64 {
 }
 
 /// Draw the samples, count them in cells, and compare with `N · integrals`.
-fn histogram_test<T>(
-    mut sample: impl FnMut(Vec2) -> T,
+fn histogram_test<T, E>(
+    sample: impl FnOnce(&[Vec2]) -> Result<Vec<T>, E>,
     cell_of: impl Fn(T) -> Option<usize>,
     integrals: &[f64],
     config: &ChiSquareConfig,
-) -> ChiSquareOutcome {
+) -> Result<ChiSquareHistograms, E> {
+    let u: Vec<Vec2> = (0..config.samples)
+        .map(|index| SampleStream::new(config.seed, 0, index).next_2d())
+        .collect();
+    let points = sample(&u)?;
+    assert_eq!(
+        points.len(),
+        u.len(),
+        "the warp must return one point per sample"
+    );
     let mut observed = vec![0.0; integrals.len()];
     let mut invalid = 0;
-    for index in 0..config.samples {
-        let u = SampleStream::new(config.seed, 0, index).next_2d();
-        match cell_of(sample(u)) {
+    for point in points {
+        match cell_of(point) {
             Some(cell) => observed[cell] += 1.0,
             None => invalid += 1,
         }
     }
     let n = f64::from(config.samples);
     let expected: Vec<f64> = integrals.iter().map(|p| p * n).collect();
-    pearson(
+    let outcome = pearson(
         &observed,
         &expected,
         u64::from(config.samples),
         invalid,
         integrals.iter().sum(),
-    )
+    );
+    Ok(ChiSquareHistograms {
+        outcome,
+        observed,
+        expected,
+    })
 }
 
 /// Pearson's statistic with pooling of the cells expected to be small.
@@ -583,152 +656,6 @@ fn pearson(
         integral,
         worst_cell: worst.map(|(_, w)| w),
     }
-}
-
-/// A function on a rectangle of two coordinates whose per-coordinate work
-/// (the trigonometry of `φ` and of `θ`) is done once per row and column of
-/// nodes rather than once per node.
-trait Integrand {
-    /// What the value needs of the first coordinate.
-    type X: Copy;
-    /// What the value needs of the second coordinate.
-    type Y: Copy;
-    /// Prepares the first coordinate.
-    fn x(&self, x: f64) -> Self::X;
-    /// Prepares the second coordinate.
-    fn y(&self, y: f64) -> Self::Y;
-    /// The integrand at the prepared point.
-    fn value(&self, x: Self::X, y: Self::Y) -> f64;
-}
-
-/// `pdf(ω) sin θ` at `(φ, θ)` around the `z` axis of `frame`: on the cell
-/// `[φ₀, φ₁] × [θ₀, θ₁]`, `dω = sin θ dθ dφ`. Integrating in `θ` rather than
-/// `cos θ` keeps pdfs like the `1/(π² sin θ)` of the regular `(θ, φ)` map
-/// smooth at the pole.
-struct SphereIntegrand<'a, F> {
-    frame: Frame,
-    pdf: &'a F,
-}
-
-impl<F: Fn(Vec3) -> f64> Integrand for SphereIntegrand<'_, F> {
-    type X = (f64, f64);
-    type Y = (f64, f64);
-    fn x(&self, phi: f64) -> (f64, f64) {
-        phi.sin_cos()
-    }
-    fn y(&self, theta: f64) -> (f64, f64) {
-        theta.sin_cos()
-    }
-    fn value(&self, (sin_p, cos_p): (f64, f64), (sin_t, cos_t): (f64, f64)) -> f64 {
-        let f = self.frame;
-        let w = f.s.as_dvec3() * (sin_t * cos_p)
-            + f.t.as_dvec3() * (sin_t * sin_p)
-            + f.n.as_dvec3() * cos_t;
-        (self.pdf)(w.as_vec3()) * sin_t
-    }
-}
-
-/// `pdf(x, y)` on the plane.
-struct PlaneIntegrand<'a, F>(&'a F);
-
-impl<F: Fn(Vec2) -> f64> Integrand for PlaneIntegrand<'_, F> {
-    type X = f32;
-    type Y = f32;
-    fn x(&self, x: f64) -> f32 {
-        x as f32
-    }
-    fn y(&self, y: f64) -> f32 {
-        y as f32
-    }
-    fn value(&self, x: f32, y: f32) -> f64 {
-        (self.0)(Vec2::new(x, y))
-    }
-}
-
-/// Tensor 3-point Gauss–Legendre rule, exact for polynomials of degree 5 in
-/// each variable (Abramowitz & Stegun 25.4.30): nodes 0, ±√(3/5), weights
-/// 8/9, 5/9 on [−1, 1]. Its nodes are inside the cell, so a jump of the pdf
-/// on a cell's edge (a hemisphere's horizon on a row boundary) costs nothing,
-/// and a pole, where a pdf may be singular, is never evaluated.
-fn gauss_3x3(f: &impl Integrand, x: [f64; 2], y: [f64; 2]) -> f64 {
-    const NODES: [f64; 3] = [-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4];
-    const WEIGHTS: [f64; 3] = [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0];
-    let (cx, hx) = (0.5 * (x[0] + x[1]), 0.5 * (x[1] - x[0]));
-    let (cy, hy) = (0.5 * (y[0] + y[1]), 0.5 * (y[1] - y[0]));
-    let xs = NODES.map(|t| f.x(cx + hx * t));
-    let ys = NODES.map(|t| f.y(cy + hy * t));
-    let mut sum = 0.0;
-    for (&xi, wx) in xs.iter().zip(WEIGHTS) {
-        for (&yj, wy) in ys.iter().zip(WEIGHTS) {
-            sum += wx * wy * f.value(xi, yj);
-        }
-    }
-    sum * hx * hy
-}
-
-/// The `n` equal parts of the interval `t`.
-fn split(t: [f64; 2], n: usize) -> impl Iterator<Item = [f64; 2]> {
-    let at = move |k: usize| t[0] + (t[1] - t[0]) * k as f64 / n as f64;
-    (0..n).map(move |k| [at(k), at(k + 1)])
-}
-
-/// The `n × n` sub-cells of `x × y` with their [`gauss_3x3`] estimates.
-fn gauss_on_split(
-    f: &impl Integrand,
-    x: [f64; 2],
-    y: [f64; 2],
-    n: usize,
-) -> Vec<([f64; 2], [f64; 2], f64)> {
-    split(x, n)
-        .flat_map(|px| split(y, n).map(move |py| (px, py, gauss_3x3(f, px, py))))
-        .collect()
-}
-
-/// `∫∫ f` over the cell `x × y` of a histogram of `samples` samples: the
-/// [`gauss_3x3`] rule on `MIN_SPLIT²` sub-cells, each [`refine`]d with its
-/// share of the budget `QUADRATURE_TOLERANCE_NOISE · √E / N`, `E` the cell's
-/// expected count.
-fn cell_integral(f: &impl Integrand, x: [f64; 2], y: [f64; 2], samples: f64) -> f64 {
-    let parts = gauss_on_split(f, x, y, MIN_SPLIT);
-    let estimate: f64 = parts.iter().map(|p| p.2).sum();
-    let budget = QUADRATURE_TOLERANCE_NOISE * (estimate.abs() * samples).max(1.0).sqrt() / samples;
-    // A jump of the pdf crosses about MIN_SPLIT of the sub-cells: they share
-    // the budget.
-    let tolerance = budget / MIN_SPLIT as f64;
-    parts
-        .iter()
-        .map(|&(px, py, whole)| refine(f, px, py, whole, tolerance, 0))
-        .sum()
-}
-
-/// One level of adaptive quadrature on `x × y`, whose [`gauss_3x3`] estimate
-/// is `whole`: the rule on the four quarters is kept where it agrees with
-/// `whole` within `tolerance` (or within the pdf's own precision); elsewhere
-/// each quarter is refined in turn with half the tolerance (a line of jumps
-/// crosses twice as many sub-cells at each level), down to
-/// [`MAX_QUADRATURE_DEPTH`]. Cells that a jump of the pdf crosses (a polygon's
-/// edge, a cone's rim) refine along it, a point singularity refines around
-/// itself, smooth cells stop at once; a feature between the nodes of both
-/// rules is missed (see the module's notes on singular pdfs).
-fn refine(
-    f: &impl Integrand,
-    x: [f64; 2],
-    y: [f64; 2],
-    whole: f64,
-    tolerance: f64,
-    depth: u32,
-) -> f64 {
-    let quarters = gauss_on_split(f, x, y, 2);
-    let sum: f64 = quarters.iter().map(|q| q.2).sum();
-    if depth == MAX_QUADRATURE_DEPTH
-        || (sum - whole).abs() <= tolerance.max(PDF_PRECISION * sum.abs())
-    {
-        return sum;
-    }
-    quarters
-        .iter()
-        .map(|&(qx, qy, part)| refine(f, qx, qy, part, 0.5 * tolerance, depth + 1))
-        .sum()
 }
 
 #[cfg(test)]
@@ -801,6 +728,53 @@ mod tests {
         let skewed = |w: Vec3| (1.0 + 0.2 * w.z as f64) / (4.0 * PI);
         let wrong = chi_square_sphere(sphere, skewed, &SphereGrid::whole(100, 50), &CONFIG);
         assert!(wrong.p_value < 1e-6, "{wrong}");
+    }
+
+    #[test]
+    fn batches_give_the_scalar_outcome_with_the_histograms() {
+        let grid = SphereGrid::cap(Vec3::Z, 0.0, 20, 10);
+        let sample = crate::warp::sample_uniform_cone;
+        let (sample, pdf) = (
+            |u| sample(u, 0.3),
+            |w| crate::warp::uniform_cone_pdf(w, 0.3).value() as f64,
+        );
+        let scalar = chi_square_sphere(sample, pdf, &grid, &CONFIG);
+        let mut calls = 0;
+        let batch = chi_square_sphere_batch(
+            |u| Ok::<_, ()>(u.iter().map(|&u| sample(u)).collect()),
+            |w| {
+                calls += 1;
+                Ok(w.iter().map(|&w| pdf(w)).collect())
+            },
+            &grid,
+            &CONFIG,
+        )
+        .unwrap();
+        assert_eq!(batch.outcome, scalar);
+        // The first rule, then one call per level of the cone's rim.
+        assert!((2..=10).contains(&calls), "{calls} calls");
+        assert_eq!(batch.observed.len(), grid.cells());
+        assert_eq!(
+            batch.observed.iter().sum::<f64>(),
+            f64::from(CONFIG.samples)
+        );
+        let mass = batch.expected.iter().sum::<f64>() / f64::from(CONFIG.samples);
+        assert!((mass - 1.0).abs() < 1e-4, "{mass}");
+        // The rest of the sphere, below the cap, is the last cell: empty.
+        assert_eq!(batch.observed.last(), Some(&0.0));
+        assert!(batch.expected.last().unwrap().abs() < 1e-9);
+
+        // The first error ends the test.
+        let grid = RectGrid::unit(4, 4);
+        let no_pdf = chi_square_rect_batch(|u| Ok(u.to_vec()), |_| Err("no pdf"), &grid, &CONFIG);
+        assert_eq!(no_pdf, Err("no pdf"));
+        let no_warp = chi_square_rect_batch(
+            |_| Err("no warp"),
+            |p| Ok(vec![1.0; p.len()]),
+            &grid,
+            &CONFIG,
+        );
+        assert_eq!(no_warp, Err("no warp"));
     }
 
     #[test]
