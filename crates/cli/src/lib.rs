@@ -9,6 +9,7 @@ pub mod lab;
 pub mod merge_command;
 pub mod output;
 pub mod render_command;
+pub mod render_options;
 pub mod scene_args;
 pub mod state_file;
 pub mod workers;
@@ -28,4 +29,19 @@ pub fn one_line(error: &anyhow::Error) -> String {
         line.push_str(&text);
     }
     line
+}
+
+/// A clap error as one line: its message without the usage block, lines
+/// joined by `; `, and a pointer to `--help`.
+pub fn clap_error_line(error: &clap::Error) -> String {
+    let text = error.render().to_string();
+    let message = text
+        .lines()
+        .map(str::trim)
+        .take_while(|line| !line.starts_with("Usage:") && !line.starts_with("For more information"))
+        .filter(|line| !line.is_empty())
+        .map(|line| line.strip_prefix("error: ").unwrap_or(line))
+        .collect::<Vec<_>>()
+        .join("; ");
+    format!("{message} (see `mcrender --help`)")
 }

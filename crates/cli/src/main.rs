@@ -5,13 +5,12 @@
 //! Every failure is one line on stderr naming the file, line or element and
 //! what is wrong, and a non-zero exit status; never a panic or a backtrace.
 
-
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use mcrender_cli::scene_args::SceneArgs;
-use mcrender_cli::{info, lab, merge_command, one_line, render_command};
+use mcrender_cli::{clap_error_line, info, lab, merge_command, one_line, render_command};
 
 /// A physically based Monte Carlo renderer and estimator lab.
 #[derive(Parser)]
@@ -83,15 +82,6 @@ fn usage_error(error: &clap::Error) -> ExitCode {
         let _ = error.print();
         return ExitCode::from(error.exit_code().clamp(0, 255) as u8);
     }
-    let text = error.render().to_string();
-    let message = text
-        .lines()
-        .map(str::trim)
-        .take_while(|line| !line.starts_with("Usage:") && !line.starts_with("For more information"))
-        .filter(|line| !line.is_empty())
-        .map(|line| line.strip_prefix("error: ").unwrap_or(line))
-        .collect::<Vec<_>>()
-        .join("; ");
-    eprintln!("mcrender: error: {message} (see `mcrender --help`)");
+    eprintln!("mcrender: error: {}", clap_error_line(error));
     ExitCode::from(2)
 }

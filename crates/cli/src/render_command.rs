@@ -10,26 +10,21 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
-use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
-};
-use render::light::LightSampling;
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
 use render::renderer::{self, RenderSettings};
-use render::scene::{FilterDescription, IntegratorKind};
-use render::world::{LightPick, World};
-use sampling::mis::Heuristic;
-use sampling::{Sampler, SamplerKind};
+use render::scene::FilterDescription;
+use render::world::World;
+use sampling::Sampler;
 
 use crate::output::{check_output, write_film_images};
+use crate::render_options::RenderOptions;
 use crate::scene_args::SceneArgs;
 use crate::state_file::{read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
@@ -70,22 +65,13 @@ pub struct RenderArgs {
     /// Seed of every random stream.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     seed: u64,
-    /// Sampler: independent, stratified or sobol (default: the scene's, else independent).
-    #[arg(long, value_parser = SamplerKind::parse)]
-    sampler: Option<SamplerKind>,
     /// Worker threads, 1 to 1024 (default: all cores). The image does not depend on it.
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
-    /// Integrator, overriding the scene's.
-    #[arg(long, value_parser = integrator_parser())]
-    integrator: Option<IntegratorKind>,
     /// Acceleration backend (default: embree in builds with `--features
     /// embree`, else bvh8). The image does not depend on it.
     #[arg(long, value_enum)]
     accel: Option<AccelName>,
-    /// Maximum path segments (Mitsuba's max_depth: 1 emitters, 2 direct, −1 unbounded).
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(i32).range(-1..))]
-    max_depth: Option<i32>,
     /// Also write the per-pixel variance of the mean to FILE.
     #[arg(long, value_name = "FILE")]
     variance: Option<PathBuf>,
@@ -93,63 +79,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
     #[command(flatten)]
-    direct: DirectArgs,
-    #[command(flatten)]
-    path: PathArgs,
+    options: RenderOptions,
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
-}
-
-/// The knobs of the direct-lighting estimators (`--integrator direct`).
-#[derive(Args, Debug)]
-struct DirectArgs {
-    /// Direct-lighting estimator (implies `--integrator direct`).
-    #[arg(long, value_parser = Strategy::parse)]
-    strategy: Option<Strategy>,
-    /// Light samples per shading point (per light with `--light-allocation per-light`).
-    #[arg(long, value_name = "N")]
-    light_samples: Option<u32>,
-    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ; the BSDF half of `mis`).
-    #[arg(long, value_name = "N")]
-    bsdf_samples: Option<u32>,
-    /// Spread light samples over every light, or draw N lights in total.
-    #[arg(long, value_enum)]
-    light_allocation: Option<AllocationName>,
-    /// Distribution that picks lights with `--light-allocation total`.
-    #[arg(long, value_enum)]
-    light_pick: Option<PickName>,
-    /// MIS heuristic (default: power, β = 2).
-    #[arg(long, value_enum)]
-    mis_heuristic: Option<HeuristicName>,
-    /// Exponent β > 0 of the power heuristic (default 2). Given alone it
-    /// selects the power heuristic; with `--mis-heuristic balance` (which has
-    /// no exponent) it is refused.
-    #[arg(long, value_name = "B")]
-    mis_beta: Option<f32>,
-}
-
-/// The teaching knobs of the path tracer (`--integrator path`).
-#[derive(Args, Debug)]
-struct PathArgs {
-    /// Next-event estimation at every vertex (off: pure BSDF sampling, emission on hit).
-    #[arg(long, value_enum)]
-    nee: Option<Switch>,
-    /// How bounce directions are drawn.
-    #[arg(long, value_enum)]
-    bounce: Option<BounceName>,
-    /// How next-event estimation samples a light.
-    #[arg(long, value_enum)]
-    nee_sampling: Option<NeeSamplingName>,
-}
-
-/// `on` / `off`.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-enum Switch {
-    /// Enabled.
-    On,
-    /// Disabled.
-    Off,
 }
 
 /// `--accel` values.
@@ -168,150 +101,6 @@ impl From<AccelName> for AccelKind {
             AccelName::Embree => Self::Embree,
         }
     }
-}
-
-/// `--bounce` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum BounceName {
-    /// Uniform on the hemisphere.
-    Uniform,
-    /// ∝ cos θ.
-    Cosine,
-    /// The material's sampling.
-    Bsdf,
-}
-
-/// `--nee-sampling` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum NeeSamplingName {
-    /// Uniform points on the light.
-    Area,
-    /// Uniform in the light's solid angle where available.
-    SolidAngle,
-    /// Solid angle for spheres and for polygons that look large, area otherwise.
-    Auto,
-}
-
-impl PathArgs {
-    /// Apply the command-line knobs (and `--light-pick`) to the path settings.
-    fn apply(&self, settings: &mut PathSettings, pick: Option<LightPick>) {
-        if let Some(nee) = self.nee {
-            settings.nee = nee == Switch::On;
-        }
-        if let Some(bounce) = self.bounce {
-            settings.bounce = match bounce {
-                BounceName::Uniform => DirectionSampler::UniformHemisphere,
-                BounceName::Cosine => DirectionSampler::Cosine,
-                BounceName::Bsdf => DirectionSampler::Bsdf,
-            };
-        }
-        if let Some(sampling) = self.nee_sampling {
-            settings.light_sampling = match sampling {
-                NeeSamplingName::Area => LightSampling::Area,
-                NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
-                NeeSamplingName::Auto => LightSampling::Auto,
-            };
-        }
-        if let Some(pick) = pick {
-            settings.light_pick = pick;
-        }
-    }
-
-    /// Whether any path-tracing knob was given.
-    fn any(&self) -> bool {
-        self.nee.is_some() || self.bounce.is_some() || self.nee_sampling.is_some()
-    }
-}
-
-/// `--light-allocation` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum AllocationName {
-    /// N samples of every light.
-    PerLight,
-    /// N samples in total.
-    Total,
-}
-
-/// `--light-pick` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum PickName {
-    /// Every light equally likely.
-    Uniform,
-    /// ∝ emitted power.
-    Power,
-    /// ∝ surface area.
-    Area,
-}
-
-/// `--mis-heuristic` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum HeuristicName {
-    /// (n p)^β / Σ (n p)^β, β from `--mis-beta` (default 2).
-    Power,
-    /// n p / Σ n p.
-    Balance,
-}
-
-impl DirectArgs {
-    /// Apply the command-line knobs to the scene's direct settings.
-    fn apply(&self, settings: &mut DirectSettings) -> Result<()> {
-        if let Some(strategy) = self.strategy {
-            settings.strategy = strategy;
-        }
-        if let Some(n) = self.light_samples {
-            settings.light_samples = n;
-        }
-        if let Some(n) = self.bsdf_samples {
-            settings.bsdf_samples = n;
-        }
-        if let Some(allocation) = self.light_allocation {
-            settings.allocation = match allocation {
-                AllocationName::PerLight => LightAllocation::PerLight,
-                AllocationName::Total => LightAllocation::Total,
-            };
-        }
-        if let Some(pick) = self.pick() {
-            settings.pick = pick;
-        }
-        settings.heuristic = match (self.mis_heuristic, self.mis_beta) {
-            (Some(HeuristicName::Balance), Some(_)) => bail!(
-                "--mis-beta is the exponent of the power heuristic: \
-                 it does not apply to --mis-heuristic balance"
-            ),
-            (Some(HeuristicName::Balance), None) => Heuristic::BALANCE,
-            (_, Some(beta)) => {
-                Heuristic::power(beta).map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?
-            }
-            (Some(HeuristicName::Power), None) => Heuristic::POWER,
-            (None, None) => settings.heuristic,
-        };
-        Ok(())
-    }
-
-    /// The `--light-pick` distribution, if given.
-    fn pick(&self) -> Option<LightPick> {
-        self.light_pick.map(|pick| match pick {
-            PickName::Uniform => LightPick::Uniform,
-            PickName::Power => LightPick::Power,
-            PickName::Area => LightPick::Area,
-        })
-    }
-
-    /// Whether any direct-lighting-only knob was given.
-    fn any(&self) -> bool {
-        self.strategy.is_some()
-            || self.light_samples.is_some()
-            || self.bsdf_samples.is_some()
-            || self.light_allocation.is_some()
-            || self.mis_heuristic.is_some()
-            || self.mis_beta.is_some()
-    }
-}
-
-/// `--integrator`: every [`IntegratorKind`] by name, with its summary in the help.
-fn integrator_parser() -> impl TypedValueParser<Value = IntegratorKind> {
-    let names = IntegratorKind::ALL.map(|k| PossibleValue::new(k.name()).help(k.summary()));
-    PossibleValuesParser::new(names).try_map(|name| IntegratorKind::parse(&name))
 }
 
 /// Run `mcrender render`.
@@ -352,18 +141,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         None if scene.spp == 0 => bail!("--spp must be at least 1"),
         None => 0..scene.spp,
     };
-    if let Some(kind) = args.integrator {
-        scene.integrator.kind = kind;
-    }
-    if let Some(sampler) = args.sampler {
-        scene.sampler = sampler;
-    }
-    if args.direct.strategy.is_some() && args.integrator.is_none() {
-        scene.integrator.kind = IntegratorKind::Direct;
-    }
-    if let Some(depth) = args.max_depth {
-        scene.integrator.max_depth = depth;
-    }
+    args.options.configure(&mut scene)?;
     let time_limit = crate::workers::time_budget(args.time)?;
     if matches!(scene.film.filter, FilterDescription::Gaussian { .. }) {
         eprintln!(
@@ -386,31 +164,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let build_start = Instant::now();
     let world = pool.install(|| World::build_with(&scene, accel))?;
     let build_seconds = build_start.elapsed().as_secs_f64();
-    let mut integrator = Integrator::new(&scene.integrator)
-        .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
-    match &mut integrator {
-        Integrator::Direct(settings) => {
-            if args.path.any() {
-                bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
-            }
-            args.direct.apply(settings)?;
-            if let Some(warning) = settings.unseen_lights_warning(&world) {
-                eprintln!("mcrender: warning: {warning}");
-            }
-        }
-        Integrator::Path(settings) => {
-            if args.direct.any() {
-                bail!(
-                    "--strategy and the other direct-lighting options apply to --integrator direct"
-                );
-            }
-            args.path.apply(settings, args.direct.pick());
-        }
-        _ if args.direct.any() || args.path.any() => {
-            bail!("the sampling options apply to --integrator direct or path")
-        }
-        _ => {}
-    }
+    let integrator = args.options.integrator(&scene, &world)?;
 
     let (width, height) = (scene.film.width, scene.film.height);
     let mut settings = RenderSettings {

@@ -1,0 +1,331 @@
+//! The options that choose *what* a render computes (`RenderOptions`): the
+//! integrator, the sampler, the depth and every estimator knob of the direct
+//! integrator and the path tracer. `render` flattens them into its command
+//! line; `compare --variant NAME='OPTIONS'` and other front ends (the Python
+//! package) parse a token list with the same parser
+//! ([`RenderOptions::parse_tokens`]), so an option means one thing and fails
+//! with one message wherever it is given.
+//!
+//! Applying them is two steps: [`RenderOptions::configure`] sets what the
+//! scene description holds (integrator kind, sampler, depth), and
+//! [`RenderOptions::integrator`] builds the integrator of the configured
+//! scene with the estimator knobs applied.
+
+use anyhow::{Result, bail};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::{Args, Parser, ValueEnum};
+use render::integrator::{
+    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+};
+use render::light::LightSampling;
+use render::scene::{IntegratorKind, SceneDescription};
+use render::world::{LightPick, World};
+use sampling::SamplerKind;
+use sampling::mis::Heuristic;
+
+/// What a render computes: integrator, sampler, depth and estimator knobs.
+/// Every field is `None` when not given: the scene file's value stands.
+#[derive(Args, Clone, Debug, Default, PartialEq)]
+pub struct RenderOptions {
+    /// Integrator, overriding the scene's.
+    #[arg(long, value_parser = integrator_parser())]
+    pub integrator: Option<IntegratorKind>,
+    /// Sampler: independent, stratified or sobol (default: the scene's, else independent).
+    #[arg(long, value_parser = SamplerKind::parse)]
+    pub sampler: Option<SamplerKind>,
+    /// Maximum path segments (Mitsuba's max_depth: 1 emitters, 2 direct, −1 unbounded).
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(i32).range(-1..))]
+    pub max_depth: Option<i32>,
+    /// The direct integrator's knobs.
+    #[command(flatten)]
+    pub direct: DirectOptions,
+    /// The path tracer's knobs.
+    #[command(flatten)]
+    pub path: PathOptions,
+}
+
+/// The knobs of the direct-lighting estimators (`--integrator direct`).
+#[derive(Args, Clone, Debug, Default, PartialEq)]
+pub struct DirectOptions {
+    /// Direct-lighting estimator (implies `--integrator direct`).
+    #[arg(long, value_parser = Strategy::parse)]
+    pub strategy: Option<Strategy>,
+    /// Light samples per shading point (per light with `--light-allocation per-light`).
+    #[arg(long, value_name = "N")]
+    pub light_samples: Option<u32>,
+    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ; the BSDF half of `mis`).
+    #[arg(long, value_name = "N")]
+    pub bsdf_samples: Option<u32>,
+    /// Spread light samples over every light, or draw N lights in total.
+    #[arg(long, value_enum)]
+    pub light_allocation: Option<AllocationName>,
+    /// Distribution that picks lights with `--light-allocation total`.
+    #[arg(long, value_enum)]
+    pub light_pick: Option<PickName>,
+    /// MIS heuristic (default: power, β = 2).
+    #[arg(long, value_enum)]
+    pub mis_heuristic: Option<HeuristicName>,
+    /// Exponent β > 0 of the power heuristic (default 2). Given alone it
+    /// selects the power heuristic; with `--mis-heuristic balance` (which has
+    /// no exponent) it is refused.
+    #[arg(long, value_name = "B")]
+    pub mis_beta: Option<f32>,
+}
+
+/// The teaching knobs of the path tracer (`--integrator path`).
+#[derive(Args, Clone, Debug, Default, PartialEq)]
+pub struct PathOptions {
+    /// Next-event estimation at every vertex (off: pure BSDF sampling, emission on hit).
+    #[arg(long, value_enum)]
+    pub nee: Option<Switch>,
+    /// How bounce directions are drawn.
+    #[arg(long, value_enum)]
+    pub bounce: Option<BounceName>,
+    /// How next-event estimation samples a light.
+    #[arg(long, value_enum)]
+    pub nee_sampling: Option<NeeSamplingName>,
+}
+
+/// `on` / `off`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Switch {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
+}
+
+/// `--bounce` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum BounceName {
+    /// Uniform on the hemisphere.
+    Uniform,
+    /// ∝ cos θ.
+    Cosine,
+    /// The material's sampling.
+    Bsdf,
+}
+
+/// `--nee-sampling` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum NeeSamplingName {
+    /// Uniform points on the light.
+    Area,
+    /// Uniform in the light's solid angle where available.
+    SolidAngle,
+    /// Solid angle for spheres and for polygons that look large, area otherwise.
+    Auto,
+}
+
+/// `--light-allocation` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum AllocationName {
+    /// N samples of every light.
+    PerLight,
+    /// N samples in total.
+    Total,
+}
+
+/// `--light-pick` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum PickName {
+    /// Every light equally likely.
+    Uniform,
+    /// ∝ emitted power.
+    Power,
+    /// ∝ surface area.
+    Area,
+}
+
+/// `--mis-heuristic` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum HeuristicName {
+    /// (n p)^β / Σ (n p)^β, β from `--mis-beta` (default 2).
+    Power,
+    /// n p / Σ n p.
+    Balance,
+}
+
+/// A token list parsed as the options alone (no command name).
+#[derive(Parser)]
+#[command(no_binary_name = true, disable_help_flag = true)]
+struct Tokens {
+    #[command(flatten)]
+    options: RenderOptions,
+}
+
+impl RenderOptions {
+    /// The options of `tokens` (e.g. `["--strategy", "mis", "--light-samples",
+    /// "4"]`), parsed by the command line's own parser; an error is one line,
+    /// the command line's message.
+    pub fn parse_tokens(tokens: &[&str]) -> Result<Self> {
+        Tokens::try_parse_from(tokens)
+            .map(|t| t.options)
+            .map_err(|e| anyhow::anyhow!(crate::clap_error_line(&e)))
+    }
+
+    /// Sets in `scene` what the options choose there: the integrator
+    /// (`--integrator`, or `direct` when only `--strategy` is given), the
+    /// sampler and the maximum depth.
+    pub fn configure(&self, scene: &mut SceneDescription) -> Result<()> {
+        if let Some(kind) = self.integrator {
+            scene.integrator.kind = kind;
+        } else if self.direct.strategy.is_some() {
+            scene.integrator.kind = IntegratorKind::Direct;
+        }
+        if let Some(sampler) = self.sampler {
+            scene.sampler = sampler;
+        }
+        if let Some(depth) = self.max_depth {
+            scene.integrator.max_depth = depth;
+        }
+        Ok(())
+    }
+
+    /// The integrator of `scene` (configured by [`Self::configure`]) with
+    /// the estimator options applied; fails on an option its integrator does
+    /// not read, and warns on stderr when the estimator cannot see some of
+    /// `world`'s lights.
+    pub fn integrator(&self, scene: &SceneDescription, world: &World) -> Result<Integrator> {
+        let mut integrator = Integrator::new(&scene.integrator)
+            .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
+        match &mut integrator {
+            Integrator::Direct(settings) => {
+                if self.path.any() {
+                    bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
+                }
+                self.direct.apply(settings)?;
+                if let Some(warning) = settings.unseen_lights_warning(world) {
+                    eprintln!("mcrender: warning: {warning}");
+                }
+            }
+            Integrator::Path(settings) => {
+                if self.direct.any() {
+                    bail!(
+                        "--strategy and the other direct-lighting options apply to --integrator direct"
+                    );
+                }
+                self.path.apply(settings, self.direct.pick());
+            }
+            _ if self.direct.any() || self.path.any() => {
+                bail!("the sampling options apply to --integrator direct or path")
+            }
+            _ => {}
+        }
+        Ok(integrator)
+    }
+}
+
+impl PathOptions {
+    /// Apply the command-line knobs (and `--light-pick`) to the path settings.
+    fn apply(&self, settings: &mut PathSettings, pick: Option<LightPick>) {
+        if let Some(nee) = self.nee {
+            settings.nee = nee == Switch::On;
+        }
+        if let Some(bounce) = self.bounce {
+            settings.bounce = match bounce {
+                BounceName::Uniform => DirectionSampler::UniformHemisphere,
+                BounceName::Cosine => DirectionSampler::Cosine,
+                BounceName::Bsdf => DirectionSampler::Bsdf,
+            };
+        }
+        if let Some(sampling) = self.nee_sampling {
+            settings.light_sampling = match sampling {
+                NeeSamplingName::Area => LightSampling::Area,
+                NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
+                NeeSamplingName::Auto => LightSampling::Auto,
+            };
+        }
+        if let Some(pick) = pick {
+            settings.light_pick = pick;
+        }
+    }
+
+    /// Whether any path-tracing knob was given.
+    fn any(&self) -> bool {
+        self.nee.is_some() || self.bounce.is_some() || self.nee_sampling.is_some()
+    }
+}
+
+impl DirectOptions {
+    /// Apply the command-line knobs to the scene's direct settings.
+    fn apply(&self, settings: &mut DirectSettings) -> Result<()> {
+        if let Some(strategy) = self.strategy {
+            settings.strategy = strategy;
+        }
+        if let Some(n) = self.light_samples {
+            settings.light_samples = n;
+        }
+        if let Some(n) = self.bsdf_samples {
+            settings.bsdf_samples = n;
+        }
+        if let Some(allocation) = self.light_allocation {
+            settings.allocation = match allocation {
+                AllocationName::PerLight => LightAllocation::PerLight,
+                AllocationName::Total => LightAllocation::Total,
+            };
+        }
+        if let Some(pick) = self.pick() {
+            settings.pick = pick;
+        }
+        settings.heuristic = match (self.mis_heuristic, self.mis_beta) {
+            (Some(HeuristicName::Balance), Some(_)) => bail!(
+                "--mis-beta is the exponent of the power heuristic: \
+                 it does not apply to --mis-heuristic balance"
+            ),
+            (Some(HeuristicName::Balance), None) => Heuristic::BALANCE,
+            (_, Some(beta)) => {
+                Heuristic::power(beta).map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?
+            }
+            (Some(HeuristicName::Power), None) => Heuristic::POWER,
+            (None, None) => settings.heuristic,
+        };
+        Ok(())
+    }
+
+    /// The `--light-pick` distribution, if given.
+    fn pick(&self) -> Option<LightPick> {
+        self.light_pick.map(|pick| match pick {
+            PickName::Uniform => LightPick::Uniform,
+            PickName::Power => LightPick::Power,
+            PickName::Area => LightPick::Area,
+        })
+    }
+
+    /// Whether any direct-lighting-only knob was given.
+    fn any(&self) -> bool {
+        self.strategy.is_some()
+            || self.light_samples.is_some()
+            || self.bsdf_samples.is_some()
+            || self.light_allocation.is_some()
+            || self.mis_heuristic.is_some()
+            || self.mis_beta.is_some()
+    }
+}
+
+/// `--integrator`: every [`IntegratorKind`] by name, with its summary in the help.
+fn integrator_parser() -> impl TypedValueParser<Value = IntegratorKind> {
+    let names = IntegratorKind::ALL.map(|k| PossibleValue::new(k.name()).help(k.summary()));
+    PossibleValuesParser::new(names).try_map(|name| IntegratorKind::parse(&name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tokens_parse_as_the_command_line() {
+        let options = RenderOptions::parse_tokens(&["--strategy", "mis", "--light-samples", "4"])
+            .expect("valid options");
+        assert_eq!(options.direct.strategy, Some(Strategy::Mis));
+        assert_eq!(options.direct.light_samples, Some(4));
+        assert_eq!(
+            RenderOptions::parse_tokens(&[]).unwrap(),
+            RenderOptions::default()
+        );
+        let error = RenderOptions::parse_tokens(&["--strategy", "nope"]).unwrap_err();
+        let line = crate::one_line(&error);
+        assert!(!line.contains('\n') && line.contains("nope"), "{line}");
+        assert!(RenderOptions::parse_tokens(&["--spp", "4"]).is_err());
+    }
+}
