@@ -195,6 +195,7 @@ impl RenderOptions {
                     bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
                 }
                 self.direct.apply(settings)?;
+                self.direct.check_used(settings)?;
                 if let Some(warning) = settings.unseen_lights_warning(world) {
                     eprintln!("mcrender: warning: {warning}");
                 }
@@ -206,8 +207,20 @@ impl RenderOptions {
                     );
                 }
                 self.path.apply(settings, self.direct.pick());
+                if !settings.nee {
+                    for (flag, given) in [
+                        ("--light-pick", self.direct.light_pick.is_some()),
+                        ("--nee-sampling", self.path.nee_sampling.is_some()),
+                    ] {
+                        if given {
+                            bail!(
+                                "{flag} chooses how next-event estimation samples lights: it does not apply with --nee off"
+                            );
+                        }
+                    }
+                }
             }
-            _ if self.direct.any() || self.path.any() => {
+            _ if self.direct.any() || self.direct.light_pick.is_some() || self.path.any() => {
                 bail!("the sampling options apply to --integrator direct or path")
             }
             _ => {}
@@ -280,6 +293,50 @@ impl DirectOptions {
             (Some(HeuristicName::Power), None) => Heuristic::POWER,
             (None, None) => settings.heuristic,
         };
+        Ok(())
+    }
+
+    /// Fails on an option that `settings` (with the options applied) does
+    /// not read: light options with a strategy that samples no light,
+    /// `--bsdf-samples` with one that samples no direction, `--light-pick`
+    /// with `per-light`, the MIS options without `mis`. A flag that changes
+    /// nothing would make a comparison of two identical images.
+    fn check_used(&self, settings: &DirectSettings) -> Result<()> {
+        let strategy = settings.strategy.name();
+        let lights = settings.strategy.samples_lights();
+        let directions =
+            settings.strategy == Strategy::Mis || settings.strategy.direction_sampler().is_some();
+        let unused = [
+            ("--light-samples", self.light_samples.is_some() && !lights),
+            (
+                "--light-allocation",
+                self.light_allocation.is_some() && !lights,
+            ),
+            ("--light-pick", self.light_pick.is_some() && !lights),
+            ("--bsdf-samples", self.bsdf_samples.is_some() && !directions),
+        ];
+        if let Some((flag, _)) = unused.iter().find(|(_, unused)| *unused) {
+            let what = if lights { "no direction" } else { "no light" };
+            bail!("{flag} does not apply to --strategy {strategy}, which samples {what}");
+        }
+        if self.light_pick.is_some() && settings.allocation == LightAllocation::PerLight {
+            bail!(
+                "--light-pick does not apply to --light-allocation per-light, which samples \
+                 every light (the pick chooses lights with --light-allocation total)"
+            );
+        }
+        if settings.strategy != Strategy::Mis {
+            for (flag, given) in [
+                ("--mis-heuristic", self.mis_heuristic.is_some()),
+                ("--mis-beta", self.mis_beta.is_some()),
+            ] {
+                if given {
+                    bail!(
+                        "{flag} weighs the techniques of --strategy mis: it does not apply to --strategy {strategy}"
+                    );
+                }
+            }
+        }
         Ok(())
     }
 

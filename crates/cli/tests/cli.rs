@@ -318,6 +318,66 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--integrator", "path", "--mis-beta", "3"],
             &["--integrator direct"],
         ),
+        // Options their integrator or strategy would ignore.
+        render_ok(
+            "--light-pick with the albedo integrator",
+            &["--integrator", "albedo", "--light-pick", "power"],
+            &["--integrator direct or path"],
+        ),
+        render_ok(
+            "--light-pick with per-light allocation",
+            &[
+                "--strategy",
+                "mis",
+                "--light-allocation",
+                "per-light",
+                "--light-pick",
+                "area",
+            ],
+            &["--light-pick", "per-light"],
+        ),
+        render_ok(
+            "--mis-heuristic without mis",
+            &["--strategy", "light-area", "--mis-heuristic", "balance"],
+            &["--mis-heuristic", "light-area"],
+        ),
+        render_ok(
+            "--mis-beta without mis",
+            &["--strategy", "bsdf", "--mis-beta", "3"],
+            &["--mis-beta", "bsdf"],
+        ),
+        render_ok(
+            "--light-samples with a direction strategy",
+            &["--strategy", "cosine", "--light-samples", "4"],
+            &["--light-samples", "cosine", "no light"],
+        ),
+        render_ok(
+            "--light-pick with a direction strategy",
+            &[
+                "--strategy",
+                "uniform-hemisphere",
+                "--light-pick",
+                "uniform",
+            ],
+            &["--light-pick", "uniform-hemisphere"],
+        ),
+        render_ok(
+            "--bsdf-samples with a light strategy",
+            &["--strategy", "light-solid-angle", "--bsdf-samples", "4"],
+            &["--bsdf-samples", "light-solid-angle", "no direction"],
+        ),
+        render_ok(
+            "--nee-sampling with --nee off",
+            &[
+                "--integrator",
+                "path",
+                "--nee",
+                "off",
+                "--nee-sampling",
+                "area",
+            ],
+            &["--nee-sampling", "--nee off"],
+        ),
         case("unknown subcommand", &[], &["frobnicate"], &["frobnicate"]),
         render_ok(
             "output in a missing directory",
