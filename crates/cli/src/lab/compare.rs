@@ -129,31 +129,34 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
 fn rows(outcomes: &[Outcome]) -> Vec<Row> {
     let mut rows: Vec<Row> = outcomes
         .iter()
-        .map(|o| {
-            let last = o
-                .render
-                .snapshots
-                .last()
-                .map(|s| s.metrics)
-                .unwrap_or_default();
-            let variance = o.render.film.variance_of_mean_image().mean();
-            Row::new(
-                &o.technique.name,
-                o.render.spp,
-                o.render.seconds,
-                o.render.rays,
-                last.rmse.overall,
-                last.rel_mse.overall,
-                variance.element_sum() / 3.0,
-                (
-                    slope(&o.render.snapshots, Measure::Rmse),
-                    slope(&o.render.snapshots, Measure::RelMse),
-                ),
-            )
-        })
+        .map(|o| row(&o.technique.name, &o.render))
         .collect();
     table::rank(&mut rows);
     rows
+}
+
+/// The table row of the render `render` named `name` (its ratios to the best
+/// still to fill by [`table::rank`]).
+pub fn row(name: &str, render: &Progressive) -> Row {
+    let last = render
+        .snapshots
+        .last()
+        .map(|s| s.metrics)
+        .unwrap_or_default();
+    let variance = render.film.variance_of_mean_image().mean();
+    Row::new(
+        name,
+        render.spp,
+        render.seconds,
+        render.rays,
+        last.rmse.overall,
+        last.rel_mse.overall,
+        variance.element_sum() / 3.0,
+        (
+            slope(&render.snapshots, Measure::Rmse),
+            slope(&render.snapshots, Measure::RelMse),
+        ),
+    )
 }
 
 /// Writes every file of the comparison; returns the table.

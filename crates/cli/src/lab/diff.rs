@@ -42,8 +42,14 @@ fn check_heatmap_path(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The metrics of `a` against `b`, errors naming both files.
-fn compare(a: &Image, a_path: &Path, b: &Image, b_path: &Path) -> Result<metrics::ErrorMetrics> {
+/// The metrics of `a` against `b`, errors naming both files (`a_path`,
+/// `b_path`) as `mcrender diff` words them.
+pub fn compare(
+    a: &Image,
+    a_path: &Path,
+    b: &Image,
+    b_path: &Path,
+) -> Result<metrics::ErrorMetrics> {
     metrics::compare(a, b).map_err(|e| describe(e, a_path, b_path))
 }
 
