@@ -84,13 +84,13 @@ def test_the_gil_is_released_while_rendering():
     thread = threading.Thread(target=count)
     thread.start()
     start = time.perf_counter()
-    scene.render(spp=64)
+    scene.render(spp=1_000_000, time=0.5)
     end = time.perf_counter()
     done.set()
     thread.join()
     during = [t for t in ticks if start < t < end]
     # A thread holding the GIL for the whole render would let none run.
-    assert end - start > 0.1 and len(during) > 20, (end - start, len(during))
+    assert end - start > 0.4 and len(during) > 20, (end - start, len(during))
 
 
 CTRL_C = """
