@@ -5,7 +5,6 @@
 //! Every failure is one line on stderr naming the file, line or element and
 //! what is wrong, and a non-zero exit status; never a panic or a backtrace.
 
-
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};

@@ -394,7 +394,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
             args.direct.apply(settings)?;
-            if let Some(warning) = settings.unseen_lights_warning(&world) {
+            if let Some(warning) = settings
+                .applicability(&world)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
+            {
                 eprintln!("mcrender: warning: {warning}");
             }
         }

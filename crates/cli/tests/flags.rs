@@ -45,7 +45,7 @@ mod common;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use common::{assert_success, cornell_xml, read, read_json, render_cornell, run, scratch};
+use common::{assert_success, cornell_xml, read, read_json, render_cornell, run, scratch, stderr};
 use render::image_io::Image;
 use serde_json::Value;
 
@@ -688,7 +688,6 @@ fn strategy(dir: &Path) {
         ("theta-phi", Some(theta_phi)),
         ("cosine", Some(0.0)),
         ("bsdf", Some(0.0)),
-        ("light-area", Some(LIGHT_VARIANCE)),
         ("light-solid-angle", Some(LIGHT_VARIANCE)),
         ("mis", None),
     ] {
@@ -698,6 +697,25 @@ fn strategy(dir: &Path) {
         }
         assert_mean_is(&r, SKY, name);
     }
+    // The sky is at infinity and has no area to sample: refused, saying so.
+    let refused = run(
+        dir,
+        &[
+            "render",
+            sky,
+            "--strategy",
+            "light-area",
+            "-o",
+            "refused.exr",
+        ],
+    );
+    let message = stderr(&refused);
+    assert!(
+        !refused.status.success()
+            && message.contains("at infinity")
+            && message.lines().count() == 1,
+        "light-area under the sky: {message}"
+    );
     let lamps = lamps(dir);
     let names = [
         "uniform-hemisphere",

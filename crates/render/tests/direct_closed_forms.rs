@@ -50,14 +50,17 @@ mod common;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Mat3, Vec3};
 use rayon::prelude::*;
 use render::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
 use render::film::{Film, PixelStats};
+use render::image_io::Image;
 use render::integrator::{
     DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
 };
-use render::light::{ConstantLight, Light, LightContext, LightSampling, PointLight};
+use render::light::{
+    ConstantLight, EnvironmentMap, Light, LightContext, LightSampling, PointLight,
+};
 use render::scene::{
     CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
     IntegratorKind, MaterialDescription, Rgb, SceneDescription, ShapeDescription,
@@ -861,6 +864,15 @@ fn check(title: &str, cases: &[Case], configs: &[Config]) {
     check_detecting(title, cases, configs, DETECTABLE_BIAS);
 }
 
+/// Whether `config` can estimate `case` at all: `light-area` is refused
+/// under a light at infinity, which has no area
+/// ([`DirectSettings::applicability`]; tested in `tests/envmap.rs`).
+fn applicable(case: &Case, config: &Config) -> bool {
+    config.path.is_some()
+        || config.settings.strategy != Strategy::LightArea
+        || !case.scene.emitters.iter().any(Light::is_infinite)
+}
+
 /// [`check`], each test detecting a relative `bias`.
 fn check_detecting(title: &str, cases: &[Case], configs: &[Config], bias: f64) {
     let mut jobs: Vec<(&Case, &Config)> = cases
@@ -872,6 +884,7 @@ fn check_detecting(title: &str, cases: &[Case], configs: &[Config], bias: f64) {
                 && c.settings.strategy == Strategy::Bsdf
                 && c.sampler == SamplerKind::Sobol)
         })
+        .filter(|(case, c)| applicable(case, c))
         .collect();
     // The longest first: each render is one tile, one thread; a long one
     // left for last would run alone.
@@ -1377,6 +1390,33 @@ fn two_sided_receivers_reflect_from_the_back_and_one_sided_ones_do_not() {
 #[test]
 fn furnace_shows_albedo_times_environment_at_every_pixel() {
     let radiance = rgb([0.5, 1.0, 2.0]);
+    furnace(
+        "furnace, unit sphere",
+        Light::Constant(ConstantLight { radiance }),
+        radiance,
+    );
+}
+
+/// The furnace under an environment map of constant texels, turned: its
+/// samples come from the 2D CDF over the map's patches, and only a density
+/// that matches them (the Jacobian 2π² sin θ included) gives ρ L.
+#[test]
+fn furnace_under_a_constant_environment_map_shows_albedo_times_its_radiance() {
+    let radiance = rgb([1.5, 1.0, 0.5]);
+    let image = Image::from_fn(16, 8, |_, _| radiance);
+    let to_world = Mat3::from_rotation_y(0.7) * Mat3::from_rotation_x(0.4);
+    let map = EnvironmentMap::new(image, 1.0, to_world, "constant map").expect("a valid map");
+    furnace(
+        "furnace, constant envmap",
+        Light::Environment(map),
+        radiance,
+    );
+}
+
+/// A unit sphere of albedo ρ lit only by `light`, an environment of radiance
+/// `radiance` in every direction: every applicable strategy gives ρ L, in
+/// the image mean and at every pixel.
+fn furnace(name: &'static str, light: Light, radiance: Rgb) {
     let mut scene = Builder::receiver(Vec3::ZERO, Vec3::Z).build();
     // A unit sphere seen from 4 m through 10°: every pixel (corners at
     // 7.1° off axis) lies inside its 14.5° angular radius.
@@ -1390,12 +1430,12 @@ fn furnace_shows_albedo_times_environment_at_every_pixel() {
         emission: None,
         flip_normals: false,
     }];
-    scene.emitters = vec![Light::Constant(ConstantLight { radiance })];
+    scene.emitters = vec![light];
     let eye = Vec3::new(1.0, 2.0, 3.5).normalize() * 4.0;
     scene.camera = common::camera(eye, Vec3::ZERO, Vec3::ZERO, 10.0);
     let expected = d(rgb(ALBEDO)) * d(radiance);
     let case = Case {
-        name: "furnace, unit sphere",
+        name,
         scene,
         diffuse: true,
         expected,
@@ -1413,6 +1453,7 @@ fn furnace_shows_albedo_times_environment_at_every_pixel() {
     let world = World::build(&case.scene).expect("the scene builds");
     let failures: Vec<String> = every_strategy()
         .par_iter()
+        .filter(|config| applicable(&case, config))
         .flat_map_iter(|config| {
             let film = render_film(
                 &world,

@@ -84,6 +84,23 @@ fn directions_map_to_pixels_as_in_mitsuba() {
     assert!(close(seen, Vec3::new(5.0, 5.0, 0.0)), "{seen}");
 }
 
+/// `--light-pick power` weighs a map by π ∫ L dω: 4π² L · scale for a
+/// constant one, whatever its size (two rows: the poles only).
+#[test]
+fn power_of_a_constant_map_is_four_pi_squared_radiance() {
+    for (w, h) in [(1, 2), (2, 2), (16, 8), (7, 3)] {
+        let image = Image::from_fn(w, h, |_, _| Vec3::new(0.5, 1.0, 2.0));
+        let light =
+            Light::Environment(EnvironmentMap::new(image, 3.0, Mat3::IDENTITY, "c").unwrap());
+        let expected = Vec3::new(0.5, 1.0, 2.0) * (3.0 * 4.0 * PI * PI);
+        let power = light.power();
+        assert!(
+            (power - expected).abs().max_element() < 1e-4 * expected.max_element(),
+            "{w} × {h}: {power}"
+        );
+    }
+}
+
 /// The 2D CDF sampler draws directions with the density `pdf` claims:
 /// χ² on the sphere (40 × 20 cells of equal solid angle, 2.2·10⁶ samples),
 /// seeing a 1 % density error with probability 0.9; the density integrates
@@ -364,4 +381,37 @@ fn bad_maps_are_refused_with_a_message_and_a_black_one_is_dark() {
         0.0
     );
     assert_eq!(light.radiance_from_infinity(Vec3::Y), Vec3::ZERO);
+}
+
+/// `light-area` cannot sample a light at infinity (it has no area; its
+/// measure is the solid angle): refused, naming why; the strategies that
+/// can are accepted.
+#[test]
+fn light_area_is_refused_under_an_environment() {
+    use render::integrator::{DirectSettings, Strategy};
+    let grey = pfm(2, 2, &[0.5; 12]);
+    let world = build_with(
+        "applicability",
+        r#"<emitter type="envmap"><string name="filename" value="grey.pfm"/></emitter>"#,
+        &[("grey.pfm", &grey)],
+    )
+    .expect("the scene builds");
+    let applicability = |strategy| {
+        DirectSettings {
+            strategy,
+            ..DirectSettings::default()
+        }
+        .applicability(&world)
+    };
+    let refusal = applicability(Strategy::LightArea).expect_err("light-area refused");
+    assert!(
+        refusal.contains("envmap") && refusal.contains("at infinity"),
+        "{refusal}"
+    );
+    for strategy in Strategy::ALL
+        .into_iter()
+        .filter(|&s| s != Strategy::LightArea)
+    {
+        assert_eq!(applicability(strategy), Ok(None), "{}", strategy.name());
+    }
 }

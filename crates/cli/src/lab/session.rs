@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use clap::Args;
 use render::integrator::{Integrator, Strategy};
 use render::scene::IntegratorKind;
@@ -125,9 +125,10 @@ pub struct Session {
 
 impl Session {
     /// Renders `technique` within the budget, measured against the reference
-    /// at every snapshot (warning first if it cannot see the point lights).
+    /// at every snapshot (warning first if it cannot see the point lights;
+    /// an error if it cannot estimate the scene at all).
     pub fn render(&self, technique: &Technique) -> Result<Progressive> {
-        self.scene.warn_about_unseen_lights(technique.strategy);
+        self.scene.check(technique.strategy)?;
         render_progressive(
             &self.scene,
             technique,
@@ -186,12 +187,17 @@ impl LabScene {
         integrator
     }
 
-    /// Warns on stderr when `strategy` cannot see the scene's point lights.
-    pub fn warn_about_unseen_lights(&self, strategy: Strategy) {
-        if let Integrator::Direct(settings) = self.integrator(strategy)
-            && let Some(warning) = settings.unseen_lights_warning(&self.world)
-        {
-            eprintln!("mcrender: warning: {warning}");
+    /// Whether `strategy` can estimate the scene
+    /// ([`render::integrator::DirectSettings::applicability`]): an error, or
+    /// a warning on stderr.
+    pub fn check(&self, strategy: Strategy) -> Result<()> {
+        if let Integrator::Direct(settings) = self.integrator(strategy) {
+            match settings.applicability(&self.world) {
+                Err(e) => bail!("{}: {e}", self.source),
+                Ok(Some(warning)) => eprintln!("mcrender: warning: {warning}"),
+                Ok(None) => {}
+            }
         }
+        Ok(())
     }
 }

@@ -159,17 +159,31 @@ pub struct Queues {
 }
 
 impl DirectSettings {
-    /// A warning where the strategy misses some of `world`'s light: no
-    /// direction sample can hit a point light.
-    pub fn unseen_lights_warning(&self, world: &World) -> Option<String> {
-        let delta = world.lights().iter().filter(|l| l.is_delta()).count();
-        (delta > 0 && !self.strategy.samples_lights()).then(|| {
+    /// Whether the strategy can estimate `world`'s direct light: an error
+    /// where it cannot at all (`light-area` samples lights by area, and a
+    /// light at infinity has none: its measure is the solid angle, which
+    /// `light-solid-angle` samples), a warning where it misses lights (no
+    /// direction sample can hit a point light).
+    pub fn applicability(&self, world: &World) -> Result<Option<String>, String> {
+        let lights = world.lights();
+        if self.strategy == Strategy::LightArea
+            && let Some(infinite) = lights.iter().find(|l| l.is_infinite())
+        {
+            return Err(format!(
+                "strategy light-area samples lights by their area, and the scene's {} light \
+                 at infinity has none (its measure is the solid angle): use light-solid-angle \
+                 or mis",
+                infinite.kind_name()
+            ));
+        }
+        let delta = lights.iter().filter(|l| l.is_delta()).count();
+        Ok((delta > 0 && !self.strategy.samples_lights()).then(|| {
             format!(
                 "strategy {} cannot see the scene's {delta} point light(s): their light is \
                  missing from its estimate (light-area, light-solid-angle and mis see them)",
                 self.strategy.name()
             )
-        })
+        }))
     }
 }
 

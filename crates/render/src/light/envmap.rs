@@ -115,17 +115,18 @@ impl EnvironmentMap {
             .then(|| PiecewiseConstant2D::new(&weights, w, h - 1))
             .transpose()
             .map_err(|e| format!("{source}: cannot sample the map ({e})"))?;
-        // π ∫ L dω = π Σ L 2π² sin θ Δu Δv over the pixels (rows j/(H − 1),
-        // the poles' rows half as tall).
+        // π ∫ L dω, with L over each patch its corners' mean and the patch's
+        // solid angle (2π/W)(cos θj − cos θj+1) exact.
         let mut integral = Rgb::ZERO;
-        for j in 0..h {
-            let theta = PI * j as f32 / (h - 1) as f32;
-            let height = if j == 0 || j == h - 1 { 0.5 } else { 1.0 };
+        for j in 0..h - 1 {
+            let band = (PI * j as f32 / (h - 1) as f32).cos()
+                - (PI * (j + 1) as f32 / (h - 1) as f32).cos();
             for i in 0..w {
-                integral += texel(i, j) * (theta.sin() * height);
+                let corners = texel(i, j) + texel(i + 1, j) + texel(i, j + 1) + texel(i + 1, j + 1);
+                integral += corners * (band / 4.0);
             }
         }
-        let power = integral * (PI * 2.0 * PI * PI * scale / (w * (h - 1)) as f32);
+        let power = integral * (PI * TAU * scale / w as f32);
         Ok(Self {
             texels: Arc::new(image),
             scale,
