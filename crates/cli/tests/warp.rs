@@ -22,7 +22,14 @@ const NAMES: &[&str] = &[
     "parallelogram",
     "spherical-triangle",
     "spherical-rectangle",
+    "envmap",
 ];
+
+/// The image `envmap` is drawn from: the sky of `scenes/sky`, whose sun
+/// carries most of the light.
+fn sky_image() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/sky/sky.pfm").to_owned()
+}
 
 /// The size of every picture (`lab::warp::PICTURE_SIZE`).
 const SIZE: (u32, u32) = (544, 592);
@@ -97,34 +104,39 @@ fn summary(stdout: &str, name: &str) -> (u64, f64, f64) {
 #[test]
 fn every_warp_matches_its_pdf() {
     let dir = scratch("render");
+    let (samples, image) = (SAMPLES.to_string(), sky_image());
     for name in NAMES {
         let out = format!("{name}.png");
-        let printed = assert_success(
-            &run(
-                &dir,
-                &[
-                    "warp",
-                    name,
-                    "--n",
-                    "512",
-                    "--histogram-samples",
-                    &SAMPLES.to_string(),
-                    "--exponent",
-                    "10",
-                    "--seed",
-                    "3",
-                    "--out",
-                    &out,
-                ],
-            ),
+        let mut args = vec![
+            "warp",
             name,
-        );
+            "--n",
+            "512",
+            "--histogram-samples",
+            &samples,
+            "--seed",
+            "3",
+            "--out",
+            &out,
+        ];
+        if *name == "envmap" {
+            args.extend(["--image", &image]);
+        } else {
+            args.extend(["--exponent", "10"]);
+        }
+        let printed = assert_success(&run(&dir, &args), name);
         assert!(printed.stdout.contains(&out), "{name}: {}", printed.stdout);
         let image = read(&dir.join(&out));
         assert_eq!((image.width(), image.height()), SIZE, "{name}");
         let (outside, mass, distance) = summary(&printed.stdout, name);
         assert_eq!(outside, 0, "{name}: samples outside the grid");
-        let mass_tolerance = if *name == "theta-phi" { 0.02 } else { 0.003 };
+        // θφ's and the map's densities grow as 1/sin θ at the pole, where
+        // the midpoint quadrature misses some of their mass.
+        let mass_tolerance = if ["theta-phi", "envmap"].contains(name) {
+            0.02
+        } else {
+            0.003
+        };
         assert!(
             (mass - 1.0).abs() <= mass_tolerance,
             "{name}: the pdf integrates to {mass}"
@@ -173,4 +185,26 @@ fn negative_exponent_fails_with_one_line() {
     let err = stderr(&output);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(err.contains("--exponent"), "{err}");
+}
+
+#[test]
+fn image_is_required_by_envmap_and_refused_elsewhere() {
+    let dir = scratch("image");
+    for args in [
+        &["warp", "envmap"][..],
+        &["warp", "cone", "--image", "sky.pfm"],
+    ] {
+        let output = run(&dir, args);
+        let err = stderr(&output);
+        assert!(!output.status.success(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains("--image"), "{err}");
+    }
+    let output = run(&dir, &["warp", "envmap", "--image", "no-such.exr"]);
+    let err = stderr(&output);
+    assert!(
+        !output.status.success() && err.contains("no-such.exr"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }

@@ -6,13 +6,16 @@
 //! probability the warp's pdf gives each cell, on the same colour scale: a pdf
 //! that does not match its warp shows as a different picture.
 
+use std::f32::consts::FRAC_PI_2;
 use std::f64::consts::TAU;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
-use glam::{Vec2, Vec3};
+use glam::{Mat3, Vec2, Vec3};
+use render::image_io::read_image;
+use render::light::{EnvironmentMap, Light, LightContext, LightSampling};
 use sampling::SampleStream;
 use sampling::warp;
 
@@ -65,6 +68,10 @@ pub const WARPS: &[(&str, &str)] = &[
         "spherical-rectangle",
         "uniform in solid angle over a rectangle's spherical projection",
     ),
+    (
+        "envmap",
+        "an environment map's 2D CDF (--image): luminance × sin θ, rows then columns",
+    ),
 ];
 
 /// Options of `mcrender warp`.
@@ -91,6 +98,11 @@ pub struct WarpArgs {
     /// Seed of the sample stream.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// The latitude-longitude image (EXR, HDR, PFM, PNG) of `envmap`, drawn
+    /// about its +y axis (the picture's pole; seen from outside, so the
+    /// image appears mirrored).
+    #[arg(long, value_name = "FILE")]
+    pub image: Option<PathBuf>,
 }
 
 type DirectionPdf = Box<dyn Fn(Vec3) -> f64>;
@@ -116,7 +128,10 @@ enum Warp {
 }
 
 /// The warp called `name`; `None` when there is none.
-fn build(name: &str, exponent: f32) -> Result<Option<Warp>> {
+fn build(name: &str, exponent: f32, image: Option<&Path>) -> Result<Option<Warp>> {
+    if image.is_some() != (name == "envmap") {
+        bail!("warp envmap needs --image FILE, and only it takes one");
+    }
     let direction = |sample: Box<dyn Fn(Vec2) -> Vec3>, pdf: DirectionPdf, z_lo: f64| {
         Some(Warp::Direction {
             sample,
@@ -279,6 +294,32 @@ fn build(name: &str, exponent: f32) -> Result<Option<Warp>> {
                 0.0,
             )
         }
+        "envmap" => {
+            let path = image.unwrap_or_else(|| Path::new(""));
+            let texels = read_image(path).with_context(|| path.display().to_string())?;
+            // The map's +y onto the picture's pole, +z.
+            let to_world = Mat3::from_rotation_x(FRAC_PI_2);
+            let map = EnvironmentMap::new(texels, 1.0, to_world, &path.display().to_string())
+                .map_err(anyhow::Error::msg)?;
+            let light = Light::Environment(map);
+            let ctx = LightContext {
+                position: Vec3::ZERO,
+            };
+            let (sampled, density) = (light.clone(), light);
+            direction(
+                Box::new(move |u| {
+                    sampled
+                        .sample(&ctx, u, LightSampling::SolidAngle)
+                        .map_or(Vec3::splat(f32::NAN), |s| s.wi)
+                }),
+                Box::new(move |w| {
+                    density
+                        .pdf(&ctx, w, None, LightSampling::SolidAngle)
+                        .value() as f64
+                }),
+                -1.0,
+            )
+        }
         _ => None,
     };
     Ok(warp)
@@ -287,8 +328,10 @@ fn build(name: &str, exponent: f32) -> Result<Option<Warp>> {
 /// Cells of the histogram grid, across and up.
 const DIRECTION_GRID: (u32, u32) = (64, 32);
 const PLANE_GRID: (u32, u32) = (32, 32);
-/// Sub-cells per cell side of the pdf's midpoint quadrature.
+/// Sub-cells per cell side of the pdf's midpoint quadrature; finer for a
+/// map, whose pdf jumps at texel edges that the cells do not follow.
 const QUADRATURE: u32 = 8;
+const MAP_QUADRATURE: u32 = 32;
 /// Side of a point panel; the histogram panels are as wide.
 const PANEL: u32 = 256;
 const MARGIN: u32 = 8;
@@ -320,7 +363,7 @@ pub fn run(args: &WarpArgs) -> Result<ExitCode> {
             args.exponent
         );
     }
-    let Some(warp) = build(name, args.exponent)? else {
+    let Some(warp) = build(name, args.exponent, args.image.as_deref())? else {
         let names: Vec<&str> = WARPS.iter().map(|(n, _)| *n).collect();
         bail!("unknown warp `{name}`; the warps are: {}", names.join(", "));
     };
@@ -346,7 +389,12 @@ pub fn run(args: &WarpArgs) -> Result<ExitCode> {
             };
             let (counts, outside) =
                 histogram(args.histogram_samples, nx, ny, |i| cell(sample(u(i))));
-            let expected = integrate(nx, ny, |s, t| {
+            let sub = if name == "envmap" {
+                MAP_QUADRATURE
+            } else {
+                QUADRATURE
+            };
+            let expected = integrate(nx, ny, sub, |s, t| {
                 let phi = s * TAU;
                 let z = z_lo + t * (z_hi - z_lo);
                 let r = (1.0 - z * z).max(0.0).sqrt();
@@ -369,7 +417,7 @@ pub fn run(args: &WarpArgs) -> Result<ExitCode> {
             };
             let (counts, outside) =
                 histogram(args.histogram_samples, nx, ny, |i| cell(sample(u(i))));
-            let expected = integrate(nx, ny, |s, t| {
+            let expected = integrate(nx, ny, QUADRATURE, |s, t| {
                 let p = lo + glam::DVec2::new(s, t) * size;
                 pdf(p.as_vec2()) * size.x * size.y
             });
@@ -427,16 +475,16 @@ fn histogram(
 }
 
 /// The integral of `density(s, t)` over each cell of [0, 1]², by the midpoint
-/// rule on `QUADRATURE`² sub-cells.
-fn integrate(nx: u32, ny: u32, density: impl Fn(f64, f64) -> f64) -> Vec<f64> {
-    let sub = QUADRATURE as f64;
+/// rule on `sub`² sub-cells.
+fn integrate(nx: u32, ny: u32, sub: u32, density: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let (n, sub) = (sub, sub as f64);
     let area = 1.0 / (nx as f64 * ny as f64 * sub * sub);
     let mut cells = Vec::with_capacity((nx * ny) as usize);
     for j in 0..ny {
         for i in 0..nx {
             let mut sum = 0.0;
-            for b in 0..QUADRATURE {
-                for a in 0..QUADRATURE {
+            for b in 0..n {
+                for a in 0..n {
                     let s = (i as f64 + (a as f64 + 0.5) / sub) / nx as f64;
                     let t = (j as f64 + (b as f64 + 0.5) / sub) / ny as f64;
                     let d = density(s, t);
