@@ -17,7 +17,8 @@ use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
 use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, RisSettings,
+    RisSource, Strategy,
 };
 use render::light::LightSampling;
 use render::render_state::{
@@ -96,6 +97,8 @@ pub struct RenderArgs {
     direct: DirectArgs,
     #[command(flatten)]
     path: PathArgs,
+    #[command(flatten)]
+    ris: RisArgs,
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -190,11 +193,53 @@ enum NeeSamplingName {
     SolidAngle,
     /// Solid angle for spheres and for polygons that look large, area otherwise.
     Auto,
+    /// Resampled from `--ris-candidates` candidates (each drawn as `auto`
+    /// draws; `--ris-source`).
+    Ris,
+}
+
+/// The candidates of resampled importance sampling (`--strategy ris`,
+/// `--nee-sampling ris`).
+#[derive(Args, Debug)]
+struct RisArgs {
+    /// Candidates per resampled sample (default 8).
+    #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    ris_candidates: Option<u32>,
+    /// Where the candidates come from (default mis: light or BSDF sampling, ½ each).
+    #[arg(long, value_parser = RisSource::parse)]
+    ris_source: Option<RisSource>,
+}
+
+impl RisArgs {
+    /// `settings` with the command line's candidates and source applied.
+    fn apply(&self, mut settings: RisSettings) -> RisSettings {
+        if let Some(m) = self.ris_candidates {
+            settings.candidates = m;
+        }
+        if let Some(source) = self.ris_source {
+            settings.source = source;
+        }
+        settings
+    }
+
+    /// Whether any was given.
+    fn any(&self) -> bool {
+        self.ris_candidates.is_some() || self.ris_source.is_some()
+    }
 }
 
 impl PathArgs {
-    /// Apply the command-line knobs (and `--light-pick`) to the path settings.
-    fn apply(&self, settings: &mut PathSettings, pick: Option<LightPick>) {
+    /// Apply the command-line knobs (and `--light-pick`, and the candidates
+    /// of `--nee-sampling ris`) to the path settings.
+    fn apply(
+        &self,
+        settings: &mut PathSettings,
+        pick: Option<LightPick>,
+        ris: &RisArgs,
+    ) -> Result<()> {
+        if ris.any() && !matches!(self.nee_sampling, Some(NeeSamplingName::Ris)) {
+            bail!("--ris-candidates and --ris-source apply to --nee-sampling ris");
+        }
         if let Some(nee) = self.nee {
             settings.nee = nee == Switch::On;
         }
@@ -209,12 +254,15 @@ impl PathArgs {
             settings.light_sampling = match sampling {
                 NeeSamplingName::Area => LightSampling::Area,
                 NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
-                NeeSamplingName::Auto => LightSampling::Auto,
+                NeeSamplingName::Auto | NeeSamplingName::Ris => LightSampling::Auto,
             };
+            settings.nee_ris = (matches!(sampling, NeeSamplingName::Ris))
+                .then(|| ris.apply(RisSettings::default()));
         }
         if let Some(pick) = pick {
             settings.light_pick = pick;
         }
+        Ok(())
     }
 
     /// Whether any path-tracing knob was given.
@@ -224,7 +272,7 @@ impl PathArgs {
 }
 
 /// `--light-allocation` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 enum AllocationName {
     /// N samples of every light.
     PerLight,
@@ -253,10 +301,21 @@ enum HeuristicName {
 }
 
 impl DirectArgs {
-    /// Apply the command-line knobs to the scene's direct settings.
-    fn apply(&self, settings: &mut DirectSettings) -> Result<()> {
+    /// Apply the command-line knobs (and the candidates of `ris`) to the
+    /// scene's direct settings.
+    fn apply(&self, settings: &mut DirectSettings, ris: &RisArgs) -> Result<()> {
         if let Some(strategy) = self.strategy {
             settings.strategy = strategy;
+        }
+        if settings.strategy == Strategy::Ris {
+            settings.ris = ris.apply(settings.ris);
+            if self.light_allocation == Some(AllocationName::PerLight) {
+                bail!(
+                    "ris draws its candidates from every light: --light-allocation per-light does not apply to it"
+                );
+            }
+        } else if ris.any() {
+            bail!("--ris-candidates and --ris-source apply to --strategy ris");
         }
         if let Some(n) = self.light_samples {
             settings.light_samples = n;
@@ -393,7 +452,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             if args.path.any() {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
-            args.direct.apply(settings)?;
+            args.direct.apply(settings, &args.ris)?;
             if let Some(warning) = settings
                 .applicability(&world)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
@@ -407,9 +466,9 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                     "--strategy and the other direct-lighting options apply to --integrator direct"
                 );
             }
-            args.path.apply(settings, args.direct.pick());
+            args.path.apply(settings, args.direct.pick(), &args.ris)?;
         }
-        _ if args.direct.any() || args.path.any() => {
+        _ if args.direct.any() || args.path.any() || args.ris.any() => {
             bail!("the sampling options apply to --integrator direct or path")
         }
         _ => {}

@@ -135,6 +135,18 @@ const ROWS: &[Row] = &[
     },
     Row {
         commands: &["render"],
+        flag: "--ris-candidates",
+        checks: "lamps, --strategy ris: 1, 4, 8 candidates give three images with the same mean, 8 the default, 8 less variance than 1; --nee-sampling ris likewise for 1 and 8; refused without ris",
+        run: ris_candidates,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--ris-source",
+        checks: "lamps, --strategy ris: light and mis give two images with the same mean, mis the default; refused without ris",
+        run: ris_source,
+    },
+    Row {
+        commands: &["render"],
         flag: "--exposure",
         checks: "Cornell box: the PNG at EV −1 and +1 is the sRGB code of the EXR × 2^EV, byte for byte; the EXR does not change",
         run: render_exposure,
@@ -869,8 +881,63 @@ fn bounce(dir: &Path) {
 }
 
 fn nee_sampling(dir: &Path) {
-    let ways = ["area", "solid-angle", "auto"];
+    let ways = ["area", "solid-angle", "auto", "ris"];
     each_value(dir, lamps_path(dir), &[], "--nee-sampling", &ways, 2);
+}
+
+fn ris_candidates(dir: &Path) {
+    let direct = ["--strategy", "ris"];
+    let counts = ["1", "4", "8"];
+    let renders = each_value(dir, lamps(dir), &direct, "--ris-candidates", &counts, 2);
+    let mean_variance = |r: &Render| {
+        r.variance
+            .pixels()
+            .iter()
+            .map(|v| f64::from(v.y))
+            .sum::<f64>()
+    };
+    assert!(
+        mean_variance(&renders[2]) < mean_variance(&renders[0]),
+        "8 candidates must have less variance than 1"
+    );
+    let path = ["--nee-sampling", "ris"];
+    each_value(
+        dir,
+        lamps_path(dir),
+        &path,
+        "--ris-candidates",
+        &["1", "8"],
+        1,
+    );
+    refused_without_ris(dir, &["--ris-candidates", "4"]);
+}
+
+fn ris_source(dir: &Path) {
+    let direct = ["--strategy", "ris"];
+    each_value(
+        dir,
+        lamps(dir),
+        &direct,
+        "--ris-source",
+        &["light", "mis"],
+        1,
+    );
+    refused_without_ris(dir, &["--ris-source", "light"]);
+}
+
+/// `flags` without `--strategy ris` or `--nee-sampling ris`: one error line.
+fn refused_without_ris(dir: &Path, flags: &[&str]) {
+    for scene in [lamps(dir), lamps_path(dir)] {
+        let out = run(
+            dir,
+            &[&["render", scene, "-o", "refused.exr"], flags].concat(),
+        );
+        let message = stderr(&out);
+        assert!(
+            !out.status.success() && message.contains("ris") && message.lines().count() == 1,
+            "{flags:?} without ris: {message}"
+        );
+    }
 }
 
 // ------------------------------------------------------------- exposure --

@@ -56,7 +56,8 @@ use render::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
 use render::film::{Film, PixelStats};
 use render::image_io::Image;
 use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, RisSettings,
+    RisSource, Strategy,
 };
 use render::light::{
     ConstantLight, EnvironmentMap, Light, LightContext, LightSampling, PointLight,
@@ -561,6 +562,10 @@ fn config(
             " (power)"
         };
     }
+    if strategy == Strategy::Ris {
+        let ris = RisSettings::default();
+        label += &format!(" ({} × {})", ris.candidates, ris.source.name());
+    }
     if strategy.samples_lights() {
         label += &match allocation {
             LightAllocation::PerLight => " per-light".to_string(),
@@ -579,6 +584,7 @@ fn config(
             pick,
             heuristic,
             hide_emitters: false,
+            ris: RisSettings::default(),
         },
         path: None,
         sampler: SamplerKind::Sobol,
@@ -636,7 +642,19 @@ fn every_strategy() -> Vec<Config> {
     for heuristic in [Heuristic::POWER, Heuristic::BALANCE] {
         configs.push(config(Strategy::Mis, heuristic, light.0, light.1));
     }
+    configs.push(with_ris(
+        config(Strategy::Ris, Heuristic::POWER, light.0, light.1),
+        3,
+        RisSource::Light,
+    ));
     configs
+}
+
+/// `ris` with `candidates` candidates from `source`.
+fn with_ris(mut c: Config, candidates: u32, source: RisSource) -> Config {
+    c.settings.ris = RisSettings { candidates, source };
+    c.label = format!("ris ({candidates} × {})", source.name());
+    c
 }
 
 /// The light-sampling strategies under every allocation and pick, and MIS
@@ -1257,6 +1275,23 @@ fn path_configs() -> Vec<Config> {
             "path, NEE by solid angle",
             PathSettings {
                 light_sampling: LightSampling::SolidAngle,
+                ..base
+            },
+        ),
+        (
+            "path, NEE by RIS (8 × mis)",
+            PathSettings {
+                nee_ris: Some(RisSettings::default()),
+                ..base
+            },
+        ),
+        (
+            "path, NEE by RIS (3 × light)",
+            PathSettings {
+                nee_ris: Some(RisSettings {
+                    candidates: 3,
+                    source: RisSource::Light,
+                }),
                 ..base
             },
         ),

@@ -5,11 +5,18 @@
 //! dims 0–1                film jitter (camera, 2D)
 //! block k = 2 + 8k:       +0 light pick   (1D)   +1 lobe choice (1D)
 //!                         +2 light point  (2D)   +4 direction   (2D)
-//!                         +6 roulette     (1D)   +7 padding
+//!                         +6 roulette     (1D)   +7 a resampling candidate's
+//!                                                       reservoir number (1D)
 //! ```
 //!
 //! The path tracer gives block `k` to path vertex `k` (the camera ray's hit is
-//! vertex 0). The direct integrator gives block `k` to its `k`-th light sample
+//! vertex 0). Resampling (`integrator::ris`) draws candidate `i` from a block
+//! of its own — pick and point for a light candidate, lobe and direction for
+//! a BSDF one, the reservoir's number at +7: the direct integrator's
+//! resampled sample `k` of `M` candidates uses blocks `kM … kM + M − 1`; the
+//! path tracer's vertex `k` its own block for candidate 0 (a light candidate,
+//! which needs no reservoir number) and blocks from [`PATH_CANDIDATES`] on for
+//! the others, so that no candidate reuses the bounce's direction. The direct integrator gives block `k` to its `k`-th light sample
 //! (pick and point) and to its `k`-th direction sample (lobe and direction),
 //! so with one sample of each it draws exactly what the path tracer's first
 //! vertex draws. Every 2D request starts at an even dimension, so with the
@@ -31,6 +38,9 @@ const LOBE: u32 = 1;
 const LIGHT_POINT: u32 = 2;
 const DIRECTION: u32 = 4;
 const ROULETTE: u32 = 6;
+const RESERVOIR: u32 = 7;
+/// The first block of the path tracer's resampling candidates past the first.
+pub const PATH_CANDIDATES: u32 = 1 << 16;
 
 /// Sample `index` of pixel `pixel` under `seed`, and its film jitter inside
 /// the pixel: dimensions 0–1, drawn first, with the pixel's `keys`
@@ -89,4 +99,30 @@ pub fn direction(sample: &mut PixelSample, k: u32) -> Vec2 {
 pub fn roulette(sample: &mut PixelSample, k: u32) -> f32 {
     sample.set_dimension(at(k, ROULETTE));
     sample.next_1d()
+}
+
+/// The reservoir's number of a resampling candidate in block `k`.
+#[inline]
+pub fn reservoir(sample: &mut PixelSample, k: u32) -> f32 {
+    sample.set_dimension(at(k, RESERVOIR));
+    sample.next_1d()
+}
+
+/// The block of candidate `i` of the direct integrator's resampled sample
+/// `k` of `candidates`.
+#[inline]
+pub fn direct_candidate(k: u32, candidates: u32, i: u32) -> u32 {
+    k.saturating_mul(candidates).saturating_add(i)
+}
+
+/// The block of candidate `i` of `candidates` at path vertex `vertex`.
+#[inline]
+pub fn path_candidate(vertex: u32, candidates: u32, i: u32) -> u32 {
+    if i == 0 {
+        vertex
+    } else {
+        PATH_CANDIDATES
+            .saturating_add(vertex.saturating_mul(candidates - 1))
+            .saturating_add(i - 1)
+    }
 }

@@ -30,6 +30,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::VisibilityQueue;
+use super::ris::{Resampler, RisSettings};
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -52,11 +53,14 @@ pub enum Strategy {
     LightSolidAngle,
     /// Light (solid angle) and BSDF sampling combined by MIS.
     Mis,
+    /// Resampled importance sampling of `Le · fr · |cos θ|` from light or
+    /// light-and-BSDF candidates ([`super::ris`]).
+    Ris,
 }
 
 impl Strategy {
     /// Every strategy, in the order of the lecture.
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::UniformHemisphere,
         Self::ThetaPhi,
         Self::Cosine,
@@ -64,6 +68,7 @@ impl Strategy {
         Self::LightArea,
         Self::LightSolidAngle,
         Self::Mis,
+        Self::Ris,
     ];
 
     /// The command-line name.
@@ -76,6 +81,7 @@ impl Strategy {
             Self::LightArea => "light-area",
             Self::LightSolidAngle => "light-solid-angle",
             Self::Mis => "mis",
+            Self::Ris => "ris",
         }
     }
 
@@ -91,13 +97,16 @@ impl Strategy {
             Self::ThetaPhi => Some(DirectionSampler::ThetaPhi),
             Self::Cosine => Some(DirectionSampler::Cosine),
             Self::Bsdf => Some(DirectionSampler::Bsdf),
-            Self::LightArea | Self::LightSolidAngle | Self::Mis => None,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris => None,
         }
     }
 
     /// Whether the strategy samples lights, and so can see delta lights.
     pub fn samples_lights(self) -> bool {
-        matches!(self, Self::LightArea | Self::LightSolidAngle | Self::Mis)
+        matches!(
+            self,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris
+        )
     }
 }
 
@@ -127,6 +136,9 @@ pub struct DirectSettings {
     pub heuristic: Heuristic,
     /// Whether emitters seen directly by the camera are hidden.
     pub hide_emitters: bool,
+    /// The candidates of `ris` (its `light_samples` resampled samples each
+    /// draw `candidates`).
+    pub ris: RisSettings,
 }
 
 impl Default for DirectSettings {
@@ -141,6 +153,7 @@ impl Default for DirectSettings {
             pick: LightPick::Power,
             heuristic: Heuristic::POWER,
             hide_emitters: false,
+            ris: RisSettings::default(),
         }
     }
 }
@@ -216,7 +229,9 @@ pub fn estimate_batch(
     emitter_rays.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
-        Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
+        Strategy::LightSolidAngle | Strategy::Mis | Strategy::Ris => {
+            Some(LightSampling::SolidAngle)
+        }
         _ => None,
     };
     let mis = settings.strategy == Strategy::Mis;
@@ -250,7 +265,9 @@ pub fn estimate_batch(
             mis,
             pixel,
         };
-        if let Some(sampling) = light_sampling {
+        if settings.strategy == Strategy::Ris {
+            vertex.queue_resampled(sample, shadows, &mut estimate.rays);
+        } else if let Some(sampling) = light_sampling {
             vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
         }
         if let Some(sampler) = direction_sampler {
@@ -263,8 +280,10 @@ pub fn estimate_batch(
     shadows.trace(world, Coherence::Coherent);
     if light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty() {
         let per_pixel = match settings.allocation {
-            LightAllocation::PerLight => world.lights().len() as u32 * settings.light_samples,
-            LightAllocation::Total => settings.light_samples,
+            LightAllocation::PerLight if settings.strategy != Strategy::Ris => {
+                world.lights().len() as u32 * settings.light_samples
+            }
+            _ => settings.light_samples,
         };
         add_means(
             shadows,
@@ -394,6 +413,44 @@ impl Vertex<'_> {
                 world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
+            );
+        }
+    }
+
+    /// `ris`: N resampled samples (over every light: the allocation does
+    /// not apply), each queued as a shadow ray with its contribution.
+    fn queue_resampled(
+        &self,
+        sample: &mut PixelSample,
+        shadows: &mut VisibilityQueue,
+        rays: &mut u32,
+    ) {
+        let &Self {
+            settings,
+            world,
+            hit,
+            ref shading,
+            pixel,
+            ..
+        } = self;
+        let resampler = Resampler {
+            world,
+            hit,
+            shading,
+            pick: settings.pick,
+            sampling: LightSampling::SolidAngle,
+        };
+        let m = settings.ris.candidates;
+        for k in 0..settings.light_samples {
+            let block = |i| dimensions::direct_candidate(k, m, i);
+            let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
+                continue;
+            };
+            *rays += 1;
+            shadows.push(
+                world.shadow_ray(&mut hit.spawn_origins(), kept.wi, kept.distance),
+                pixel,
+                kept.value,
             );
         }
     }

@@ -10,11 +10,13 @@ mod direct;
 mod directions;
 mod path;
 mod queues;
+mod ris;
 
 pub use batch::Batch;
 pub use direct::{DirectSettings, LightAllocation, Strategy};
 pub use directions::DirectionSampler;
 pub use path::PathSettings;
+pub use ris::{RisSettings, RisSource};
 
 use crate::scene::{IntegratorDescription, IntegratorKind, Rgb};
 use crate::world::World;

@@ -27,6 +27,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::{BounceQueue, VisibilityQueue};
+use super::ris::{Resampler, RisSettings};
 use crate::geometry::{Ray, SpawnOrigins};
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -49,6 +50,11 @@ pub struct PathSettings {
     pub light_sampling: LightSampling,
     /// Which discrete distribution picks the light for next-event estimation.
     pub light_pick: LightPick,
+    /// Next-event estimation by resampling ([`super::ris`]): its candidates
+    /// are light samples as above (or the light/BSDF mixture), the one kept
+    /// weighted against the bounce by the power heuristic of its light
+    /// density. `None`: one light sample.
+    pub nee_ris: Option<RisSettings>,
 }
 
 impl PathSettings {
@@ -63,6 +69,7 @@ impl PathSettings {
             bounce: DirectionSampler::Bsdf,
             light_sampling: LightSampling::Auto,
             light_pick: LightPick::Power,
+            nee_ris: None,
         }
     }
 }
@@ -244,8 +251,16 @@ impl Tracer<'_> {
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
         if settings.nee
-            && let Some((ray, value)) =
-                next_event(settings, world, hit, &shading, &mut origins, sample, vertex)
+            && let Some((ray, value)) = next_event(
+                settings,
+                world,
+                hit,
+                &shading,
+                &mut origins,
+                sample,
+                vertex,
+                &mut estimate.rays,
+            )
         {
             estimate.rays += 1;
             round.shadows.push(ray, pixel, path.throughput * value);
@@ -314,9 +329,11 @@ impl Tracer<'_> {
 }
 
 /// One light sample at `hit` (ray origins `origins`), drawn from dimension
-/// block `vertex` of `numbers` and MIS-weighted against the bounce technique:
-/// its shadow ray and what it adds if that is unblocked; `None` when it adds
-/// nothing whatever the visibility.
+/// block `vertex` of `numbers` (or resampled, with its candidates' rays to
+/// the emitters counted in `rays`) and MIS-weighted against the bounce
+/// technique: its shadow ray and what it adds if that is unblocked; `None`
+/// when it adds nothing whatever the visibility.
+#[allow(clippy::too_many_arguments)]
 fn next_event(
     settings: &PathSettings,
     world: &World,
@@ -325,7 +342,25 @@ fn next_event(
     origins: &mut SpawnOrigins,
     numbers: &mut PixelSample,
     vertex: u32,
+    rays: &mut u32,
 ) -> Option<(Ray, Rgb)> {
+    if let Some(ris) = settings.nee_ris {
+        let resampler = Resampler {
+            world,
+            hit,
+            shading,
+            pick: settings.light_pick,
+            sampling: settings.light_sampling,
+        };
+        let block = |i| dimensions::path_candidate(vertex, ris.candidates, i);
+        let kept = resampler.sample(ris, numbers, block, rays)?;
+        let weight = kept.light_pdf.map_or(1.0, |light_pdf| {
+            let (_, bounce_pdf) = shading.eval_pdf(settings.bounce, kept.wi);
+            power_heuristic(light_pdf, bounce_pdf)
+        });
+        let ray = world.shadow_ray(origins, kept.wi, kept.distance);
+        return Some((ray, kept.value * weight));
+    }
     let (light, pick) = world.choose_light(settings.light_pick, || {
         dimensions::light_pick(numbers, vertex)
     })?;

@@ -29,13 +29,8 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
 use crate::image_io::Image;
-use crate::scene::Rgb;
 use crate::scene::validate::check_emission;
-
-/// Mitsuba's luminance of linear Rec. 709 RGB.
-fn luminance(c: Rgb) -> f32 {
-    0.212_671 * c.x + 0.715_160 * c.y + 0.072_169 * c.z
-}
+use crate::scene::{Rgb, luminance};
 
 /// An environment map: the image, its frame and its sampling distribution.
 /// The image and the distribution are shared between copies.

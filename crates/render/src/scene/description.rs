@@ -15,6 +15,14 @@ use crate::shape::{Shape, TriangleMesh};
 /// Linear RGB (Rec. 709 primaries).
 pub type Rgb = Vec3;
 
+/// The luminance Y of linear Rec. 709 RGB (Mitsuba's weights): what a scalar
+/// importance of a colour weighs. Every weight is positive, so Y = 0 only
+/// for black.
+#[inline]
+pub fn luminance(c: Rgb) -> f32 {
+    0.212_671 * c.x + 0.715_160 * c.y + 0.072_169 * c.z
+}
+
 /// Everything a render needs, as the user described it.
 #[derive(Clone, Debug)]
 pub struct SceneDescription {
