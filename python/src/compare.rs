@@ -146,7 +146,6 @@ fn run(
                 scene.height
             );
         }
-        scene.warn_about_unseen_lights(technique.strategy);
         let render = render_progressive(scene, technique, seed, budget, Some(&reference), cancel)?;
         let image = render.film.mean_image();
         let errors = metrics::rel_mse_map(&image, &reference)?;

@@ -15,7 +15,8 @@ use anyhow::{Result, bail};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, ValueEnum};
 use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, RisSettings,
+    RisSource, Strategy,
 };
 use render::light::LightSampling;
 use render::scene::{IntegratorKind, SceneDescription};
@@ -42,6 +43,9 @@ pub struct RenderOptions {
     /// The path tracer's knobs.
     #[command(flatten)]
     pub path: PathOptions,
+    /// The candidates of resampled importance sampling.
+    #[command(flatten)]
+    pub ris: RisOptions,
 }
 
 /// The knobs of the direct-lighting estimators (`--integrator direct`).
@@ -115,6 +119,39 @@ pub enum NeeSamplingName {
     SolidAngle,
     /// Solid angle for spheres and for polygons that look large, area otherwise.
     Auto,
+    /// Resampled from `--ris-candidates` candidates (each drawn as `auto`
+    /// draws; `--ris-source`).
+    Ris,
+}
+
+/// The candidates of resampled importance sampling (`--strategy ris`,
+/// `--nee-sampling ris`).
+#[derive(Args, Clone, Debug, Default, PartialEq)]
+pub struct RisOptions {
+    /// Candidates per resampled sample (default 8).
+    #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub ris_candidates: Option<u32>,
+    /// Where the candidates come from (default mis: light or BSDF sampling, ½ each).
+    #[arg(long, value_parser = RisSource::parse)]
+    pub ris_source: Option<RisSource>,
+}
+
+impl RisOptions {
+    /// `settings` with the command line's candidates and source applied.
+    fn apply(&self, mut settings: RisSettings) -> RisSettings {
+        if let Some(m) = self.ris_candidates {
+            settings.candidates = m;
+        }
+        if let Some(source) = self.ris_source {
+            settings.source = source;
+        }
+        settings
+    }
+
+    /// Whether any was given.
+    fn any(&self) -> bool {
+        self.ris_candidates.is_some() || self.ris_source.is_some()
+    }
 }
 
 /// `--light-allocation` values.
@@ -194,9 +231,12 @@ impl RenderOptions {
                 if self.path.any() {
                     bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
                 }
-                self.direct.apply(settings)?;
+                self.direct.apply(settings, &self.ris)?;
                 self.direct.check_used(settings)?;
-                if let Some(warning) = settings.unseen_lights_warning(world) {
+                if let Some(warning) = settings
+                    .applicability(world)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
+                {
                     eprintln!("mcrender: warning: {warning}");
                 }
             }
@@ -206,7 +246,7 @@ impl RenderOptions {
                         "--strategy and the other direct-lighting options apply to --integrator direct"
                     );
                 }
-                self.path.apply(settings, self.direct.pick());
+                self.path.apply(settings, self.direct.pick(), &self.ris)?;
                 if !settings.nee {
                     for (flag, given) in [
                         ("--light-pick", self.direct.light_pick.is_some()),
@@ -220,7 +260,11 @@ impl RenderOptions {
                     }
                 }
             }
-            _ if self.direct.any() || self.direct.light_pick.is_some() || self.path.any() => {
+            _ if self.direct.any()
+                || self.direct.light_pick.is_some()
+                || self.path.any()
+                || self.ris.any() =>
+            {
                 bail!("the sampling options apply to --integrator direct or path")
             }
             _ => {}
@@ -230,8 +274,17 @@ impl RenderOptions {
 }
 
 impl PathOptions {
-    /// Apply the command-line knobs (and `--light-pick`) to the path settings.
-    fn apply(&self, settings: &mut PathSettings, pick: Option<LightPick>) {
+    /// Apply the command-line knobs (and `--light-pick`, and the candidates
+    /// of `--nee-sampling ris`) to the path settings.
+    fn apply(
+        &self,
+        settings: &mut PathSettings,
+        pick: Option<LightPick>,
+        ris: &RisOptions,
+    ) -> Result<()> {
+        if ris.any() && !matches!(self.nee_sampling, Some(NeeSamplingName::Ris)) {
+            bail!("--ris-candidates and --ris-source apply to --nee-sampling ris");
+        }
         if let Some(nee) = self.nee {
             settings.nee = nee == Switch::On;
         }
@@ -246,12 +299,15 @@ impl PathOptions {
             settings.light_sampling = match sampling {
                 NeeSamplingName::Area => LightSampling::Area,
                 NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
-                NeeSamplingName::Auto => LightSampling::Auto,
+                NeeSamplingName::Auto | NeeSamplingName::Ris => LightSampling::Auto,
             };
+            settings.nee_ris = (matches!(sampling, NeeSamplingName::Ris))
+                .then(|| ris.apply(RisSettings::default()));
         }
         if let Some(pick) = pick {
             settings.light_pick = pick;
         }
+        Ok(())
     }
 
     /// Whether any path-tracing knob was given.
@@ -261,10 +317,21 @@ impl PathOptions {
 }
 
 impl DirectOptions {
-    /// Apply the command-line knobs to the scene's direct settings.
-    fn apply(&self, settings: &mut DirectSettings) -> Result<()> {
+    /// Apply the command-line knobs (and the candidates of `ris`) to the
+    /// scene's direct settings.
+    fn apply(&self, settings: &mut DirectSettings, ris: &RisOptions) -> Result<()> {
         if let Some(strategy) = self.strategy {
             settings.strategy = strategy;
+        }
+        if settings.strategy == Strategy::Ris {
+            settings.ris = ris.apply(settings.ris);
+            if self.light_allocation == Some(AllocationName::PerLight) {
+                bail!(
+                    "ris draws its candidates from every light: --light-allocation per-light does not apply to it"
+                );
+            }
+        } else if ris.any() {
+            bail!("--ris-candidates and --ris-source apply to --strategy ris");
         }
         if let Some(n) = self.light_samples {
             settings.light_samples = n;

@@ -29,13 +29,8 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
 use crate::image_io::Image;
-use crate::scene::Rgb;
 use crate::scene::validate::check_emission;
-
-/// Mitsuba's luminance of linear Rec. 709 RGB.
-fn luminance(c: Rgb) -> f32 {
-    0.212_671 * c.x + 0.715_160 * c.y + 0.072_169 * c.z
-}
+use crate::scene::{Rgb, luminance};
 
 /// An environment map: the image, its frame and its sampling distribution.
 /// The image and the distribution are shared between copies.
@@ -115,17 +110,18 @@ impl EnvironmentMap {
             .then(|| PiecewiseConstant2D::new(&weights, w, h - 1))
             .transpose()
             .map_err(|e| format!("{source}: cannot sample the map ({e})"))?;
-        // π ∫ L dω = π Σ L 2π² sin θ Δu Δv over the pixels (rows j/(H − 1),
-        // the poles' rows half as tall).
+        // π ∫ L dω, with L over each patch its corners' mean and the patch's
+        // solid angle (2π/W)(cos θj − cos θj+1) exact.
         let mut integral = Rgb::ZERO;
-        for j in 0..h {
-            let theta = PI * j as f32 / (h - 1) as f32;
-            let height = if j == 0 || j == h - 1 { 0.5 } else { 1.0 };
+        for j in 0..h - 1 {
+            let band = (PI * j as f32 / (h - 1) as f32).cos()
+                - (PI * (j + 1) as f32 / (h - 1) as f32).cos();
             for i in 0..w {
-                integral += texel(i, j) * (theta.sin() * height);
+                let corners = texel(i, j) + texel(i + 1, j) + texel(i, j + 1) + texel(i + 1, j + 1);
+                integral += corners * (band / 4.0);
             }
         }
-        let power = integral * (PI * 2.0 * PI * PI * scale / (w * (h - 1)) as f32);
+        let power = integral * (PI * TAU * scale / w as f32);
         Ok(Self {
             texels: Arc::new(image),
             scale,
