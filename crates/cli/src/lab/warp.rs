@@ -295,34 +295,52 @@ fn build(name: &str, exponent: f32, image: Option<&Path>) -> Result<Option<Warp>
             )
         }
         "envmap" => {
-            let path = image.unwrap_or_else(|| Path::new(""));
-            let texels = read_image(path).with_context(|| path.display().to_string())?;
-            // The map's +y onto the picture's pole, +z.
-            let to_world = Mat3::from_rotation_x(FRAC_PI_2);
-            let map = EnvironmentMap::new(texels, 1.0, to_world, &path.display().to_string())
-                .map_err(anyhow::Error::msg)?;
-            let light = Light::Environment(map);
-            let ctx = LightContext {
-                position: Vec3::ZERO,
-            };
-            let (sampled, density) = (light.clone(), light);
+            let sampled = EnvmapWarp::read(image.unwrap_or_else(|| Path::new("")))?;
+            let density = sampled.clone();
             direction(
-                Box::new(move |u| {
-                    sampled
-                        .sample(&ctx, u, LightSampling::SolidAngle)
-                        .map_or(Vec3::splat(f32::NAN), |s| s.wi)
-                }),
-                Box::new(move |w| {
-                    density
-                        .pdf(&ctx, w, None, LightSampling::SolidAngle)
-                        .value() as f64
-                }),
+                Box::new(move |u| sampled.sample(u)),
+                Box::new(move |w| density.pdf(w)),
                 -1.0,
             )
         }
         _ => None,
     };
     Ok(warp)
+}
+
+/// The `envmap` warp: an environment map's importance sampling (its 2D
+/// CDF), the map's +y turned onto the pole `+z`, seen from the origin.
+#[derive(Clone)]
+pub struct EnvmapWarp(Light);
+
+impl EnvmapWarp {
+    /// The warp of the latitude-longitude image at `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let texels = read_image(path).with_context(|| path.display().to_string())?;
+        let to_world = Mat3::from_rotation_x(FRAC_PI_2);
+        let map = EnvironmentMap::new(texels, 1.0, to_world, &path.display().to_string())
+            .map_err(anyhow::Error::msg)?;
+        Ok(Self(Light::Environment(map)))
+    }
+
+    /// The direction the map's sampling draws for `u` (NaN if none).
+    pub fn sample(&self, u: Vec2) -> Vec3 {
+        self.0
+            .sample(&Self::CENTRE, u, LightSampling::SolidAngle)
+            .map_or(Vec3::splat(f32::NAN), |s| s.wi)
+    }
+
+    /// Its solid-angle density at `w`.
+    pub fn pdf(&self, w: Vec3) -> f64 {
+        self.0
+            .pdf(&Self::CENTRE, w, None, LightSampling::SolidAngle)
+            .value() as f64
+    }
+
+    /// Where the map is seen from.
+    const CENTRE: LightContext = LightContext {
+        position: Vec3::ZERO,
+    };
 }
 
 /// Cells of the histogram grid, across and up.
