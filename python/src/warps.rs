@@ -3,9 +3,12 @@
 //! directions or `(n, 2)` points of the plane, `pdf` gives the density of
 //! each (solid angle or area; 0 where the warp cannot go), `invert` maps
 //! them back. Parameters are keywords, with the command line's pictures'
-//! values as defaults (`exponent` 20, a cone of `cos_max` 0.7, …).
+//! values as defaults (`exponent` 20, a cone of `cos_max` 0.7, …); `envmap`
+//! (the importance sampling of an environment map, `image=FILE`) is the
+//! command line's own (`mcrender_cli::lab::warp::EnvmapWarp`).
 
 use std::collections::HashMap;
+use std::path::PathBuf;
 
 use glam::{Vec2, Vec3};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -13,8 +16,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sampling::warp::{self, SphericalRectangle, SphericalTriangle};
 
+use mcrender_cli::lab::warp::EnvmapWarp;
+
 use crate::arrays::rows;
-use crate::errors::error;
+use crate::errors::{IntoPy, error};
 
 /// Where a warp's samples lie: the χ² domain that holds them.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -65,6 +70,7 @@ const CATALOGUE: &[(&str, Domain, &[&str])] = &[
         Domain::Hemisphere,
         &["corner", "ex", "ey"],
     ),
+    ("envmap", Domain::Sphere, &["image"]),
 ];
 
 /// A warp with its parameters.
@@ -103,6 +109,8 @@ enum Warp {
         ex: Vec3,
         ey: Vec3,
     },
+    /// The importance sampling of the environment map in an image file.
+    Envmap(EnvmapWarp),
 }
 
 /// The keyword parameters of a warp, read one by one.
@@ -255,6 +263,14 @@ impl Warp {
                     ey,
                 }
             }
+            "envmap" => {
+                let Some(image) = p.given.remove("image") else {
+                    return Err(error(
+                        "warp envmap needs --image FILE, and only it takes one",
+                    ));
+                };
+                Self::Envmap(EnvmapWarp::read(&image.extract::<PathBuf>()?).py()?)
+            }
             _ => unreachable!("every warp of the catalogue has its arm"),
         };
         Ok((warp, domain))
@@ -287,12 +303,13 @@ impl Warp {
             }
             Self::SphericalTriangle { tri, .. } => tri.sample(u),
             Self::SphericalRectangle { rect, .. } => rect.sample(u).normalize(),
+            Self::Envmap(map) => map.sample(u),
         }
     }
 
     /// The density at `p`: solid angle for directions, area in the plane.
-    fn pdf(&self, p: Vec3) -> f32 {
-        match self {
+    fn pdf(&self, p: Vec3) -> f64 {
+        f64::from(match self {
             Self::UniformSphere => warp::uniform_sphere_pdf().value(),
             Self::UniformHemisphere => warp::uniform_hemisphere_pdf(p).value(),
             Self::ThetaPhi => warp::theta_phi_pdf(p).value(),
@@ -338,7 +355,8 @@ impl Warp {
                 Some(st) if in_unit_square(st) => rect.pdf().value(),
                 _ => 0.0,
             },
-        }
+            Self::Envmap(map) => return map.pdf(p),
+        })
     }
 
     /// The `u` whose sample is `p`; `None` for a warp without an inverse.
@@ -350,7 +368,7 @@ impl Warp {
             Self::Cosine => warp::invert_cosine_hemisphere(p),
             Self::CosineConcentric => warp::invert_cosine_hemisphere_concentric(p),
             Self::CosinePower(m) => warp::invert_cosine_power(p, *m),
-            Self::BlinnPhong { .. } => return None,
+            Self::BlinnPhong { .. } | Self::Envmap(_) => return None,
             Self::Cone(cos_max) => warp::invert_uniform_cone(p, *cos_max),
             Self::ConcentricDisk => warp::invert_concentric_disk(p.truncate()),
             Self::Triangle { vertices, heitz } => {
@@ -489,7 +507,7 @@ pub fn warp_pdf<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (warp, domain) = Warp::new(name, params)?;
     let points = domain_points(points, domain)?;
-    let densities: Vec<f64> = points.iter().map(|&p| f64::from(warp.pdf(p))).collect();
+    let densities: Vec<f64> = points.iter().map(|&p| warp.pdf(p)).collect();
     Ok(PyArray1::from_vec(py, densities))
 }
 

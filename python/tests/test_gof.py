@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 from mcrender import gof, warp
+from test_warp import PARAMS
 
 N = 200_000
 #: The file's level, split by Šidák over the warps tested.
-ALPHA = 1 - (1 - 0.01) ** (1 / 14)
+ALPHA = 1 - (1 - 0.01) ** (1 / len(warp.names()))
 
 
 def my_cosine(u):
@@ -23,9 +24,10 @@ def cosine_pdf(w):
 
 @pytest.mark.parametrize("name", warp.names())
 def test_the_crates_warps_pass(name):
+    params = PARAMS.get(name, {})
     result = gof.chi2(
-        lambda u: warp.sample(name, u),
-        lambda p: warp.pdf(name, p),
+        lambda u: warp.sample(name, u, **params),
+        lambda p: warp.pdf(name, p, **params),
         domain=warp.domain(name),
         n=N,
         seed=3,
