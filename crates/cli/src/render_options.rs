@@ -15,7 +15,8 @@ use anyhow::{Result, bail};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, ValueEnum};
 use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+    AoSettings, DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings,
+    Strategy,
 };
 use render::light::LightSampling;
 use render::scene::{IntegratorKind, SceneDescription};
@@ -42,6 +43,9 @@ pub struct RenderOptions {
     /// The path tracer's knobs.
     #[command(flatten)]
     pub path: PathOptions,
+    /// Ambient occlusion's knobs.
+    #[command(flatten)]
+    pub ao: AoOptions,
 }
 
 /// The knobs of the direct-lighting estimators (`--integrator direct`).
@@ -84,6 +88,45 @@ pub struct PathOptions {
     /// How next-event estimation samples a light.
     #[arg(long, value_enum)]
     pub nee_sampling: Option<NeeSamplingName>,
+}
+
+/// The knobs of ambient occlusion (`--integrator ao`).
+#[derive(Args, Clone, Debug, Default, PartialEq)]
+pub struct AoOptions {
+    /// How ambient occlusion draws directions: uniform-hemisphere, theta-phi
+    /// or cosine (default: the scene's, else cosine).
+    #[arg(long, value_name = "S", value_parser = AoSettings::parse_sampler)]
+    pub ao_sampling: Option<DirectionSampler>,
+    /// Occluders farther than D do not count (default: the scene's
+    /// `ray_length`, else any distance).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    pub ao_distance: Option<f32>,
+    /// Ambient-occlusion directions per shading point (default 1).
+    #[arg(long, value_name = "N")]
+    pub ao_samples: Option<u32>,
+}
+
+impl AoOptions {
+    /// Apply the knobs to the settings, checking the result.
+    fn apply(&self, settings: &mut AoSettings) -> Result<()> {
+        if let Some(sampler) = self.ao_sampling {
+            settings.sampler = sampler;
+        }
+        if let Some(distance) = self.ao_distance {
+            settings.distance = distance;
+        }
+        if let Some(samples) = self.ao_samples {
+            settings.samples = samples;
+        }
+        settings
+            .check()
+            .map_err(|e| anyhow::anyhow!("--integrator ao: {e}"))
+    }
+
+    /// Whether any ambient-occlusion knob was given.
+    fn any(&self) -> bool {
+        self.ao_sampling.is_some() || self.ao_distance.is_some() || self.ao_samples.is_some()
+    }
 }
 
 /// `on` / `off`.
@@ -189,7 +232,16 @@ impl RenderOptions {
     pub fn integrator(&self, scene: &SceneDescription, world: &World) -> Result<Integrator> {
         let mut integrator = Integrator::new(&scene.integrator)
             .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
+        if self.ao.any() && !matches!(integrator, Integrator::Ao(_)) {
+            bail!("--ao-sampling, --ao-distance and --ao-samples apply to --integrator ao");
+        }
         match &mut integrator {
+            Integrator::Ao(settings) => {
+                if self.direct.any() || self.direct.light_pick.is_some() || self.path.any() {
+                    bail!("the light and path sampling options do not apply to --integrator ao");
+                }
+                self.ao.apply(settings)?;
+            }
             Integrator::Direct(settings) => {
                 if self.path.any() {
                     bail!("--nee, --bounce and --nee-sampling apply to --integrator path");

@@ -135,6 +135,24 @@ const ROWS: &[Row] = &[
     },
     Row {
         commands: &["render"],
+        flag: "--ao-sampling",
+        checks: "sky, ao (AO = 1): uniform-hemisphere has variance (1/3)/8, theta-phi (π²/8 − 1)/8, cosine 0 with mean 1 exactly; = strategy in the XML; cosine is the default",
+        run: ao_sampling,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--ao-samples",
+        checks: "sky, ao, uniform-hemisphere: 4 samples give (1/3)/(4·8), mean still 1; = shading_samples 4",
+        run: ao_samples,
+    },
+    Row {
+        commands: &["render"],
+        flag: "--ao-distance",
+        checks: "sky, ao: any distance leaves AO = 1 exactly (cosine); Cornell box: 0.05 is brighter than 2 by > 8 SE; = ray_length in the XML",
+        run: ao_distance,
+    },
+    Row {
+        commands: &["render"],
         flag: "--exposure",
         checks: "Cornell box: the PNG at EV −1 and +1 is the sRGB code of the EXR × 2^EV, byte for byte; the EXR does not change",
         run: render_exposure,
@@ -853,6 +871,89 @@ fn bounce(dir: &Path) {
 fn nee_sampling(dir: &Path) {
     let ways = ["area", "solid-angle", "auto"];
     each_value(dir, lamps_path(dir), &[], "--nee-sampling", &ways, 2);
+}
+
+// ------------------------------------------------------ ambient occlusion --
+
+/// Var X of ambient occlusion's uniform directions on an open plane: X = 2 cos θ.
+const AO_UNIFORM_VARIANCE: f64 = 1.0 / 3.0;
+
+/// `sky.xml` with `<integrator type="ao">` and `params`.
+fn sky_ao(dir: &Path, name: &'static str, params: &str) -> &'static str {
+    let integrator = format!(r#"<integrator type="ao">{params}</integrator>"#);
+    write(dir, name, &scene(&integrator, &sky_body()))
+}
+
+fn ao_sampling(dir: &Path) {
+    let sky = sky_ao(dir, "sky-ao.xml", "");
+    let theta_phi = std::f64::consts::PI.powi(2) / 8.0 - 1.0;
+    let mut renders = Vec::new();
+    for (name, per_sample) in [
+        ("uniform-hemisphere", AO_UNIFORM_VARIANCE),
+        ("theta-phi", theta_phi),
+        ("cosine", 0.0),
+    ] {
+        let r = render(dir, name, &[sky, "--ao-sampling", name]);
+        assert_variance_is(&r, per_sample, 8.0, name);
+        assert_mean_is(&r, 1.0, name);
+        renders.push(r);
+    }
+    let plain = render(dir, "plain", &[sky]);
+    assert_identical(&plain, &renders[2], "cosine is the default");
+    let params = r#"<string name="strategy" value="theta-phi"/>"#;
+    let xml = render(dir, "xml", &[sky_ao(dir, "xml.xml", params)]);
+    assert_identical(
+        &xml,
+        &renders[1],
+        "strategy theta-phi against --ao-sampling",
+    );
+}
+
+fn ao_samples(dir: &Path) {
+    let sky = sky_ao(dir, "sky-ao.xml", "");
+    let uniform = ["--ao-sampling", "uniform-hemisphere"];
+    let r = render(
+        dir,
+        "four",
+        &[&[sky, "--ao-samples", "4"][..], &uniform].concat(),
+    );
+    assert_variance_is(&r, AO_UNIFORM_VARIANCE, 32.0, "--ao-samples 4");
+    assert_mean_is(&r, 1.0, "--ao-samples 4");
+    let params = r#"<integer name="shading_samples" value="4"/>"#;
+    let xml = render(
+        dir,
+        "xml",
+        &[&[sky_ao(dir, "xml.xml", params)][..], &uniform].concat(),
+    );
+    assert_identical(&xml, &r, "shading_samples 4 against --ao-samples 4");
+}
+
+fn ao_distance(dir: &Path) {
+    let sky = sky_ao(dir, "sky-ao.xml", "");
+    let near = render(dir, "sky-near", &[sky, "--ao-distance", "0.01"]);
+    assert_variance_is(&near, 0.0, 8.0, "sky, --ao-distance 0.01");
+    assert_mean_is(&near, 1.0, "sky, --ao-distance 0.01");
+    let cornell = cornell_xml();
+    let box_with = |name: &str, distance: &str| {
+        let flags = [
+            "-D",
+            "res=16",
+            "--integrator",
+            "ao",
+            "--ao-distance",
+            distance,
+        ];
+        render(dir, name, &[&[cornell.as_str()][..], &flags].concat())
+    };
+    let (short, long) = (box_with("short", "0.05"), box_with("long", "2"));
+    let ((ms, ss), (ml, sl)) = (short.mean(0), long.mean(0));
+    assert!(
+        ms - ml > 8.0 * ss.hypot(sl),
+        "Cornell box: AO within 0.05 ({ms} ± {ss}) is not above AO within 2 ({ml} ± {sl})"
+    );
+    let params = r#"<float name="ray_length" value="0.01"/>"#;
+    let xml = render(dir, "xml", &[sky_ao(dir, "xml.xml", params)]);
+    assert_identical(&xml, &near, "ray_length 0.01 against --ao-distance 0.01");
 }
 
 // ------------------------------------------------------------- exposure --

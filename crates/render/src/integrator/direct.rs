@@ -29,7 +29,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
-use super::queues::VisibilityQueue;
+use super::queues::{VisibilityQueue, add_means};
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -264,31 +264,6 @@ pub fn estimate_batch(
     if direction_sampler.is_some() && settings.bsdf_samples > 0 {
         let n = settings.bsdf_samples;
         add_means(emitter_rays, n, n, estimates, direction_sums);
-    }
-}
-
-/// Add to each pixel's estimate the sum of its unblocked contributions in
-/// `queue` divided by `count`; `per_pixel`: how many each pixel queued at
-/// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
-/// and `count` is 1), added without a buffer of sums.
-fn add_means(
-    queue: &VisibilityQueue,
-    per_pixel: u32,
-    count: u32,
-    estimates: &mut [super::Estimate],
-    sums: &mut Vec<Rgb>,
-) {
-    if per_pixel == 1 {
-        for (pixel, contribution) in queue.unoccluded() {
-            estimates[pixel].radiance += contribution;
-        }
-        return;
-    }
-    sums.clear();
-    sums.resize(estimates.len(), Rgb::ZERO);
-    queue.add_unoccluded(sums);
-    for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
-        estimate.radiance += sum / count as f32;
     }
 }
 

@@ -1,8 +1,10 @@
-//! Integrators: estimators of the radiance arriving at the camera along a ray.
+//! Integrators: estimators of the radiance arriving at the camera along a ray
+//! (and ambient occlusion, the lecture's first estimator).
 //! A closed set, dispatched by `match`. Each works on a [`Batch`] (what every
 //! integrator shares: the pixels, their camera rays, first hits and
 //! estimates) with queues of its own ([`Scratch`]).
 
+mod ao;
 mod batch;
 mod debug;
 pub mod dimensions;
@@ -11,6 +13,7 @@ mod directions;
 mod path;
 mod queues;
 
+pub use ao::AoSettings;
 pub use batch::Batch;
 pub use direct::{DirectSettings, LightAllocation, Strategy};
 pub use directions::DirectionSampler;
@@ -39,6 +42,8 @@ pub enum Integrator {
     Albedo,
     /// Debug: the shading normal at the first hit as `n · 0.5 + 0.5`.
     Normals,
+    /// Ambient occlusion at the first hit.
+    Ao(AoSettings),
 }
 
 impl Integrator {
@@ -70,6 +75,18 @@ impl Integrator {
             }
             IntegratorKind::Albedo => Self::Albedo,
             IntegratorKind::Normals => Self::Normals,
+            IntegratorKind::Ao => {
+                let settings = AoSettings {
+                    sampler: match &description.strategy {
+                        Some(name) => AoSettings::parse_sampler(name)?,
+                        None => DirectionSampler::Cosine,
+                    },
+                    distance: description.ao_distance,
+                    samples: description.ao_samples,
+                };
+                settings.check()?;
+                Self::Ao(settings)
+            }
         })
     }
 
@@ -86,6 +103,7 @@ impl Integrator {
             Self::Path(settings) => path::estimate_batch(settings, world, batch, scratch.path()),
             Self::Albedo => debug::albedo(world, batch),
             Self::Normals => debug::normals(batch),
+            Self::Ao(settings) => ao::estimate_batch(settings, world, batch, scratch.ao()),
         }
     }
 }
@@ -102,6 +120,8 @@ pub enum Scratch {
     Direct(direct::Queues),
     /// The path tracer's.
     Path(path::Queues),
+    /// Ambient occlusion's.
+    Ao(ao::Queues),
 }
 
 impl Scratch {
@@ -112,6 +132,17 @@ impl Scratch {
         }
         match self {
             Self::Direct(queues) => queues,
+            _ => unreachable!("made above"),
+        }
+    }
+
+    /// Ambient occlusion's queues, made if another's were here.
+    fn ao(&mut self) -> &mut ao::Queues {
+        if !matches!(self, Self::Ao(_)) {
+            *self = Self::Ao(ao::Queues::default());
+        }
+        match self {
+            Self::Ao(queues) => queues,
             _ => unreachable!("made above"),
         }
     }

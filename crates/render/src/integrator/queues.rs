@@ -1,7 +1,9 @@
 //! The queues in which integrators hold the rays their estimates wait on,
 //! each traced with one batch call: visibility rays with the contribution
-//! each adds if unblocked, and bounce rays with the path each continues.
+//! each adds if unblocked (and the mean of a pixel's unblocked ones), and
+//! bounce rays with the path each continues.
 
+use super::Estimate;
 use crate::geometry::Ray;
 use crate::scene::Rgb;
 use crate::world::{Coherence, SurfaceHit, World};
@@ -55,6 +57,31 @@ impl VisibilityQueue {
         for (pixel, contribution) in self.unoccluded() {
             sums[pixel] += contribution;
         }
+    }
+}
+
+/// Add to each pixel's estimate the sum of its unblocked contributions in
+/// `queue` divided by `count`; `per_pixel`: how many each pixel queued at
+/// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
+/// and `count` is 1), added without a buffer of sums.
+pub(super) fn add_means(
+    queue: &VisibilityQueue,
+    per_pixel: u32,
+    count: u32,
+    estimates: &mut [Estimate],
+    sums: &mut Vec<Rgb>,
+) {
+    if per_pixel == 1 {
+        for (pixel, contribution) in queue.unoccluded() {
+            estimates[pixel].radiance += contribution;
+        }
+        return;
+    }
+    sums.clear();
+    sums.resize(estimates.len(), Rgb::ZERO);
+    queue.add_unoccluded(sums);
+    for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
+        estimate.radiance += sum / count as f32;
     }
 }
 

@@ -105,11 +105,19 @@ pub enum IntegratorKind {
     Albedo,
     /// Debug: shading normal at the first hit, mapped to `n · 0.5 + 0.5`.
     Normals,
+    /// Ambient occlusion at the first hit.
+    Ao,
 }
 
 impl IntegratorKind {
     /// Every integrator.
-    pub const ALL: [Self; 4] = [Self::Path, Self::Direct, Self::Albedo, Self::Normals];
+    pub const ALL: [Self; 5] = [
+        Self::Path,
+        Self::Direct,
+        Self::Albedo,
+        Self::Normals,
+        Self::Ao,
+    ];
 
     /// The name in scene files and on the command line.
     pub fn name(self) -> &'static str {
@@ -118,6 +126,7 @@ impl IntegratorKind {
             Self::Path => "path",
             Self::Albedo => "albedo",
             Self::Normals => "normals",
+            Self::Ao => "ao",
         }
     }
 
@@ -128,6 +137,7 @@ impl IntegratorKind {
             Self::Path => "Path tracing with NEE and MIS",
             Self::Albedo => "Debug: albedo at the first hit",
             Self::Normals => "Debug: shading normals",
+            Self::Ao => "Ambient occlusion (`--ao-sampling`, `--ao-distance`, `--ao-samples`)",
         }
     }
 
@@ -150,8 +160,13 @@ pub struct IntegratorDescription {
     pub emitter_samples: u32,
     /// BSDF samples per shading point (`direct`'s `bsdf_samples`).
     pub bsdf_samples: u32,
-    /// mcrender's own `strategy` parameter, if given.
+    /// mcrender's own `strategy` parameter, if given (for `ao`: its
+    /// direction sampling, `uniform-hemisphere`, `theta-phi` or `cosine`).
     pub strategy: Option<String>,
+    /// Directions per shading point of `ao` (Mitsuba 0.6's `shadingSamples`).
+    pub ao_samples: u32,
+    /// How far `ao` looks for occluders (Mitsuba 0.6's `rayLength`; ∞: any distance).
+    pub ao_distance: f32,
     /// Whether emitters seen directly by the camera are hidden.
     pub hide_emitters: bool,
 }
@@ -166,6 +181,8 @@ impl Default for IntegratorDescription {
             emitter_samples: 1,
             bsdf_samples: 1,
             strategy: None,
+            ao_samples: 1,
+            ao_distance: f32::INFINITY,
             hide_emitters: false,
         }
     }

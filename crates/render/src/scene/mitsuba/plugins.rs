@@ -314,6 +314,10 @@ impl Builder<'_> {
                 integrator.emitter_samples = p.int("emitter_samples")?.unwrap_or(shading);
                 integrator.bsdf_samples = p.int("bsdf_samples")?.unwrap_or(shading);
             }
+            IntegratorKind::Ao => {
+                integrator.ao_samples = p.int("shading_samples")?.unwrap_or(1);
+                integrator.ao_distance = p.float("ray_length")?.unwrap_or(f32::INFINITY);
+            }
             IntegratorKind::Albedo | IntegratorKind::Normals => {}
         }
         integrator.hide_emitters = p.boolean("hide_emitters")?.unwrap_or(false);
