@@ -11,6 +11,7 @@ pub mod output;
 pub mod render_command;
 pub mod render_options;
 pub mod scene_args;
+pub mod settings_json;
 pub mod state_file;
 pub mod workers;
 

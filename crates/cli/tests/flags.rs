@@ -200,6 +200,42 @@ const ROWS: &[Row] = &[
         run: lab_camera,
     },
     Row {
+        commands: &["compare", "convergence"],
+        flag: "--variant",
+        checks: "nl4='--strategy mis --light-samples 4': compare's and convergence's images = render with those flags byte for byte, the table names it; a path variant's image = render's and its reference is the path tracer's; direct and path variants together need --reference",
+        run: lab_variant,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--seeds",
+        checks: "--seeds 3 from seed 5: relMSE is the mean of the runs of seeds 5, 6 and 7 (each rendered alone), its interval t(0.975; 2)·s/√3 computed here; one run says so",
+        run: lab_seeds,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--reference-spp",
+        checks: "the reference holds that many spp; its own relMSE at 16 spp is 8–32× that at 256 (16 expected); a reference of 2× the compared spp is warned about, one of 32× is not",
+        run: lab_reference_spp,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--region",
+        checks: "left=0,0,4,8 on an 8² film: the block's RMSE is the RMSE of those pixels computed here, in compare and in convergence; a region past the film is refused",
+        run: lab_region,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--mask",
+        checks: "a PNG white on the left half: its block (named after the file) equals --region 0,0,4,8 exactly",
+        run: lab_mask,
+    },
+    Row {
+        commands: &["compare", "convergence"],
+        flag: "--exclude-emitters",
+        checks: "Cornell box 16²: emitters.png is white on every pixel of the lamp (reference > 2), the RMSE is that of the other pixels computed here and below the RMSE with them",
+        run: lab_exclude_emitters,
+    },
+    Row {
         commands: &["merge"],
         flag: "--exposure",
         checks: "the merged PNG is the sRGB code of the merged EXR × 2^EV, byte for byte",
@@ -1164,14 +1200,380 @@ fn max_depth(dir: &Path) {
 /// RMSE over every pixel and channel, computed here (not by `render::metrics`),
 /// in f64 like the lab (an f32 difference would be off by up to 4·10⁻⁸).
 fn rmse(a: &Image, b: &Image) -> f64 {
-    let squares: f64 = a
-        .pixels()
+    rmse_where(a, b, |_| true)
+}
+
+/// [`rmse`] over the pixels of row-major index `keep` accepts.
+fn rmse_where(a: &Image, b: &Image, keep: impl Fn(usize) -> bool) -> f64 {
+    let (mut squares, mut n) = (0.0f64, 0usize);
+    for (i, (x, y)) in a.pixels().iter().zip(b.pixels()).enumerate() {
+        if keep(i) {
+            squares += (x.as_dvec3() - y.as_dvec3()).length_squared();
+            n += 3;
+        }
+    }
+    (squares / n as f64).sqrt()
+}
+
+/// `compare` of the 8² Cornell box at 8 spp into `out` with `flags`; its table.
+fn compare_json(dir: &Path, out: &str, flags: &[&str]) -> (Value, String) {
+    let cornell = cornell_xml();
+    let base = [cornell.as_str(), "-D", "res=8", "--spp", "8", "--out", out];
+    let printed = assert_success(&run(dir, &[&["compare"][..], &base, flags].concat()), out);
+    (read_json(&dir.join(out).join("table.json")), printed.stderr)
+}
+
+/// `convergence` of the 8² Cornell box to 8 spp into `out` with `flags`; its document.
+fn convergence_json(dir: &Path, out: &str, flags: &[&str]) -> Value {
+    let cornell = cornell_xml();
+    let base = [
+        cornell.as_str(),
+        "-D",
+        "res=8",
+        "--max-spp",
+        "8",
+        "--out",
+        out,
+    ];
+    assert_success(
+        &run(dir, &[&["convergence"][..], &base, flags].concat()),
+        out,
+    );
+    read_json(&dir.join(out).join("convergence.json"))
+}
+
+/// `render` of the 8² Cornell box at 8 spp with `flags` to `name`; the file's bytes.
+fn render_bytes(dir: &Path, name: &str, flags: &[&str]) -> Vec<u8> {
+    let cornell = cornell_xml();
+    let base = [cornell.as_str(), "-D", "res=8", "--spp", "8", "-o", name];
+    assert_success(&run(dir, &[&["render"][..], &base, flags].concat()), name);
+    std::fs::read(dir.join(name)).expect("read the render")
+}
+
+fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()))
+}
+
+fn lab_variant(dir: &Path) {
+    let spec = "--strategy mis --light-samples 4";
+    let variant = format!("nl4={spec}");
+    let (table, _) = compare_json(dir, "c", &["--variant", &variant, "--strategies", "cosine"]);
+    let rendered = render_bytes(dir, "nl4.exr", &spec.split(' ').collect::<Vec<_>>());
+    assert!(
+        bytes(&dir.join("c/nl4.exr")) == rendered,
+        "compare --variant ≠ render"
+    );
+    let names: Vec<&Value> = table["rows"]
+        .as_array()
+        .unwrap()
         .iter()
-        .zip(b.pixels())
-        .flat_map(|(x, y)| (x.as_dvec3() - y.as_dvec3()).to_array())
-        .map(|d| d * d)
-        .sum();
-    (squares / (3 * a.pixels().len()) as f64).sqrt()
+        .map(|r| &r["variant"])
+        .collect();
+    assert_eq!(names, ["cosine", "nl4"]);
+    assert_eq!(table["variants"][1]["options"], spec);
+    assert_eq!(table["variants"][1]["integrator"]["light_samples"], 4);
+    convergence_json(dir, "v", &["--variant", &variant]);
+    assert!(
+        bytes(&dir.join("v/nl4.exr")) == rendered,
+        "convergence --variant ≠ render"
+    );
+    // Path tracing: its own reference.
+    let path = "--integrator path --nee off --max-depth 3";
+    let (table, _) = compare_json(
+        dir,
+        "p",
+        &[
+            "--variant",
+            &format!("nee-off={path}"),
+            "--variant",
+            "cos=--integrator path --max-depth 3 --bounce cosine",
+        ],
+    );
+    let rendered = render_bytes(dir, "nee-off.exr", &path.split(' ').collect::<Vec<_>>());
+    assert!(
+        bytes(&dir.join("p/nee-off.exr")) == rendered,
+        "a path variant ≠ render"
+    );
+    assert_eq!(
+        table["reference"]["options"],
+        "--integrator path --max-depth 3 --sampler independent"
+    );
+    let cornell = cornell_xml();
+    let mixed = [
+        "compare",
+        &cornell,
+        "-D",
+        "res=8",
+        "--strategies",
+        "mis",
+        "--variant",
+        "p=--integrator path",
+        "--out",
+        "m",
+    ];
+    let output = run(dir, &mixed);
+    let err = common::stderr(&output);
+    assert!(
+        !output.status.success() && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(
+        err.contains("mis") && err.contains("p (path") && err.contains("--reference"),
+        "{err}"
+    );
+}
+
+/// Student's t(0.975; 2).
+const T_975_2: f64 = 4.302_652_729_911_275;
+
+fn lab_seeds(dir: &Path) {
+    let reference = render_cornell(dir, "ref.exr", 8, 64, "mis", 11);
+    let reference = reference.to_str().unwrap();
+    let flags = ["--strategies", "cosine", "--reference", reference];
+    let values: Vec<f64> = ["5", "6", "7"]
+        .iter()
+        .map(|seed| {
+            let (table, _) = compare_json(
+                dir,
+                &format!("s{seed}"),
+                &[&flags[..], &["--seed", seed]].concat(),
+            );
+            assert!(
+                table["rows"][0]["relmse_ci95"].is_null(),
+                "one run has no interval"
+            );
+            assert!(table["runs_note"].as_str().unwrap().starts_with("One run"));
+            table["rows"][0]["relmse"].as_f64().unwrap()
+        })
+        .collect();
+    let mean = values.iter().sum::<f64>() / 3.0;
+    let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    let half = T_975_2 * sd / 3f64.sqrt();
+    let (table, _) = compare_json(
+        dir,
+        "k3",
+        &[&flags[..], &["--seed", "5", "--seeds", "3"]].concat(),
+    );
+    let row = &table["rows"][0];
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert_eq!(table["seeds"], serde_json::json!([5, 6, 7]));
+    assert!(
+        close(row["relmse"].as_f64().unwrap(), mean),
+        "{row} against {mean}"
+    );
+    assert!(
+        close(row["relmse_ci95"].as_f64().unwrap(), half),
+        "{row} against ± {half}"
+    );
+    let document = convergence_json(
+        dir,
+        "v3",
+        &[
+            "--strategy",
+            "cosine",
+            "--reference",
+            reference,
+            "--seed",
+            "5",
+            "--seeds",
+            "3",
+        ],
+    );
+    let last = document["series"][0]["points"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    assert!(close(last["relmse"].as_f64().unwrap(), mean), "{last}");
+    assert!(close(last["relmse_ci95"].as_f64().unwrap(), half), "{last}");
+}
+
+fn lab_reference_spp(dir: &Path) {
+    let own = |table: &Value| {
+        table["reference"]["own_error"][0]["relmse"]
+            .as_f64()
+            .unwrap()
+    };
+    let flags = ["--strategies", "mis"];
+    let (low, warned) = compare_json(dir, "a", &[&flags[..], &["--reference-spp", "16"]].concat());
+    let (high, quiet) = compare_json(
+        dir,
+        "b",
+        &[&flags[..], &["--reference-spp", "256"]].concat(),
+    );
+    assert_eq!(
+        (&low["reference"]["spp"], &high["reference"]["spp"]),
+        (&16.into(), &256.into())
+    );
+    let ratio = own(&low) / own(&high);
+    assert!(
+        (8.0..32.0).contains(&ratio),
+        "own relMSE ratio {ratio}, expected about 16"
+    );
+    assert!(warned.contains("reference's own noise"), "{warned}");
+    assert!(!quiet.contains("reference's own noise"), "{quiet}");
+    let document = convergence_json(dir, "v", &["--strategy", "mis", "--reference-spp", "16"]);
+    assert_eq!(document["reference"]["spp"], 16);
+}
+
+/// `ref.exr` (8², 64 spp of mis) and the flags that compare cosine against it.
+fn cosine_against_reference(dir: &Path) -> (Image, [String; 4]) {
+    let path = render_cornell(dir, "ref.exr", 8, 64, "mis", 11);
+    let flags = [
+        "--strategies",
+        "cosine",
+        "--reference",
+        path.to_str().unwrap(),
+    ]
+    .map(String::from);
+    (read(&path), flags)
+}
+
+/// The RMSE of block `k` of a compare table.
+fn block_rmse(table: &Value, k: usize) -> f64 {
+    table["regions"][k]["rows"][0]["rmse"].as_f64().unwrap()
+}
+
+fn lab_region(dir: &Path) {
+    let (reference, flags) = cosine_against_reference(dir);
+    let flags: Vec<&str> = flags.iter().map(String::as_str).collect();
+    let region = ["--region", "left=0, 0, 4, 8"];
+    let (table, _) = compare_json(dir, "c", &[&flags[..], &region].concat());
+    assert_eq!(table["regions"][1]["region"], "left");
+    let expected = rmse_where(&read(&dir.join("c/cosine.exr")), &reference, |i| i % 8 < 4);
+    let reported = block_rmse(&table, 1);
+    assert!(
+        (reported - expected).abs() <= 1e-9 * expected,
+        "{reported} against {expected}"
+    );
+    let convergence: Vec<&str> = [
+        "--strategy",
+        "cosine",
+        flags[2],
+        flags[3],
+        region[0],
+        region[1],
+    ]
+    .into();
+    let document = convergence_json(dir, "v", &convergence);
+    let points = document["series"][0]["regions"]["left"]["points"]
+        .as_array()
+        .unwrap();
+    let last = points.last().unwrap()["rmse"].as_f64().unwrap();
+    assert!(
+        (last - expected).abs() <= 1e-9 * expected,
+        "convergence: {last} against {expected}"
+    );
+    let cornell = cornell_xml();
+    let output = run(
+        dir,
+        &[
+            "compare", &cornell, "-D", "res=8", "--region", "0,0,9,1", "--out", "x",
+        ],
+    );
+    let err = common::stderr(&output);
+    assert!(
+        !output.status.success() && err.contains("past the 8×8 film"),
+        "{err}"
+    );
+}
+
+fn lab_mask(dir: &Path) {
+    let (_, flags) = cosine_against_reference(dir);
+    let flags: Vec<&str> = flags.iter().map(String::as_str).collect();
+    let mask = Image::from_fn(8, 8, |x, _| {
+        glam::Vec3::splat(if x < 4 { 1.0 } else { 0.0 })
+    });
+    let options = render::image_io::WriteOptions {
+        exposure_stops: 0.0,
+    };
+    render::image_io::write_image(&dir.join("half.png"), &mask, &options).expect("write the mask");
+    let (masked, _) = compare_json(dir, "m", &[&flags[..], &["--mask", "half.png"]].concat());
+    let (region, _) = compare_json(dir, "r", &[&flags[..], &["--region", "0,0,4,8"]].concat());
+    assert_eq!(masked["regions"][1]["region"], "half");
+    assert_eq!(block_rmse(&masked, 1), block_rmse(&region, 1));
+    let document = convergence_json(
+        dir,
+        "v",
+        &[
+            "--strategy",
+            "cosine",
+            flags[2],
+            flags[3],
+            "--mask",
+            "half.png",
+        ],
+    );
+    assert!(document["series"][0]["regions"]["half"]["points"].is_array());
+}
+
+fn lab_exclude_emitters(dir: &Path) {
+    let reference = render_cornell(dir, "ref.exr", 16, 64, "mis", 11);
+    let cornell = cornell_xml();
+    let base = [
+        "compare",
+        &cornell,
+        "-D",
+        "res=16",
+        "--spp",
+        "8",
+        "--strategies",
+        "light-solid-angle",
+        "--reference",
+        reference.to_str().unwrap(),
+    ];
+    assert_success(&run(dir, &[&base[..], &["--out", "all"]].concat()), "all");
+    assert_success(
+        &run(
+            dir,
+            &[&base[..], &["--out", "ex", "--exclude-emitters"]].concat(),
+        ),
+        "ex",
+    );
+    let table = read_json(&dir.join("ex/table.json"));
+    let excluded = read(&dir.join("ex/emitters.png"));
+    let reference = read(&reference);
+    let white: Vec<bool> = excluded.pixels().iter().map(|p| p.x > 0.5).collect();
+    let count = white.iter().filter(|&&w| w).count();
+    assert!(count > 0);
+    assert_eq!(table["regions_measured"]["emitter_pixels_excluded"], count);
+    for (i, p) in reference.pixels().iter().enumerate() {
+        assert!(
+            p.max_element() <= 2.0 || white[i],
+            "pixel {i} ({p}) sees the lamp but is kept"
+        );
+    }
+    let image = read(&dir.join("ex/light-solid-angle.exr"));
+    let expected = rmse_where(&image, &reference, |i| !white[i]);
+    let reported = block_rmse(&table, 0);
+    assert!(
+        (reported - expected).abs() <= 1e-9 * expected,
+        "{reported} against {expected}"
+    );
+    let with_lamp = block_rmse(&read_json(&dir.join("all/table.json")), 0);
+    assert!(
+        reported < with_lamp,
+        "RMSE {reported} without the lamp, {with_lamp} with it"
+    );
+    let document = read_json(&{
+        let convergence = [
+            "convergence",
+            &cornell,
+            "-D",
+            "res=16",
+            "--max-spp",
+            "8",
+            "--strategy",
+            "light-solid-angle",
+            "--exclude-emitters",
+            "--out",
+            "v",
+        ];
+        assert_success(&run(dir, &convergence), "convergence");
+        dir.join("v/convergence.json")
+    });
+    assert_eq!(document["regions"]["emitter_pixels_excluded"], count);
 }
 
 fn reference(dir: &Path) {
@@ -1191,7 +1593,7 @@ fn reference(dir: &Path) {
             "convergence",
             ["--strategy", "cosine", "--max-spp"],
             "v",
-            "/series/points/2/rmse",
+            "/series/0/points/2/rmse",
         ),
     ] {
         let args = [&[command][..], &scene, &options, &["4", "--out", out]].concat();

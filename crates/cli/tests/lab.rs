@@ -47,13 +47,13 @@ fn number(value: &Value, what: &str) -> f64 {
         .unwrap_or_else(|| panic!("{what}: not a number: {value}"))
 }
 
-/// The row of `strategy` in table.json.
+/// The row of variant `strategy` in table.json.
 fn row<'a>(table: &'a Value, strategy: &str) -> &'a Value {
     table["rows"]
         .as_array()
         .expect("rows")
         .iter()
-        .find(|r| r["strategy"] == strategy)
+        .find(|r| r["variant"] == strategy)
         .unwrap_or_else(|| panic!("no row for {strategy}"))
 }
 
@@ -139,7 +139,10 @@ fn compare_writes_every_file_and_ranks_light_sampling_first() {
     assert_eq!(table["mode"], "equal-spp");
     assert_eq!(table["width"], 32);
     assert_eq!(table["reference"]["source"], "rendered");
-    assert_eq!(table["reference"]["strategy"], "mis");
+    assert_eq!(
+        table["reference"]["options"],
+        "--strategy mis --sampler independent"
+    );
     assert_eq!(table["reference"]["spp"], 64 * 16);
     assert_eq!(table["rows"].as_array().unwrap().len(), strategies.len());
     for strategy in strategies {
@@ -194,18 +197,23 @@ fn compare_writes_every_file_and_ranks_light_sampling_first() {
     let csv = read_text(&out.join("table.csv"));
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + strategies.len());
-    assert!(lines[0].starts_with("strategy,spp,seconds,rays,rmse,relmse,mean_variance,efficiency"));
+    assert!(lines[0].starts_with("region,variant,spp,seconds,rays,rmse,rmse_ci95,relmse"));
     for line in &lines[1..] {
         let fields: Vec<&str> = line.split(',').collect();
         assert_eq!(fields.len(), lines[0].split(',').count(), "{line}");
-        for field in &fields[1..10] {
+        assert_eq!(fields[0], "image", "{line}");
+        // One run: no interval.
+        assert_eq!((fields[6], fields[8]), ("", ""), "{line}");
+        for field in [2, 3, 4, 5, 7, 9, 10, 12, 13].map(|i| fields[i]) {
             field
                 .parse::<f64>()
                 .unwrap_or_else(|e| panic!("`{field}` in `{line}`: {e}"));
         }
     }
     let markdown = read_text(&out.join("table.md"));
-    assert_eq!(markdown.lines().count(), 2 + strategies.len());
+    // The table, a blank line and the sentence saying the figures are one run.
+    assert_eq!(markdown.lines().count(), 2 + strategies.len() + 2);
+    assert!(markdown.contains("One run"), "{markdown}");
     assert_eq!(printed.stdout, markdown, "stdout shows the table");
     let series = read_text(&out.join("convergence.csv"));
     assert_eq!(series.lines().count(), 1 + 7 * strategies.len());
@@ -366,10 +374,10 @@ fn convergence_of_an_unbiased_strategy_has_slope_minus_one_half() {
         .collect();
     assert_eq!(spp, [1, 2, 4, 8, 16, 32, 64]);
     let document = read_json(&out.join("convergence.json"));
-    let slope = number(&document["series"]["rmse_slope"], "rmse_slope");
+    let slope = number(&document["series"][0]["rmse_slope"], "rmse_slope");
     assert!((slope + 0.5).abs() <= 0.1, "RMSE slope {slope}");
     // Error falls: the last point is well below the first.
-    let points = document["series"]["points"].as_array().unwrap();
+    let points = document["series"][0]["points"].as_array().unwrap();
     let first = number(&points[0]["rmse"], "rmse");
     let last = number(&points[6]["rmse"], "rmse");
     assert!(last < first / 4.0, "RMSE {first} → {last}");
@@ -377,7 +385,7 @@ fn convergence_of_an_unbiased_strategy_has_slope_minus_one_half() {
     assert!(read_text(&out.join("convergence.svg")).contains("<svg"));
     assert_eq!(read(&out.join("light-solid-angle.exr")).width(), 32);
     assert_eq!(read(&out.join("reference.exr")).width(), 32);
-    assert_eq!(document["sampler"], "independent");
+    assert_eq!(document["series"][0]["sampler"], "independent");
 }
 
 /// `convergence --sampler`: the series is named `strategy+sampler` and the
@@ -403,9 +411,14 @@ fn convergence_names_its_sampler() {
     let printed = assert_success(&run(&dir, &args), "convergence --sampler").stdout;
     assert!(printed.contains("mis+sobol,4,"), "{printed}");
     let document = read_json(&dir.join("out/convergence.json"));
+    let series = &document["series"][0];
     assert_eq!(
-        (&document["strategy"], &document["sampler"]),
-        (&"mis".into(), &"sobol".into())
+        (&series["name"], &series["options"], &series["sampler"]),
+        (
+            &"mis+sobol".into(),
+            &"--strategy mis --sampler sobol".into(),
+            &"sobol".into()
+        )
     );
     assert_eq!(read(&dir.join("out/mis+sobol.exr")).width(), 8);
 }

@@ -108,11 +108,26 @@ fn relative_squared_error(x: f64, r: f64) -> f64 {
 
 /// RMSE, relMSE and MAE of `image` against `reference`.
 pub fn compare(image: &Image, reference: &Image) -> Result<ErrorMetrics, MetricsError> {
+    compare_where(image, reference, |_| true)
+}
+
+/// [`compare`] over the pixels whose row-major index `keep` accepts (a
+/// region of the image); `MetricsError::Empty` when it keeps none.
+pub fn compare_where(
+    image: &Image,
+    reference: &Image,
+    keep: impl Fn(usize) -> bool,
+) -> Result<ErrorMetrics, MetricsError> {
     check(image, reference)?;
     let mut squared = [0.0f64; 3];
     let mut relative = [0.0f64; 3];
     let mut absolute = [0.0f64; 3];
-    for (x, r) in image.pixels().iter().zip(reference.pixels()) {
+    let mut n = 0usize;
+    for (i, (x, r)) in image.pixels().iter().zip(reference.pixels()).enumerate() {
+        if !keep(i) {
+            continue;
+        }
+        n += 1;
         let (x, r) = (x.as_dvec3().to_array(), r.as_dvec3().to_array());
         for c in 0..3 {
             let d = x[c] - r[c];
@@ -121,7 +136,10 @@ pub fn compare(image: &Image, reference: &Image) -> Result<ErrorMetrics, Metrics
             absolute[c] += d.abs();
         }
     }
-    let n = image.pixels().len() as f64;
+    if n == 0 {
+        return Err(MetricsError::Empty);
+    }
+    let n = n as f64;
     let per_channel = |sums: [f64; 3], finish: fn(f64) -> f64| PerChannel {
         channels: sums.map(|s| finish(s / n)),
         overall: finish(sums.iter().sum::<f64>() / (3.0 * n)),
@@ -214,6 +232,23 @@ mod tests {
         assert!((m.rel_mse.overall - rel.iter().sum::<f64>() / 3.0).abs() < 1e-9);
         let map = rel_mse_map(&image, &reference).unwrap();
         assert!(map.iter().all(|v| (v - m.rel_mse.overall).abs() < 1e-9));
+    }
+
+    #[test]
+    fn a_region_counts_its_pixels_alone() {
+        let reference = constant(2, 2, Vec3::ONE);
+        let mut image = reference.clone();
+        image.set(1, 1, Vec3::splat(3.0));
+        let all = compare(&image, &reference).unwrap();
+        let corner = compare_where(&image, &reference, |i| i == 3).unwrap();
+        let rest = compare_where(&image, &reference, |i| i != 3).unwrap();
+        assert_eq!(corner.mae.overall, 2.0);
+        assert_eq!(rest, ErrorMetrics::default());
+        assert_eq!(all.mae.overall, 0.5);
+        assert_eq!(
+            compare_where(&image, &reference, |_| false),
+            Err(MetricsError::Empty)
+        );
     }
 
     #[test]

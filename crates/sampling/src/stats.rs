@@ -2,7 +2,7 @@
 //! with exact merging, confidence intervals, and log-log slope fits for
 //! convergence rates.
 
-use statrs::distribution::{ContinuousCDF, Normal};
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 use thiserror::Error;
 
 /// Why a statistic cannot be computed from its inputs.
@@ -191,6 +191,21 @@ pub fn z_for_confidence(level: f64) -> Result<f64, StatsError> {
     Ok(Normal::standard().inverse_cdf(0.5 * (1.0 + level)))
 }
 
+/// The `t` of a two-sided Student-t confidence interval at `level` with
+/// `dof` degrees of freedom (the interval of a mean of `dof + 1` values,
+/// `x̄ ± t s/√n`), e.g. 4.303 for 0.95 and 2 degrees of freedom.
+pub fn t_for_confidence(level: f64, dof: u64) -> Result<f64, StatsError> {
+    if !(level > 0.0 && level < 1.0) {
+        return Err(StatsError::InvalidConfidence { level });
+    }
+    if dof == 0 {
+        return Err(StatsError::TooFewPoints { len: 1 });
+    }
+    let t =
+        StudentsT::new(0.0, 1.0, dof as f64).map_err(|_| StatsError::TooFewPoints { len: 1 })?;
+    Ok(t.inverse_cdf(0.5 * (1.0 + level)))
+}
+
 /// The least-squares slope `b` of `ln y = a + b ln x`:
 /// `b = Σ (X − X̄)(Y − Ȳ) / Σ (X − X̄)²` with `X = ln x`, `Y = ln y`. For a
 /// convergence test, `xs` are sample counts and `ys` errors; `b ≈ −1/2` is
@@ -347,7 +362,12 @@ mod tests {
         assert!((z_for_confidence(0.6827).expect("level in (0, 1)") - 1.0).abs() < 1e-3);
         for level in [0.0, 1.0, -0.5, f64::NAN] {
             assert!(z_for_confidence(level).is_err(), "level {level}");
+            assert!(t_for_confidence(level, 3).is_err(), "level {level}");
         }
+        // Student's table: t(0.975; 2) = 4.303, t(0.975; 9) = 2.262.
+        assert!((t_for_confidence(0.95, 2).expect("valid") - 4.302_653).abs() < 1e-5);
+        assert!((t_for_confidence(0.95, 9).expect("valid") - 2.262_157).abs() < 1e-5);
+        assert!(t_for_confidence(0.95, 0).is_err());
         for z in [-1.0, f64::INFINITY, f64::NAN] {
             assert!(
                 RunningStats::new().confidence_interval(z).is_err(),

@@ -6,6 +6,9 @@ use anyhow::{Result, bail};
 
 use super::reference::REFERENCE_FACTOR;
 
+/// The spp "cap" of a render bounded by time alone.
+pub const UNBOUNDED: u32 = u32::MAX / 2;
+
 /// How much one render may do: `spp` samples per pixel at most, and at most
 /// `time` (stopping at the first pass boundary past it).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,18 +27,30 @@ impl Budget {
         let spp = match (spp, time) {
             (Some(0), _) => bail!("--spp must be at least 1"),
             (Some(n), _) => n,
-            (None, Some(_)) => u32::MAX / 2,
+            (None, Some(_)) => UNBOUNDED,
             (None, None) if scene_spp == 0 => bail!("--spp must be at least 1"),
             (None, None) => scene_spp,
         };
         Ok(Self { spp, time })
     }
 
-    /// The budget of a reference: [`REFERENCE_FACTOR`] times the spp and the time.
-    pub fn reference(&self) -> Self {
-        Self {
-            spp: self.spp.saturating_mul(REFERENCE_FACTOR).min(u32::MAX / 2),
-            time: self.time.map(|t| t * REFERENCE_FACTOR),
+    /// The budget of a reference: `spp` when given (`--reference-spp`), else
+    /// [`REFERENCE_FACTOR`] times the spp and the time.
+    pub fn reference(&self, spp: Option<u32>) -> Self {
+        match spp {
+            Some(spp) => Self { spp, time: None },
+            None => Self {
+                spp: self.spp.saturating_mul(REFERENCE_FACTOR).min(UNBOUNDED),
+                time: self.time.map(|t| t * REFERENCE_FACTOR),
+            },
+        }
+    }
+
+    /// "1024 spp" or "16× the budget: 8 s", for the reference's message.
+    pub fn describe_reference(&self) -> String {
+        match self.time {
+            None => format!("{} spp", self.spp),
+            Some(t) => format!("{:.3} s", t.as_secs_f64()),
         }
     }
 
@@ -43,7 +58,7 @@ impl Budget {
     pub fn describe(&self) -> String {
         match self.time {
             None => format!("equal samples: {} spp", self.spp),
-            Some(t) if self.spp < u32::MAX / 2 => {
+            Some(t) if self.spp < UNBOUNDED => {
                 format!(
                     "equal time: {:.3} s (at most {} spp)",
                     t.as_secs_f64(),
@@ -63,12 +78,13 @@ mod tests {
     fn budgets() {
         let b = Budget::from_options(None, None, 64).unwrap();
         assert_eq!((b.spp, b.time), (64, None));
-        assert_eq!(b.reference().spp, 64 * REFERENCE_FACTOR);
+        assert_eq!(b.reference(None).spp, 64 * REFERENCE_FACTOR);
+        assert_eq!(b.reference(Some(5)), Budget { spp: 5, time: None });
         assert!(Budget::from_options(Some(0), None, 64).is_err());
         assert!(Budget::from_options(None, Some(-1.0), 64).is_err());
         assert!(Budget::from_options(None, Some(f64::NAN), 64).is_err());
         let t = Budget::from_options(None, Some(0.5), 64).unwrap();
         assert_eq!(t.time, Some(Duration::from_millis(500)));
-        assert_eq!(t.reference().time, Some(Duration::from_secs(8)));
+        assert_eq!(t.reference(None).time, Some(Duration::from_secs(8)));
     }
 }

@@ -1,9 +1,10 @@
-//! `mcrender compare`: render several direct-lighting strategies of one scene,
-//! each with one or several samplers (`--samplers`), with the same seeds and
-//! budget (equal spp or equal time), measure each
-//! against one reference, and write the images, error heat maps on a shared
-//! scale, the side-by-side grid, the convergence plot, the table (CSV,
-//! Markdown, JSON) and a self-contained HTML report.
+//! `mcrender compare`: render several variants of one scene — any `render`
+//! options (`--variant NAME='OPTIONS'`), or the `--strategies` and
+//! `--samplers` shorthands — with the same seeds and budget (equal spp or
+//! equal time), each `--seeds K` times, measure each against one reference
+//! in every region, and write the images, error heat maps on a shared scale,
+//! per-pixel variance maps, the side-by-side grid, the convergence plots, the
+//! tables (CSV, Markdown, JSON) and a self-contained HTML report.
 
 use std::process::ExitCode;
 
@@ -16,17 +17,19 @@ use sampling::SamplerKind;
 use serde_json::json;
 
 use super::colormap::LogScale;
-use super::convergence::series_csv;
+use super::convergence::{curves_csv, curves_json};
+use super::curve::Curve;
 use super::files::{write_exr_and_png, write_text};
 use super::grid::{Column, grid};
 use super::heatmap::heatmap;
+use super::interval::significant;
 use super::picture::{Picture, preview_scale};
-use super::plots::{Measure, Series, slope, write_convergence};
-use super::progressive::Progressive;
+use super::plots::write_convergence;
 use super::reference::ReferenceSource;
 use super::report::{Figure, Report};
-use super::session::{LabArgs, Session, Technique};
-use super::table::{self, Row};
+use super::session::{LabArgs, Runs, Session};
+use super::table::{self, Block, Row};
+use super::variant::{Variant, variants};
 use crate::scene_args::SceneArgs;
 
 /// Options of `mcrender compare`.
@@ -34,17 +37,23 @@ use crate::scene_args::SceneArgs;
 pub struct CompareArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Strategies to compare, comma-separated (default: all of them).
-    #[arg(long, value_delimiter = ',', value_parser = Strategy::parse, value_name = "S,S,…")]
+    /// Strategies to compare, comma-separated: shorthand for `--variant
+    /// S='--strategy S'` each (default, without --variant: all of them).
+    #[arg(long, value_delimiter = ',', value_parser = parse_strategy, value_name = "S,S,…")]
     strategies: Vec<Strategy>,
-    /// Samplers to compare, comma-separated: every strategy is rendered with
-    /// each, named `strategy+sampler` (default: independent, names unchanged).
-    #[arg(long, value_delimiter = ',', value_parser = SamplerKind::parse, value_name = "S,S,…")]
+    /// Samplers to compare, comma-separated: every variant is rendered with
+    /// each, named `variant+sampler` (default: the scene's, names unchanged).
+    #[arg(long, value_delimiter = ',', value_parser = parse_sampler, value_name = "S,S,…")]
     samplers: Vec<SamplerKind>,
-    /// Equal samples: every strategy renders N spp (default: the scene's spp).
+    /// A variant to compare: a name and any `render` options, e.g.
+    /// `per-light='--light-allocation per-light'` or `nee-off='--integrator
+    /// path --nee off'` (repeatable).
+    #[arg(long = "variant", value_name = "NAME=OPTIONS", value_parser = Variant::parse_arg)]
+    variants: Vec<Variant>,
+    /// Equal samples: every variant renders N spp (default: the scene's spp).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     spp: Option<u32>,
-    /// Equal time: every strategy renders for SECONDS (`--spp` then caps it).
+    /// Equal time: every variant renders for SECONDS (`--spp` then caps it).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time: Option<f64>,
     #[command(flatten)]
@@ -54,35 +63,22 @@ pub struct CompareArgs {
     exposure: f32,
 }
 
-/// One technique's render and its measurements.
+/// A list entry of `--strategies`, spaces around it allowed.
+pub fn parse_strategy(text: &str) -> Result<Strategy, String> {
+    Strategy::parse(text.trim())
+}
+
+/// A list entry of `--samplers`, spaces around it allowed.
+pub fn parse_sampler(text: &str) -> Result<SamplerKind, String> {
+    SamplerKind::parse(text.trim())
+}
+
+/// One variant's renders and the pictures of its first run.
 struct Outcome {
-    technique: Technique,
-    render: Progressive,
+    runs: Runs,
     image: Image,
     errors: Vec<f64>,
-}
-
-/// The strategies asked for, checked for duplicates; all of them by default.
-pub fn strategies(list: &[Strategy]) -> Result<Vec<Strategy>> {
-    if list.is_empty() {
-        return Ok(Strategy::ALL.to_vec());
-    }
-    for (i, s) in list.iter().enumerate() {
-        if list[..i].contains(s) {
-            bail!("--strategies: {} is listed twice", s.name());
-        }
-    }
-    Ok(list.to_vec())
-}
-
-/// The samplers asked for, checked for duplicates (empty: the default).
-fn samplers(list: &[SamplerKind]) -> Result<&[SamplerKind]> {
-    for (i, s) in list.iter().enumerate() {
-        if list[..i].contains(s) {
-            bail!("--samplers: {} is listed twice", s.name());
-        }
-    }
-    Ok(list)
+    variances: Vec<f64>,
 }
 
 /// Run `mcrender compare`.
@@ -93,85 +89,141 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let techniques = Technique::product(&strategies(&args.strategies)?, samplers(&args.samplers)?);
-    let session = args.lab.start(&args.scene, args.spp, args.time)?;
+    let variants = variants(&args.strategies, &args.samplers, &args.variants)?;
+    let (session, prepared) = args
+        .lab
+        .start(&args.scene, &variants, args.spp, args.time)?;
     let mut outcomes = Vec::new();
-    for technique in techniques {
-        let render = session.render(&technique)?;
-        let image = render.film.mean_image();
+    for variant in &prepared {
+        let runs = session.render(variant)?;
+        let first = &runs.runs[0];
+        let image = first.film.mean_image();
         let errors = metrics::rel_mse_map(&image, &session.reference.image)
             .context("internal error: cannot compare with the reference")?;
+        let variances = first
+            .film
+            .variance_of_mean_image()
+            .pixels()
+            .iter()
+            .map(|v| f64::from(v.element_sum()) / 3.0)
+            .collect();
         eprintln!(
-            "mcrender: {}: {} spp in {:.2} s",
-            technique.name, render.spp, render.seconds
+            "mcrender: {}: {} spp in {:.2} s{}",
+            variant.name,
+            first.spp,
+            first.seconds,
+            if runs.runs.len() > 1 {
+                format!(" (first of {} runs)", runs.runs.len())
+            } else {
+                String::new()
+            }
         );
         outcomes.push(Outcome {
-            technique,
-            render,
+            runs,
             image,
             errors,
+            variances,
         });
     }
-    let rows = write_results(args, &session, &outcomes)?;
-    print!("{}", table::markdown(&rows));
-    if let Some(best) = table::best(&rows) {
+    let blocks = write_results(args, &session, &outcomes)?;
+    print!("{}", markdown(&session, &blocks));
+    for warning in warnings(&session, &blocks) {
+        eprintln!("mcrender: warning: {warning}");
+    }
+    let rows = &blocks[0].rows;
+    if let Some(best) = table::best(rows) {
         eprintln!(
             "mcrender: lowest relMSE: {} ({:.3e}); wrote {}",
-            rows[best].strategy,
-            rows[best].rel_mse,
+            rows[best].variant,
+            rows[best].rel_mse.mean,
             args.lab.out.join("index.html").display()
         );
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// The table rows, ranked.
-fn rows(outcomes: &[Outcome]) -> Vec<Row> {
-    let mut rows: Vec<Row> = outcomes
-        .iter()
-        .map(|o| {
-            let last = o
-                .render
-                .snapshots
-                .last()
-                .map(|s| s.metrics)
-                .unwrap_or_default();
-            let variance = o.render.film.variance_of_mean_image().mean();
-            Row::new(
-                &o.technique.name,
-                o.render.spp,
-                o.render.seconds,
-                o.render.rays,
-                last.rmse.overall,
-                last.rel_mse.overall,
-                variance.element_sum() / 3.0,
-                (
-                    slope(&o.render.snapshots, Measure::Rmse),
-                    slope(&o.render.snapshots, Measure::RelMse),
-                ),
-            )
-        })
-        .collect();
-    table::rank(&mut rows);
-    rows
+/// The tables in Markdown and the sentence saying how many runs they are.
+fn markdown(session: &Session, blocks: &[Block]) -> String {
+    format!(
+        "{}\n{}\n",
+        table::markdown(blocks),
+        table::runs_note(session.seeds.len())
+    )
 }
 
-/// Writes every file of the comparison; returns the table.
-fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) -> Result<Vec<Row>> {
+/// The reference's noise warning and the heavy tails.
+fn warnings(session: &Session, blocks: &[Block]) -> Vec<String> {
+    let smallest = blocks[0]
+        .rows
+        .iter()
+        .map(|r| r.rel_mse.mean)
+        .fold(f64::INFINITY, f64::min);
+    session
+        .reference
+        .noise_warning(smallest)
+        .into_iter()
+        .chain(table::warnings(blocks))
+        .collect()
+}
+
+/// Every region's ranked rows, and every region's curves.
+fn measure(session: &Session, outcomes: &[Outcome]) -> (Vec<Block>, Vec<Vec<Curve>>) {
+    let mut blocks = Vec::new();
+    let mut curves = Vec::new();
+    for (k, region) in session.regions.list.iter().enumerate() {
+        let region_curves: Vec<Curve> = outcomes
+            .iter()
+            .map(|o| {
+                Curve::of(
+                    &o.runs.variant.name,
+                    o.runs.variant.sampler,
+                    &o.runs.runs,
+                    k,
+                )
+            })
+            .collect();
+        let mut rows: Vec<Row> = outcomes
+            .iter()
+            .zip(&region_curves)
+            .map(|(o, c)| Row::new(&o.runs, k, |i| region.contains(i), c))
+            .collect();
+        table::rank(&mut rows);
+        blocks.push(Block {
+            region: region.name.clone(),
+            description: format!("{}, {} pixels", region.description, region.pixels),
+            rows,
+        });
+        curves.push(region_curves);
+    }
+    (blocks, curves)
+}
+
+/// Writes every file of the comparison; returns the tables.
+fn write_results(
+    args: &CompareArgs,
+    session: &Session,
+    outcomes: &[Outcome],
+) -> Result<Vec<Block>> {
     let (scene, budget, reference) = (&session.scene, session.budget, &session.reference);
     let dir = &args.lab.out;
-    let rows = rows(outcomes);
+    let (blocks, curves) = measure(session, outcomes);
+    let rows = &blocks[0].rows;
     let (width, height) = (scene.width, scene.height);
     let magnify = preview_scale(width, height);
     let scale = LogScale::spanning(outcomes.iter().flat_map(|o| o.errors.iter().copied()));
+    let variance_scale =
+        LogScale::spanning(outcomes.iter().flat_map(|o| o.variances.iter().copied()));
     if let ReferenceSource::Rendered { .. } = reference.source {
         write_exr_and_png(dir, "reference", &reference.image, args.exposure)?;
     }
+    if let Some(picture) = session.regions.excluded_picture(width, height) {
+        picture.write_png(&dir.join("emitters.png"))?;
+    }
     let mut figures = Vec::new();
-    for outcome in outcomes {
-        let name = outcome.technique.name.as_str();
+    for (outcome, row) in outcomes.iter().zip(rows) {
+        let name = outcome.runs.variant.name.as_str();
         write_exr_and_png(dir, name, &outcome.image, args.exposure)?;
-        let picture = heatmap(
+        let error = heatmap(
             &outcome.errors,
             width,
             height,
@@ -179,92 +231,75 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
             &scale,
             &format!("relMSE per pixel: {name}"),
         )?;
-        let path = dir.join(format!("{name}.error.png"));
-        picture.write_png(&path)?;
+        error.write_png(&dir.join(format!("{name}.error.png")))?;
+        let variance = heatmap(
+            &outcome.variances,
+            width,
+            height,
+            magnify,
+            &variance_scale,
+            &format!("variance of the mean: {name}"),
+        )?;
+        variance.write_png(&dir.join(format!("{name}.variance.png")))?;
         figures.push(Figure {
             caption: name.to_owned(),
-            render_png: Picture::from_image(&outcome.image, args.exposure, magnify).png_bytes()?,
-            error_png: Some(picture.png_bytes()?),
-        });
-    }
-
-    // The grid: the reference and its colour bar first, then every strategy.
-    let reference_lines = match &reference.source {
-        ReferenceSource::File(path) => vec![path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        )],
-        ReferenceSource::Rendered {
-            strategy,
-            spp,
-            seconds,
-            ..
-        } => vec![
-            format!("{} (rendered)", strategy.name()),
-            format!("{spp} spp, {seconds:.2} s"),
-        ],
-    };
-    let mut columns = vec![Column {
-        name: "reference".to_owned(),
-        image: &reference.image,
-        errors: None,
-        lines: reference_lines,
-    }];
-    for (outcome, row) in outcomes.iter().zip(&rows) {
-        columns.push(Column {
-            name: row.strategy.clone(),
-            image: &outcome.image,
-            errors: Some(&outcome.errors),
             lines: vec![
-                format!("{} spp, {:.2} s", row.spp, row.seconds),
-                format!("relMSE {:.3e}", row.rel_mse),
-                format!("RMSE {:.3e}", row.rmse),
-                format!("relMSE ×{:.3} of best", row.rel_mse_vs_best),
-                format!("efficiency ×{:.3} of best", row.efficiency_vs_best),
+                outcome.runs.variant.spec.clone(),
+                format!("{} spp, {} s", row.spp, significant(row.seconds.mean)),
+                format!("relMSE {}", row.rel_mse.text()),
+                format!("RMSE {}", row.rmse.text()),
+                format!("relMSE ×{} of the best", significant(row.rel_mse_vs_best)),
             ],
+            render_png: Picture::from_image(&outcome.image, args.exposure, magnify).png_bytes()?,
+            error_png: Some(error.png_bytes()?),
+            variance_png: Some(variance.png_bytes()?),
         });
     }
-    let grid_picture = grid(&columns, &scale, args.exposure)?;
+    let grid_picture = grid_picture(args, session, outcomes, rows, &scale)?;
     grid_picture.write_png(&dir.join("grid.png"))?;
 
-    // Convergence.
-    let series: Vec<Series<'_>> = outcomes
-        .iter()
-        .map(|o| Series {
-            name: &o.technique.name,
-            snapshots: &o.render.snapshots,
-        })
-        .collect();
+    // Convergence, in the whole image.
     let (png, svg) = (dir.join("convergence.png"), dir.join("convergence.svg"));
     let title = format!("Convergence: {} ({}×{})", scene.source, width, height);
-    write_convergence(&series, &title, &png, &svg)?;
-    write_text(&dir.join("convergence.csv"), &series_csv(&series))?;
+    write_convergence(&curves[0], &title, &png, &svg)?;
+    write_text(&dir.join("convergence.csv"), &curves_csv(&curves[0]))?;
 
     // Tables.
-    write_text(&dir.join("table.csv"), &table::csv(&rows))?;
-    write_text(&dir.join("table.md"), &table::markdown(&rows))?;
-    let convergence: serde_json::Map<String, serde_json::Value> = series
+    write_text(&dir.join("table.csv"), &table::csv(&blocks))?;
+    write_text(&dir.join("table.md"), &markdown(session, &blocks))?;
+    let convergence: serde_json::Map<String, serde_json::Value> = session
+        .regions
+        .list
         .iter()
-        .map(|s| {
-            (
-                s.name.to_owned(),
-                super::convergence::series_json(s.snapshots),
-            )
-        })
+        .zip(&curves)
+        .map(|(r, c)| (r.name.clone(), curves_json(c)))
         .collect();
+    let warnings = warnings(session, &blocks);
     let document = json!({
         "scene": scene.source,
         "width": width,
         "height": height,
         "seed": args.lab.seed,
+        "seeds": session.seeds,
+        "runs_note": table::runs_note(session.seeds.len()),
         "mode": if budget.time.is_some() { "equal-time" } else { "equal-spp" },
         "budget": budget.describe(),
         "spp": budget.time.is_none().then_some(budget.spp),
         "time_seconds": budget.time.map(|t| t.as_secs_f64()),
-        "reference": reference.json(),
+        "reference": reference.json(&session.regions),
         "reference_note": reference.describe(),
-        "rows": table::json(&rows),
-        "convergence": convergence,
+        "variants": outcomes.iter().map(|o| json!({
+            "name": o.runs.variant.name,
+            "options": o.runs.variant.spec,
+            "integrator": crate::settings_json::integrator(&o.runs.variant.integrator),
+            "sampler": o.runs.variant.sampler.name(),
+        })).collect::<Vec<_>>(),
+        "regions_measured": session.regions.json(),
+        "rows": table::json(&blocks[..1])[0]["rows"],
+        "regions": table::json(&blocks),
+        "convergence": convergence["image"],
+        "convergence_by_region": convergence,
+        "warnings": warnings,
     });
     write_text(
         &dir.join("table.json"),
@@ -272,30 +307,41 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
     )?;
 
     // The page.
+    let mut notes = vec![
+        reference.describe(),
+        table::runs_note(session.seeds.len()),
+        "relMSE = mean over pixels and channels of (x − ref)² / (ref² + 0.01); \
+         efficiency = 1 / (relMSE · seconds); mean variance = mean over pixels and channels \
+         of each pixel's variance of its mean. ⚠ marks a heavy tail (hover the row)."
+            .to_owned(),
+    ];
+    if let Some(n) = session.regions.emitter_pixels {
+        notes.push(format!(
+            "--exclude-emitters: the {n} pixels that see a light directly (white in emitters.png) are left out of every figure."
+        ));
+    }
     let report = Report {
         title: format!("Estimator comparison: {}", scene.source),
         facts: vec![
             ("scene".into(), scene.source.clone()),
             ("film".into(), format!("{width}×{height}")),
             ("budget".into(), budget.describe()),
-            ("seed".into(), args.lab.seed.to_string()),
+            ("seeds".into(), seeds_text(&session.seeds)),
             (
-                "strategies".into(),
+                "variants".into(),
                 outcomes
                     .iter()
-                    .map(|o| o.technique.name.as_str())
+                    .map(|o| format!("{} = {}", o.runs.variant.name, o.runs.variant.spec))
                     .collect::<Vec<_>>()
-                    .join(", "),
+                    .join("; "),
             ),
         ],
-        notes: vec![
-            reference.describe(),
-            "relMSE = mean over pixels and channels of (x − ref)² / (ref² + 0.01); \
-             efficiency = 1 / (relMSE · seconds); mean variance = mean over pixels and channels \
-             of each pixel's variance of its mean."
-                .to_owned(),
-        ],
-        table_html: table::html(&rows),
+        notes,
+        warnings,
+        tables: blocks
+            .iter()
+            .map(|b| (format!("{} ({})", b.region, b.description), table::html(b)))
+            .collect(),
         grid_png: Some(grid_picture.png_bytes()?),
         convergence_svg: Some(
             std::fs::read_to_string(&svg)
@@ -307,5 +353,59 @@ fn write_results(args: &CompareArgs, session: &Session, outcomes: &[Outcome]) ->
         figures,
     };
     write_text(&dir.join("index.html"), &super::report::html(&report))?;
-    Ok(rows)
+    Ok(blocks)
+}
+
+/// "7" or "7 to 10 (4 runs)".
+fn seeds_text(seeds: &[u64]) -> String {
+    match seeds {
+        [one] => one.to_string(),
+        [first, .., last] => format!("{first} to {last} ({} runs)", seeds.len()),
+        [] => String::new(),
+    }
+}
+
+/// The grid: the reference and its colour bar first, then every variant.
+fn grid_picture(
+    args: &CompareArgs,
+    session: &Session,
+    outcomes: &[Outcome],
+    rows: &[Row],
+    scale: &LogScale,
+) -> Result<Picture> {
+    let reference = &session.reference;
+    let reference_lines = match &reference.source {
+        ReferenceSource::File(path) => vec![path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )],
+        ReferenceSource::Rendered { spp, seconds, .. } => vec![
+            "rendered here".to_owned(),
+            format!("{spp} spp, {} s", significant(*seconds)),
+        ],
+    };
+    let mut columns = vec![Column {
+        name: "reference".to_owned(),
+        image: &reference.image,
+        errors: None,
+        lines: reference_lines,
+    }];
+    for (outcome, row) in outcomes.iter().zip(rows) {
+        columns.push(Column {
+            name: row.variant.clone(),
+            image: &outcome.image,
+            errors: Some(&outcome.errors),
+            lines: vec![
+                format!("{} spp, {} s", row.spp, significant(row.seconds.mean)),
+                format!("relMSE {}", row.rel_mse.text()),
+                format!("RMSE {}", row.rmse.text()),
+                format!("relMSE ×{} of best", significant(row.rel_mse_vs_best)),
+                format!(
+                    "efficiency ×{} of best",
+                    significant(row.efficiency_vs_best)
+                ),
+            ],
+        });
+    }
+    grid(&columns, scale, args.exposure)
 }

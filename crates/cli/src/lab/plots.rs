@@ -1,8 +1,11 @@
-//! Convergence plots: RMSE and relMSE against samples per pixel on log-log
-//! axes, one line per strategy with its fitted slope in the legend, and the
-//! slope of an unbiased Monte Carlo estimator as a dashed guide (N^-1/2 for
-//! RMSE, N^-1 for relMSE, a mean of squares). Drawn with plotters as PNG
-//! (bitmap backend, DejaVu Sans embedded) and SVG.
+//! Convergence plots: RMSE and relMSE against samples per pixel, and relMSE
+//! against render seconds, on log-log axes; one line per variant (the mean
+//! over its runs, with the 95 % band shaded when there are several) and its
+//! fitted slopes in the legend; and the slope of an unbiased Monte Carlo
+//! estimator as a dashed guide (N^-1/2 for RMSE, N^-1 for relMSE, t^-1
+//! against time), with Sobol's expected N^-3/4 (RMSE) dotted when a variant
+//! uses Sobol points. Drawn with plotters as PNG (bitmap backend, DejaVu
+//! Sans embedded) and SVG.
 
 use std::path::Path;
 
@@ -10,73 +13,13 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
-use sampling::stats::log_log_slope;
 
+use super::curve::{Curve, Measure};
 use super::picture::{Picture, register_font};
-use super::progressive::Snapshot;
+use super::tails::FLAT_SLOPE;
 
-/// One strategy's convergence series.
-pub struct Series<'a> {
-    /// The strategy's name.
-    pub name: &'a str,
-    /// Its snapshots (spp 1, 2, 4, …).
-    pub snapshots: &'a [Snapshot],
-}
-
-/// The two measures plotted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Measure {
-    /// Root mean squared error.
-    Rmse,
-    /// Relative mean squared error.
-    RelMse,
-}
-
-impl Measure {
-    /// The measure of a snapshot.
-    pub fn of(self, snapshot: &Snapshot) -> f64 {
-        match self {
-            Self::Rmse => snapshot.metrics.rmse.overall,
-            Self::RelMse => snapshot.metrics.rel_mse.overall,
-        }
-    }
-
-    fn label(self) -> &'static str {
-        match self {
-            Self::Rmse => "RMSE",
-            Self::RelMse => "relMSE",
-        }
-    }
-
-    /// The log-log slope of an unbiased estimator: −1/2 for RMSE, −1 for relMSE.
-    pub fn ideal_slope(self) -> f64 {
-        match self {
-            Self::Rmse => -0.5,
-            Self::RelMse => -1.0,
-        }
-    }
-}
-
-/// The fitted log-log slope of `measure` against spp over the points the
-/// plot shows; `None` without two of them at distinct spp.
-pub fn slope(snapshots: &[Snapshot], measure: Measure) -> Option<f64> {
-    let (spp, errors): (Vec<f64>, Vec<f64>) =
-        plotted_points(snapshots, measure).into_iter().unzip();
-    log_log_slope(&spp, &errors).ok()
-}
-
-/// `(spp, measure)` of the snapshots with a positive, finite measure: what a
-/// log axis can show (every snapshot holds at least one sample per pixel).
-fn plotted_points(snapshots: &[Snapshot], measure: Measure) -> Vec<(f64, f64)> {
-    snapshots
-        .iter()
-        .map(|s| (f64::from(s.spp), measure.of(s)))
-        .filter(|&(_, y)| y > 0.0 && y.is_finite())
-        .collect()
-}
-
-/// Distinct colours (Tableau 10), one per strategy.
-const PALETTE: [RGBColor; 10] = [
+/// Distinct colours (Tableau 10), one per variant.
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -89,23 +32,28 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-/// Pixel size of the plot: two panels side by side and the legend.
-const SIZE: (u32, u32) = (1400, 520);
+/// Pixel size of the plot: three panels side by side and the legend.
+const SIZE: (u32, u32) = (1500, 500);
 
-/// Writes the convergence plot of `series` to `png` and `svg`, titled `title`.
-pub fn write_convergence(series: &[Series<'_>], title: &str, png: &Path, svg: &Path) -> Result<()> {
+/// Width of the legend at the right of the panels.
+const LEGEND_WIDTH: u32 = 290;
+
+const GREY: RGBColor = RGBColor(90, 90, 90);
+
+/// Writes the convergence plot of `curves` to `png` and `svg`, titled `title`.
+pub fn write_convergence(curves: &[Curve], title: &str, png: &Path, svg: &Path) -> Result<()> {
     register_font();
     let mut picture = Picture::filled(SIZE.0, SIZE.1, [255; 3]);
     {
         let root = BitMapBackend::with_buffer(&mut picture.rgb, SIZE).into_drawing_area();
-        draw(&root, series, title)
+        draw(&root, curves, title)
             .map_err(|e| anyhow::anyhow!("{}: cannot draw the plot: {e}", png.display()))?;
     }
     picture.write_png(png)?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
-        draw(&root, series, title)
+        draw(&root, curves, title)
             .map_err(|e| anyhow::anyhow!("{}: cannot draw the plot: {e}", svg.display()))?;
     }
     std::fs::write(svg, text).with_context(|| format!("{}: cannot write", svg.display()))
@@ -113,9 +61,16 @@ pub fn write_convergence(series: &[Series<'_>], title: &str, png: &Path, svg: &P
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// What a panel's x axis is.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Axis {
+    Spp,
+    Seconds,
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    series: &[Series<'_>],
+    curves: &[Curve],
     title: &str,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
@@ -123,129 +78,243 @@ fn draw<DB: DrawingBackend>(
     let (width, _) = root.dim_in_pixel();
     let (plots, legend_area) = root.split_horizontally(width.saturating_sub(LEGEND_WIDTH));
     let (plots_width, _) = plots.dim_in_pixel();
-    let (left, right) = plots.split_horizontally(plots_width / 2);
-    panel(&left, series, Measure::Rmse)?;
-    panel(&right, series, Measure::RelMse)?;
-    legend(&legend_area, series)?;
+    let (left, rest) = plots.split_horizontally(plots_width / 3);
+    let (middle, right) = rest.split_horizontally(plots_width / 3);
+    panel(&left, curves, Measure::Rmse, Axis::Spp)?;
+    panel(&middle, curves, Measure::RelMse, Axis::Spp)?;
+    panel(&right, curves, Measure::RelMse, Axis::Seconds)?;
+    legend(&legend_area, curves)?;
     root.present()
 }
 
-/// Width of the legend at the right of both panels.
-const LEGEND_WIDTH: u32 = 300;
-
-/// One entry per strategy — its colour, name and both fitted slopes — and the guides.
-fn legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    series: &[Series<'_>],
-) -> DrawResult<DB> {
+/// One entry per variant — its colour, name and both fitted slopes — and the guides.
+fn legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve]) -> DrawResult<DB> {
     let name_font = ("sans-serif", 14).into_font().style(FontStyle::Bold);
     let slope_font = ("sans-serif", 12).into_font();
     let show = |s: Option<f64>| s.map_or_else(|| "-".to_owned(), |s| format!("{s:+.2}"));
     let mut y = 50;
     area.draw(&Text::new(
-        "fitted log-log slopes",
+        "fitted log-log slopes (against spp)",
         (10, y - 28),
-        ("sans-serif", 14),
+        ("sans-serif", 13),
     ))?;
-    for (i, s) in series.iter().enumerate() {
+    let banded = curves
+        .iter()
+        .any(|c| c.points.iter().any(|p| p.rmse.half_width.is_some()));
+    for (i, c) in curves.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
         area.draw(&PathElement::new(
             vec![(10, y + 8), (38, y + 8)],
             colour.stroke_width(3),
         ))?;
         area.draw(&Circle::new((24, y + 8), 3, colour.filled()))?;
-        area.draw(&Text::new(s.name.to_owned(), (46, y), name_font.clone()))?;
-        let slopes = format!(
-            "RMSE {}   relMSE {}",
-            show(slope(s.snapshots, Measure::Rmse)),
-            show(slope(s.snapshots, Measure::RelMse))
-        );
+        area.draw(&Text::new(c.name.clone(), (46, y), name_font.clone()))?;
+        let rmse = c.slope(Measure::Rmse);
+        let slopes = if rmse.is_some_and(|s| s > FLAT_SLOPE) {
+            format!("RMSE {}: heavy tail, not N^-1/2", show(rmse))
+        } else {
+            format!(
+                "RMSE {}   relMSE {}",
+                show(rmse),
+                show(c.slope(Measure::RelMse))
+            )
+        };
         area.draw(&Text::new(slopes, (46, y + 18), slope_font.clone()))?;
-        y += 42;
+        y += 40;
     }
-    let grey = RGBColor(90, 90, 90);
     area.draw(&DashedPathElement::new(
         vec![(10, y + 8), (38, y + 8)],
         8,
         5,
-        grey.stroke_width(1),
+        GREY.stroke_width(1),
     ))?;
     area.draw(&Text::new(
-        "unbiased: N^-1/2 (RMSE),",
+        "unbiased Monte Carlo: N^-1/2 (RMSE),",
         (46, y),
         slope_font.clone(),
     ))?;
-    area.draw(&Text::new("N^-1 (relMSE)", (46, y + 16), slope_font))?;
+    area.draw(&Text::new(
+        "N^-1 (relMSE), 1/t against seconds",
+        (46, y + 16),
+        slope_font.clone(),
+    ))?;
+    if curves.iter().any(|c| c.sobol) {
+        y += 40;
+        area.draw(&DashedPathElement::new(
+            vec![(10, y + 8), (38, y + 8)],
+            2,
+            4,
+            GREY.stroke_width(2),
+        ))?;
+        area.draw(&Text::new(
+            "Sobol (Owen-scrambled), an edge in 2D:",
+            (46, y),
+            slope_font.clone(),
+        ))?;
+        area.draw(&Text::new(
+            "N^-3/4 (RMSE), N^-3/2 (relMSE)",
+            (46, y + 16),
+            slope_font.clone(),
+        ))?;
+    }
+    if banded {
+        y += 40;
+        area.draw(&Rectangle::new(
+            [(10, y + 2), (38, y + 14)],
+            GREY.mix(0.25).filled(),
+        ))?;
+        area.draw(&Text::new(
+            "95 % interval over the seeds",
+            (46, y),
+            slope_font,
+        ))?;
+    }
     Ok(())
+}
+
+/// `(x, mean, low, high)` of a curve's `measure` against `axis`, where the
+/// mean is positive and finite (what a log axis can show).
+fn series(curve: &Curve, measure: Measure, axis: Axis) -> Vec<(f64, f64, f64, f64)> {
+    curve
+        .points
+        .iter()
+        .map(|p| {
+            let x = match axis {
+                Axis::Spp => f64::from(p.spp),
+                Axis::Seconds => p.seconds,
+            };
+            let value = measure.of(p);
+            let (low, high) = value.bounds();
+            (x, value.mean, low, high)
+        })
+        .filter(|&(x, y, _, _)| x > 0.0 && y > 0.0 && y.is_finite())
+        .collect()
 }
 
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    series: &[Series<'_>],
+    curves: &[Curve],
     measure: Measure,
+    axis: Axis,
 ) -> DrawResult<DB> {
-    let points = |s: &Series<'_>| plotted_points(s.snapshots, measure);
-    let all: Vec<(f64, f64)> = series.iter().flat_map(points).collect();
-    let max_spp = all.iter().map(|p| p.0).fold(2.0f64, f64::max);
-    let (mut lo, mut hi) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-        (lo.min(p.1), hi.max(p.1))
-    });
-    // The guide from the geometric mean of the series' values at 1 spp.
-    let k = measure.ideal_slope();
-    let starts: Vec<f64> = series
+    let all: Vec<(f64, f64, f64, f64)> = curves
         .iter()
-        .filter_map(|s| points(s).first().map(|&(x, y)| y / x.powf(k)))
+        .flat_map(|c| series(c, measure, axis))
         .collect();
-    let guide_at_1 = (!starts.is_empty())
-        .then(|| (starts.iter().map(|v| v.ln()).sum::<f64>() / starts.len() as f64).exp());
-    if let Some(a) = guide_at_1 {
-        lo = lo.min(a * max_spp.powf(k));
-        hi = hi.max(a);
+    let (x_lo, x_hi) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.0), hi.max(p.0))
+    });
+    let (x_lo, x_hi) = match axis {
+        Axis::Spp => (1.0, x_hi.max(2.0)),
+        _ if x_hi > 0.0 => (x_lo, x_hi.max(x_lo * 2.0)),
+        _ => (1e-3, 1.0),
+    };
+    let (mut lo, mut hi) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        let low = if p.2 > 0.0 { p.2 } else { p.1 };
+        (lo.min(low), hi.max(p.3))
+    });
+    // The guides from the geometric mean of the curves' first points.
+    let k = match axis {
+        Axis::Spp => measure.ideal_slope(),
+        Axis::Seconds => -1.0,
+    };
+    let firsts: Vec<(f64, f64)> = curves
+        .iter()
+        .filter_map(|c| series(c, measure, axis).first().map(|p| (p.0, p.1)))
+        .collect();
+    let anchor = (!firsts.is_empty()).then(|| {
+        let n = firsts.len() as f64;
+        let x = (firsts.iter().map(|p| p.0.ln()).sum::<f64>() / n).exp();
+        let y = (firsts.iter().map(|p| p.1.ln()).sum::<f64>() / n).exp();
+        (x, y)
+    });
+    let guide = |slope: f64| {
+        anchor.map(|(x0, y0)| {
+            let at = |x: f64| y0 * (x / x0).powf(slope);
+            [(x0, at(x0)), (x_hi, at(x_hi))]
+        })
+    };
+    let unbiased = guide(k);
+    let sobol = (axis == Axis::Spp && curves.iter().any(|c| c.sobol))
+        .then(|| guide(measure.sobol_slope()))
+        .flatten();
+    for g in unbiased.iter().chain(&sobol) {
+        lo = lo.min(g[1].1);
+        hi = hi.max(g[0].1);
     }
     if hi <= 0.0 || !lo.is_finite() {
         (lo, hi) = (1e-3, 1.0);
     }
     let (y0, y1) = (lo / 2.0, hi * 2.0);
-    let mut chart = ChartBuilder::on(area)
-        .caption(
+    let (caption, x_desc) = match axis {
+        Axis::Spp => (
             format!("{} against samples per pixel", measure.label()),
-            ("sans-serif", 16),
-        )
-        .margin(14)
-        .x_label_area_size(42)
-        .y_label_area_size(72)
+            "samples per pixel",
+        ),
+        Axis::Seconds => (
+            format!("{} against render time", measure.label()),
+            "seconds",
+        ),
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(64)
         .build_cartesian_2d(
-            (1.0f64..max_spp * 1.3).log_scale().base(2.0),
+            (x_lo..x_hi * 1.3)
+                .log_scale()
+                .base(if axis == Axis::Spp { 2.0 } else { 10.0 }),
             (y0..y1).log_scale(),
         )?;
     chart
         .configure_mesh()
-        .x_desc("samples per pixel")
+        .x_desc(x_desc)
         .y_desc(measure.label())
         // Few enough key points that plotters puts them at the powers of the
         // bases only (more would add 2·10^k … 10·10^k, repeating 10^(k+1)).
-        .x_labels(10)
+        .x_labels(8)
         .y_labels(8)
         .light_line_style(TRANSPARENT)
         .bold_line_style(BLACK.mix(0.12))
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&|v| match axis {
+            Axis::Spp => format!("{v:.0}"),
+            Axis::Seconds => format!("{v:.0e}"),
+        })
         .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 12))
+        .axis_desc_style(("sans-serif", 13))
         .draw()?;
-    for (i, s) in series.iter().enumerate() {
+    for (i, c) in curves.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        let data = points(s);
+        let data = series(c, measure, axis);
+        if data.iter().any(|p| p.3 > p.1) {
+            // The band: up along the upper ends, back along the lower ones
+            // (clamped to the axis where a lower end is not positive).
+            let band: Vec<(f64, f64)> = data
+                .iter()
+                .map(|p| (p.0, p.3))
+                .chain(data.iter().rev().map(|p| (p.0, p.2.max(y0))))
+                .collect();
+            chart.draw_series(std::iter::once(Polygon::new(
+                band,
+                colour.mix(0.18).filled(),
+            )))?;
+        }
         chart.draw_series(LineSeries::new(
-            data.iter().copied(),
+            data.iter().map(|p| (p.0, p.1)),
             colour.stroke_width(2),
         ))?;
-        chart.draw_series(data.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+        chart.draw_series(
+            data.iter()
+                .map(|p| Circle::new((p.0, p.1), 3, colour.filled())),
+        )?;
     }
-    if let Some(a) = guide_at_1 {
-        let guide = [(1.0, a), (max_spp, a * max_spp.powf(k))];
-        let grey = RGBColor(90, 90, 90);
-        chart.draw_series(DashedLineSeries::new(guide, 8, 5, grey.stroke_width(1)))?;
+    if let Some(g) = unbiased {
+        chart.draw_series(DashedLineSeries::new(g, 8, 5, GREY.stroke_width(1)))?;
+    }
+    if let Some(g) = sobol {
+        chart.draw_series(DashedLineSeries::new(g, 2, 4, GREY.stroke_width(2)))?;
     }
     Ok(())
 }

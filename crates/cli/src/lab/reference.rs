@@ -1,25 +1,40 @@
 //! The image every lab error is measured against (`Reference`): read from
 //! `--reference`, or rendered by the lab with an independent seed at
-//! [`REFERENCE_FACTOR`] times the budget.
+//! [`REFERENCE_FACTOR`] times the budget (or `--reference-spp`) with the
+//! reference technique of what the variants estimate (`mis` for direct
+//! lighting, the path tracer's defaults for path tracing, cosine sampling
+//! for ambient occlusion) — and its own error.
+//!
+//! A rendered reference's noise adds to every error measured against it:
+//! E[(x − r̂)²] = E[(x − r)²] + Var r̂. Its own relMSE, the mean over pixels
+//! and channels of Var r̂ / (r̂² + ε) from the film's variance of the mean,
+//! is reported, and a warning is given when it is not well below (10 % of)
+//! the smallest relMSE compared.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use anyhow::{Result, bail};
+use render::film::Film;
 use render::image_io::{Image, read_image};
-use render::integrator::Strategy;
-use sampling::SamplerKind;
+use render::integrator::Integrator;
+use render::metrics::REL_MSE_EPSILON;
 use serde_json::json;
 
 use super::budget::Budget;
+use super::progress;
 use super::progressive::render_progressive;
-use super::session::{LabScene, Technique};
+use super::regions::Regions;
+use super::session::{LabScene, Prepared};
+use super::variant::Variant;
+use crate::render_options::RenderOptions;
 
 /// The reference is rendered with this many times the compared budget.
 pub const REFERENCE_FACTOR: u32 = 16;
 
-/// The strategy a reference is rendered with when none is given.
-pub const REFERENCE_STRATEGY: Strategy = Strategy::Mis;
+/// The reference's own relMSE may be this fraction of the smallest compared
+/// relMSE before the lab warns that it is not negligible.
+pub const NEGLIGIBLE: f64 = 0.1;
 
 /// Added to the seed for a rendered reference, so its noise is independent of
 /// the compared renders (the same samples would hide the error of `mis`).
@@ -32,8 +47,8 @@ pub enum ReferenceSource {
     File(PathBuf),
     /// Rendered by the lab.
     Rendered {
-        /// The strategy.
-        strategy: Strategy,
+        /// The render options it was rendered with.
+        options: String,
         /// Samples per pixel.
         spp: u32,
         /// Render-loop seconds.
@@ -43,108 +58,241 @@ pub enum ReferenceSource {
     },
 }
 
+/// A reference's own error, from its film's variance of the mean, per region.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OwnError {
+    /// √(mean variance of the mean).
+    pub rmse: f64,
+    /// Mean of the variance of the mean / (r² + ε).
+    pub rel_mse: f64,
+}
+
 /// The image every error is measured against.
 pub struct Reference {
     /// The image.
     pub image: Image,
     /// Where it came from.
     pub source: ReferenceSource,
+    /// Its own error in every region, when it was rendered here.
+    pub own: Option<Vec<OwnError>>,
 }
 
 impl Reference {
     /// One sentence for reports.
     pub fn describe(&self) -> String {
         match &self.source {
-            ReferenceSource::File(path) => format!("reference: {}", path.display()),
+            ReferenceSource::File(path) => format!(
+                "reference: {} (its own error is unknown: not included in any figure)",
+                path.display()
+            ),
             ReferenceSource::Rendered {
-                strategy,
+                options,
                 spp,
                 seconds,
                 seed,
-            } => format!(
-                "no --reference given: the reference was rendered by this run with {} at {spp} spp \
-                 ({REFERENCE_FACTOR}× the budget, {seconds:.2} s, independent seed {seed}); \
-                 its own noise is included in every error",
-                strategy.name()
-            ),
+            } => {
+                let own = self.own.as_ref().map_or_else(String::new, |own| {
+                    format!(
+                        "; its own noise, estimated from its variance, adds relMSE {:.3e} \
+                         (RMSE {:.3e}) to every error",
+                        own[0].rel_mse, own[0].rmse
+                    )
+                });
+                format!(
+                    "no --reference given: the reference was rendered by this run with `{options}` \
+                     at {spp} spp ({seconds:.2} s, independent seed {seed}){own}"
+                )
+            }
         }
     }
 
-    /// Where it came from, as JSON.
-    pub fn json(&self) -> serde_json::Value {
+    /// A warning when the reference's own relMSE is not ≪ `smallest` (the
+    /// smallest relMSE compared, in the whole image).
+    pub fn noise_warning(&self, smallest: f64) -> Option<String> {
+        let own = self.own.as_ref()?[0].rel_mse;
+        (own > NEGLIGIBLE * smallest).then(|| {
+            format!(
+                "the reference's own noise (relMSE {own:.3e}) is {:.0} % of the smallest relMSE \
+                 compared ({smallest:.3e}): the errors measure the reference too; render it \
+                 longer (--reference-spp) or give one (--reference)",
+                100.0 * own / smallest
+            )
+        })
+    }
+
+    /// Where it came from and its own error, as JSON.
+    pub fn json(&self, regions: &Regions) -> serde_json::Value {
+        let own = self.own.as_ref().map(|own| {
+            regions
+                .list
+                .iter()
+                .zip(own)
+                .map(|(r, e)| json!({"region": r.name, "rmse": e.rmse, "relmse": e.rel_mse}))
+                .collect::<Vec<_>>()
+        });
         match &self.source {
             ReferenceSource::File(path) => json!({
                 "source": "file",
                 "path": path.display().to_string(),
             }),
             ReferenceSource::Rendered {
-                strategy,
+                options,
                 spp,
                 seconds,
                 seed,
             } => json!({
                 "source": "rendered",
-                "strategy": strategy.name(),
+                "options": options,
                 "spp": spp,
                 "seconds": seconds,
                 "seed": seed,
+                "own_error": own,
             }),
         }
     }
 }
 
-/// The reference: `path` read and checked against the film size, or (without
-/// one) [`REFERENCE_STRATEGY`] rendered with [`Budget::reference`].
+/// What an integrator estimates: variants that estimate different things
+/// cannot share a rendered reference.
+fn estimand(integrator: &Integrator) -> String {
+    match integrator {
+        Integrator::Direct(_) => "direct lighting".into(),
+        Integrator::Path(s) => format!("path tracing to depth {}", s.max_depth),
+        Integrator::Ao(s) => format!("ambient occlusion within {}", s.distance),
+        Integrator::Albedo => "albedo".into(),
+        Integrator::Normals => "normals".into(),
+    }
+}
+
+/// The options of the reference of `variants` (all estimating the same
+/// thing): `mis`, the path tracer's defaults, cosine-sampled ambient
+/// occlusion or the debug view itself, with the independent sampler.
+fn reference_options(variants: &[Prepared]) -> Result<String> {
+    let Some(first) = variants.first() else {
+        bail!("nothing to compare");
+    };
+    let target = estimand(&first.integrator);
+    if let Some(other) = variants.iter().find(|v| estimand(&v.integrator) != target) {
+        bail!(
+            "variants {} ({target}) and {} ({}) estimate different images: the lab cannot \
+             render one reference for both; give --reference FILE",
+            first.name,
+            other.name,
+            estimand(&other.integrator)
+        );
+    }
+    Ok(match first.integrator {
+        Integrator::Direct(_) => "--strategy mis".into(),
+        Integrator::Path(s) => format!("--integrator path --max-depth {}", s.max_depth),
+        Integrator::Ao(s) => format!(
+            "--integrator ao --ao-sampling cosine --ao-distance {}",
+            s.distance
+        ),
+        Integrator::Albedo => "--integrator albedo".into(),
+        Integrator::Normals => "--integrator normals".into(),
+    } + " --sampler independent")
+}
+
+/// The reference: `path` read and checked against the film size, or
+/// (without one) the reference options of `variants` rendered within
+/// `budget` with an independent seed, its own error measured in `regions`.
 pub fn reference(
     scene: &LabScene,
     path: Option<&Path>,
+    variants: &[Prepared],
     budget: Budget,
     seed: u64,
+    regions: &Regions,
     cancel: &AtomicBool,
 ) -> Result<Reference> {
     if let Some(path) = path {
-        let image = read_image(path)?;
-        if (image.width(), image.height()) != (scene.width, scene.height) {
-            bail!(
-                "{}: the reference is {}×{} but {} renders {}×{}",
-                path.display(),
-                image.width(),
-                image.height(),
-                scene.source,
-                scene.width,
-                scene.height
-            );
-        }
-        if let Some(i) = image.pixels().iter().position(|p| !p.is_finite()) {
-            let width = image.width() as usize;
-            bail!(
-                "{}: reference pixel ({}, {}) is not finite",
-                path.display(),
-                i % width,
-                i / width
-            );
-        }
-        return Ok(Reference {
-            image,
-            source: ReferenceSource::File(path.to_owned()),
-        });
+        return read_reference(scene, path);
     }
+    let options = reference_options(variants)?;
+    let variant = Variant {
+        name: "reference".into(),
+        options: RenderOptions::parse_tokens(&options.split_whitespace().collect::<Vec<_>>())?,
+        spec: options.clone(),
+    };
+    let prepared = scene.prepare(&variant)?;
     let seed = seed.wrapping_add(REFERENCE_SEED_OFFSET);
-    let budget = budget.reference();
     eprintln!(
-        "mcrender: no --reference: rendering one with {} ({}× the budget)",
-        REFERENCE_STRATEGY.name(),
-        REFERENCE_FACTOR
+        "mcrender: no --reference: rendering one with `{options}` ({})",
+        budget.describe_reference()
     );
-    let technique = Technique::new(REFERENCE_STRATEGY, SamplerKind::Independent, false);
-    let render = render_progressive(scene, &technique, seed, budget, None, cancel)?;
+    let bar = progress::bar(&format!("reference ({options})"), budget);
+    let render = render_progressive(scene, &prepared, seed, budget, None, cancel, &bar);
+    bar.finish_and_clear();
+    let render = render?;
+    let image = render.film.mean_image();
+    let own = own_error(&render.film, &image, regions);
     Ok(Reference {
-        image: render.film.mean_image(),
+        image,
         source: ReferenceSource::Rendered {
-            strategy: REFERENCE_STRATEGY,
+            options,
             spp: render.spp,
             seconds: render.seconds,
             seed,
         },
+        own: Some(own),
     })
+}
+
+/// `path`, checked against the film size and for finite pixels.
+fn read_reference(scene: &LabScene, path: &Path) -> Result<Reference> {
+    let image = read_image(path)?;
+    if (image.width(), image.height()) != (scene.width, scene.height) {
+        bail!(
+            "{}: the reference is {}×{} but {} renders {}×{}",
+            path.display(),
+            image.width(),
+            image.height(),
+            scene.source,
+            scene.width,
+            scene.height
+        );
+    }
+    if let Some(i) = image.pixels().iter().position(|p| !p.is_finite()) {
+        let width = image.width() as usize;
+        bail!(
+            "{}: reference pixel ({}, {}) is not finite",
+            path.display(),
+            i % width,
+            i / width
+        );
+    }
+    Ok(Reference {
+        image,
+        source: ReferenceSource::File(path.to_owned()),
+        own: None,
+    })
+}
+
+/// The reference's own error in every region: its variance of the mean,
+/// averaged over the region's pixels and channels (relative: each divided by
+/// r² + ε, as relMSE).
+fn own_error(film: &Film, image: &Image, regions: &Regions) -> Vec<OwnError> {
+    let variance = film.variance_of_mean_image();
+    regions
+        .list
+        .iter()
+        .map(|region| {
+            let (mut absolute, mut relative) = (0.0f64, 0.0f64);
+            for (i, (v, r)) in variance.pixels().iter().zip(image.pixels()).enumerate() {
+                if !region.contains(i) {
+                    continue;
+                }
+                for c in 0..3 {
+                    let (v, r) = (f64::from(v[c]), f64::from(r[c]));
+                    absolute += v;
+                    relative += v / (r * r + REL_MSE_EPSILON);
+                }
+            }
+            let n = 3.0 * region.pixels as f64;
+            OwnError {
+                rmse: (absolute / n).sqrt(),
+                rel_mse: relative / n,
+            }
+        })
+        .collect()
 }

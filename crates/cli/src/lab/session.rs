@@ -1,115 +1,150 @@
-//! A lab run: its options (`LabArgs`), the scene built for the direct
-//! integrator (`LabScene`), what it compares (`Technique`), and the session
-//! that renders each technique against one reference (`Session`).
+//! A lab run: its options (`LabArgs`), the scene built once (`LabScene`),
+//! each variant made ready to render (`Prepared`: its integrator and sampler,
+//! from `render`'s own option code), and the session that renders every
+//! variant, once per seed, against one reference in every region (`Session`).
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use clap::Args;
-use render::integrator::{Integrator, Strategy};
-use render::scene::IntegratorKind;
+use render::integrator::Integrator;
+use render::scene::SceneDescription;
 use render::world::World;
 use sampling::SamplerKind;
 
 use super::budget::Budget;
-use super::progressive::{Progressive, render_progressive};
+use super::progress;
+use super::progressive::{Measured, Progressive, render_progressive};
 use super::reference::{Reference, reference};
+use super::regions::{RegionArg, Regions};
+use super::variant::Variant;
 use crate::output::create_output_dir;
 use crate::scene_args::SceneArgs;
 use crate::workers::{cancel_flag, thread_pool};
 
 /// The options of the lab commands that render (`compare`, `convergence`):
-/// the reference, where the files go, the seed and the worker threads.
+/// the reference, the regions measured, the runs, where the files go, the
+/// seed and the worker threads.
 #[derive(Args, Debug)]
 pub struct LabArgs {
     /// Reference image (.exr, .pfm, .hdr, .png) of the same size. Without one,
-    /// `mis` is rendered at 16× the budget with an independent seed.
+    /// the lab renders one (direct variants: `mis`; path: `path`; ao: cosine)
+    /// at 16× the budget with an independent seed.
     #[arg(long, value_name = "FILE")]
     reference: Option<PathBuf>,
+    /// Samples per pixel of the reference the lab renders (default: 16× the
+    /// budget's spp, or 16× its time).
+    #[arg(long, value_name = "N", conflicts_with = "reference")]
+    reference_spp: Option<u32>,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Seed of every random stream (the same for every strategy).
+    /// Seed of every random stream (the same for every variant); with
+    /// `--seeds K`, the first of K consecutive seeds.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
+    /// Render every variant K times (seeds S, S+1, …) and report each
+    /// figure as a mean with its 95 % confidence interval.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub seeds: u32,
+    /// Also measure the pixels x0 ≤ x < x1, y0 ≤ y < y1 (row 0 at the top)
+    /// as a block of their own, named NAME (repeatable).
+    #[arg(long, value_name = "[NAME=]x0,y0,x1,y1", value_parser = RegionArg::parse)]
+    region: Vec<RegionArg>,
+    /// Also measure the pixels where this PNG (of the film's size) is above ½.
+    #[arg(long, value_name = "FILE.png")]
+    mask: Option<PathBuf>,
+    /// Leave out of every measurement the pixels that see a light directly
+    /// (an emitter or the environment).
+    #[arg(long)]
+    exclude_emitters: bool,
     /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
 }
 
 impl LabArgs {
-    /// Creates the output directory, loads `scene` and gets the reference:
-    /// what every strategy is then rendered and measured with, within the
-    /// budget of `spp` and `time` (see [`Budget::from_options`]).
-    pub fn start(&self, scene: &SceneArgs, spp: Option<u32>, time: Option<f64>) -> Result<Session> {
+    /// Creates the output directory, loads `scene`, prepares `variants`,
+    /// builds the regions and gets the reference: what every variant is
+    /// then rendered and measured with, within the budget of `spp` and
+    /// `time` (see [`Budget::from_options`]).
+    pub fn start(
+        &self,
+        scene: &SceneArgs,
+        variants: &[Variant],
+        spp: Option<u32>,
+        time: Option<f64>,
+    ) -> Result<(Session, Vec<Prepared>)> {
+        if self.reference_spp == Some(0) {
+            bail!("--reference-spp must be at least 1");
+        }
         create_output_dir(&self.out)?;
         let scene = LabScene::load(scene, self.threads)?;
+        let prepared = variants
+            .iter()
+            .map(|v| scene.prepare(v))
+            .collect::<Result<Vec<_>>>()?;
         let budget = Budget::from_options(spp, time, scene.spp)?;
+        let regions = Regions::build(
+            &self.region,
+            self.mask.as_deref(),
+            self.exclude_emitters,
+            &scene.world,
+            (scene.width, scene.height),
+        )?;
         let cancel = cancel_flag()?;
         let reference = reference(
             &scene,
             self.reference.as_deref(),
-            budget,
+            &prepared,
+            budget.reference(self.reference_spp),
             self.seed,
+            &regions,
             &cancel,
         )?;
-        Ok(Session {
-            scene,
-            budget,
-            reference,
-            seed: self.seed,
-            cancel,
-        })
+        let seeds = (0..u64::from(self.seeds))
+            .map(|k| self.seed.wrapping_add(k))
+            .collect();
+        Ok((
+            Session {
+                scene,
+                budget,
+                reference,
+                regions,
+                seeds,
+                cancel,
+            },
+            prepared,
+        ))
     }
 }
 
-/// What the lab renders and compares: a strategy with a sampler, under a name
-/// (the strategy's, or `strategy+sampler` when samplers are compared).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Technique {
-    /// The direct-lighting strategy.
-    pub strategy: Strategy,
+/// A variant ready to render: the integrator and sampler its options give
+/// with the scene's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prepared {
+    /// The variant's name.
+    pub name: String,
+    /// Its options as given.
+    pub spec: String,
+    /// The integrator.
+    pub integrator: Integrator,
     /// Where its numbers come from.
     pub sampler: SamplerKind,
-    /// The name in tables, plots and file names.
-    pub name: String,
 }
 
-impl Technique {
-    /// `strategy` with `sampler`, named after the strategy alone, or after
-    /// both when `show_sampler`.
-    pub fn new(strategy: Strategy, sampler: SamplerKind, show_sampler: bool) -> Self {
-        let name = if show_sampler {
-            format!("{}+{}", strategy.name(), sampler.name())
-        } else {
-            strategy.name().to_owned()
-        };
-        Self {
-            strategy,
-            sampler,
-            name,
-        }
-    }
-
-    /// Every strategy of `strategies` with every sampler of `samplers` (the
-    /// independent one when empty), samplers named when any is given.
-    pub fn product(strategies: &[Strategy], samplers: &[SamplerKind]) -> Vec<Self> {
-        let show = !samplers.is_empty();
-        let samplers = if show {
-            samplers
-        } else {
-            &[SamplerKind::Independent]
-        };
-        strategies
-            .iter()
-            .flat_map(|&s| samplers.iter().map(move |&k| Self::new(s, k, show)))
-            .collect()
-    }
+/// The session's renders of one variant: one per seed, the first seed's first.
+pub struct Runs {
+    /// The variant.
+    pub variant: Prepared,
+    /// One render per seed.
+    pub runs: Vec<Progressive>,
 }
 
-/// A loaded scene, its budget and reference: renders of strategies to compare.
+/// A loaded scene, its budget, reference and regions: renders of variants
+/// to compare.
 pub struct Session {
     /// The scene.
     pub scene: LabScene,
@@ -117,36 +152,59 @@ pub struct Session {
     pub budget: Budget,
     /// What every render is measured against.
     pub reference: Reference,
-    /// The seed of every render.
-    seed: u64,
+    /// Where every render is measured.
+    pub regions: Regions,
+    /// The seeds of the runs of each variant.
+    pub seeds: Vec<u64>,
     /// Set by SIGINT/SIGTERM.
     cancel: Arc<AtomicBool>,
 }
 
 impl Session {
-    /// Renders `technique` within the budget, measured against the reference
-    /// at every snapshot (warning first if it cannot see the point lights).
-    pub fn render(&self, technique: &Technique) -> Result<Progressive> {
-        self.scene.warn_about_unseen_lights(technique.strategy);
-        render_progressive(
-            &self.scene,
-            technique,
-            self.seed,
-            self.budget,
-            Some(&self.reference.image),
-            &self.cancel,
-        )
+    /// Renders `variant` once per seed within the budget, measured against
+    /// the reference in every region at every snapshot, with a progress bar
+    /// on a terminal.
+    pub fn render(&self, variant: &Prepared) -> Result<Runs> {
+        let measured = Measured {
+            reference: &self.reference.image,
+            regions: &self.regions,
+        };
+        let mut runs = Vec::with_capacity(self.seeds.len());
+        for (k, &seed) in self.seeds.iter().enumerate() {
+            let label = if self.seeds.len() > 1 {
+                format!("{} (seed {}/{})", variant.name, k + 1, self.seeds.len())
+            } else {
+                variant.name.clone()
+            };
+            let bar = progress::bar(&label, self.budget);
+            let run = render_progressive(
+                &self.scene,
+                variant,
+                seed,
+                self.budget,
+                Some(&measured),
+                &self.cancel,
+                &bar,
+            );
+            bar.finish_and_clear();
+            runs.push(run?);
+        }
+        Ok(Runs {
+            variant: variant.clone(),
+            runs,
+        })
     }
 }
 
-/// A scene ready for the direct integrator.
+/// A scene built once for every variant.
 pub struct LabScene {
     /// Where it came from (the file, or the built-in Cornell box), for reports.
     pub source: String,
     /// The built world.
     pub world: World,
-    /// The direct integrator with the scene's settings (its strategy is replaced per render).
-    pub integrator: Integrator,
+    /// The scene's settings (integrator, sampler, film) without its
+    /// geometry, which the world holds: what each variant's options change.
+    settings: SceneDescription,
     /// Film width.
     pub width: u32,
     /// Film height.
@@ -162,36 +220,37 @@ impl LabScene {
     pub fn load(args: &SceneArgs, threads: Option<usize>) -> Result<Self> {
         let pool = thread_pool(threads)?;
         let mut scene = args.load()?.scene;
-        scene.integrator.kind = IntegratorKind::Direct;
         let world = pool.install(|| World::build(&scene))?;
-        let integrator = Integrator::new(&scene.integrator)
-            .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
+        scene.shapes.clear();
+        scene.materials.clear();
+        scene.emitters.clear();
         Ok(Self {
-            source: scene.source.to_string(),
+            source: scene.source.clone(),
             world,
-            integrator,
             width: scene.film.width,
             height: scene.film.height,
             spp: scene.spp,
+            settings: scene,
             pool,
         })
     }
 
-    /// The direct integrator with `strategy`.
-    pub fn integrator(&self, strategy: Strategy) -> Integrator {
-        let mut integrator = self.integrator;
-        if let Integrator::Direct(settings) = &mut integrator {
-            settings.strategy = strategy;
-        }
-        integrator
-    }
-
-    /// Warns on stderr when `strategy` cannot see the scene's point lights.
-    pub fn warn_about_unseen_lights(&self, strategy: Strategy) {
-        if let Integrator::Direct(settings) = self.integrator(strategy)
-            && let Some(warning) = settings.unseen_lights_warning(&self.world)
-        {
-            eprintln!("mcrender: warning: {warning}");
-        }
+    /// `variant`'s integrator and sampler: its options applied to the
+    /// scene's settings as `render` applies them.
+    pub fn prepare(&self, variant: &Variant) -> Result<Prepared> {
+        let mut settings = self.settings.clone();
+        let fail =
+            |e: anyhow::Error| anyhow::anyhow!("variant {}: {}", variant.name, crate::one_line(&e));
+        variant.options.configure(&mut settings).map_err(fail)?;
+        let integrator = variant
+            .options
+            .integrator(&settings, &self.world)
+            .map_err(fail)?;
+        Ok(Prepared {
+            name: variant.name.clone(),
+            spec: variant.spec.clone(),
+            integrator,
+            sampler: settings.sampler,
+        })
     }
 }
