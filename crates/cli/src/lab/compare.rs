@@ -274,6 +274,7 @@ fn write_results(
         .zip(&curves)
         .map(|(r, c)| (r.name.clone(), curves_json(c)))
         .collect();
+    let tails = table::warnings(&blocks);
     let warnings = warnings(session, &blocks);
     let document = json!({
         "scene": scene.source,
@@ -337,7 +338,12 @@ fn write_results(
             ),
         ],
         notes,
-        warnings,
+        warnings: warnings
+            .iter()
+            .filter(|w| !tails.contains(w))
+            .cloned()
+            .collect(),
+        tails,
         tables: blocks
             .iter()
             .map(|b| (format!("{} ({})", b.region, b.description), table::html(b)))

@@ -36,8 +36,10 @@ pub struct Report {
     pub facts: Vec<(String, String)>,
     /// Sentences shown as notes (the reference's origin, definitions).
     pub notes: Vec<String>,
-    /// Sentences shown as warnings (a noisy reference, heavy tails).
+    /// Sentences shown as warnings (a noisy reference).
     pub warnings: Vec<String>,
+    /// The heavy-tail signs, listed under one foldable line.
+    pub tails: Vec<String>,
     /// Each region's heading and table ([`super::table::html`]).
     pub tables: Vec<(String, String)>,
     /// `grid.png`.
@@ -142,6 +144,18 @@ pub fn html(report: &Report) -> String {
     for warning in &report.warnings {
         let _ = writeln!(out, "<p class=\"warning\">⚠ {}</p>", escape(warning));
     }
+    if !report.tails.is_empty() {
+        let _ = write!(
+            out,
+            "<details class=\"warning\"><summary>⚠ {} heavy-tail sign{} (the rows marked ⚠)</summary><ul>",
+            report.tails.len(),
+            if report.tails.len() == 1 { "" } else { "s" }
+        );
+        for tail in &report.tails {
+            let _ = write!(out, "<li>{}</li>", escape(tail));
+        }
+        out.push_str("</ul></details>\n");
+    }
     out.push_str("<h2>Table</h2>\n");
     for (heading, table) in &report.tables {
         let _ = writeln!(
@@ -234,6 +248,7 @@ mod tests {
             facts: vec![("scene".into(), "x\"y".into())],
             notes: vec!["note".into()],
             warnings: vec!["careful".into()],
+            tails: vec!["a tail".into()],
             tables: vec![("image".into(), "<table></table>".into())],
             grid_png: Some(vec![1, 2, 3]),
             convergence_svg: Some("<svg/>".into()),
@@ -252,6 +267,7 @@ mod tests {
         assert!(page.contains("data:image/png;base64,AQID"));
         assert!(page.contains("data:image/svg+xml;base64,"));
         assert!(page.contains("type=\"range\"") && page.contains("careful"));
+        assert!(page.contains("1 heavy-tail sign ") && page.contains("<li>a tail</li>"));
         assert!(!page.contains("src=\"http"));
     }
 }

@@ -59,7 +59,8 @@ impl Tail {
                 };
                 format!(
                     "heavy tail: relMSE rose from {from:.3e} to {to:.3e} at {spp} spp although \
-                     the samples doubled{many}: a rare huge sample (fireflies)"
+                     the samples doubled{many}: a rare huge sample (fireflies, or a pixel on the edge of \
+                     a light seen directly: --exclude-emitters)"
                 )
             }
             Self::Flat { slope } => format!(
