@@ -46,3 +46,21 @@ pub fn clap_error_line(error: &clap::Error) -> String {
         .join("; ");
     format!("{message} (see `mcrender --help`)")
 }
+
+/// `x` with 3 significant digits: fixed notation from 10⁻² to 10⁴,
+/// scientific (`1.23e-5`) outside; `-` for a non-finite value.
+pub fn significant(x: f64) -> String {
+    if !x.is_finite() {
+        return "-".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if (-2..4).contains(&magnitude) {
+        let decimals = (2 - magnitude).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}

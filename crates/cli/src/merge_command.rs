@@ -83,6 +83,7 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
     }
     let options = WriteOptions {
         exposure_stops: args.exposure,
+        ..WriteOptions::default()
     };
     write_film_images(&film, &args.output, args.variance.as_deref(), &options)?;
     if let Some(path) = &args.state {

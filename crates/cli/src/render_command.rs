@@ -15,6 +15,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
+use render::integrator::{Integrator, LightAllocation, Strategy};
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
@@ -26,8 +27,9 @@ use sampling::Sampler;
 use crate::output::{check_output, write_film_images};
 use crate::render_options::RenderOptions;
 use crate::scene_args::SceneArgs;
+use crate::significant;
 use crate::state_file::{read_state, write_state};
-use crate::workers::{cancel_flag, thread_pool};
+use crate::workers::{UNBOUNDED_SPP, cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
 #[derive(Args, Debug)]
@@ -59,7 +61,9 @@ pub struct RenderArgs {
     /// requested samples; checkpoints go on to FILE unless --checkpoint is given.
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
-    /// Stop at the first pass (1 spp) boundary after SECONDS; `--spp` caps it.
+    /// Render until SECONDS have passed (stopping at the first pass boundary
+    /// after them); `--spp` caps it, the scene's spp does not. An EXR
+    /// output says the spp it holds (header attribute `spp`).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time: Option<f64>,
     /// Seed of every random stream.
@@ -135,7 +139,11 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;
+    } else if args.time.is_some() && args.spp_range.is_none() {
+        // `--time` alone: the time decides, not the scene's spp.
+        scene.spp = UNBOUNDED_SPP;
     }
+    let unbounded = scene.spp == UNBOUNDED_SPP && args.spp_range.is_none();
     let requested = match &args.spp_range {
         Some(range) => range.clone(),
         None if scene.spp == 0 => bail!("--spp must be at least 1"),
@@ -189,7 +197,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     settings.spp = requested.end - next;
 
     let cancel = cancel_flag()?;
-    let bar = progress_bar(requested.len() as u64);
+    let bar = match time_limit {
+        Some(limit) if unbounded => progress_bar_timed(limit),
+        _ => progress_bar(requested.len() as u64),
+    };
     let mut header = StateHeader {
         identity,
         requested: requested.clone(),
@@ -200,10 +211,15 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let outcome = pool.install(|| {
         renderer::render_into(&world, &integrator, film, &settings, &cancel, |film, p| {
             let samples = p.spp_done as f64 * width as f64 * height as f64;
-            bar.set_position((next - requested.start + p.spp_done) as u64);
+            if unbounded {
+                bar.set_position(p.elapsed.as_millis() as u64);
+            } else {
+                bar.set_position((next - requested.start + p.spp_done) as u64);
+            }
             bar.set_message(format!(
-                "{:.1} Msamples/s",
-                samples / p.elapsed.as_secs_f64() / 1e6
+                "{} spp, {} Msamples/s",
+                next - requested.start + p.spp_done,
+                significant(samples / p.elapsed.as_secs_f64() / 1e6)
             ));
             let Some(path) = checkpoint else { return };
             if checkpoint_failed || last_checkpoint.elapsed() < checkpoint_every {
@@ -233,6 +249,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
 
     let options = WriteOptions {
         exposure_stops: args.exposure,
+        // Under --time the count is the time's: the file says it.
+        spp: args.time.map(|_| spp_held),
     };
     write_film_images(&outcome.film, &output, args.variance.as_deref(), &options)?;
     header.samples = SampleSet::from_range(requested.start..end);
@@ -240,6 +258,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         write_state(path, &header, &outcome.film)?;
     }
     let render_seconds = outcome.elapsed.as_secs_f64();
+    let per_sample = estimator_samples(&integrator, &world);
     let samples = outcome.spp_done as u64 * width as u64 * height as u64;
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
@@ -248,13 +267,14 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "width": width,
             "height": height,
             "spp": spp_held,
-            "spp_requested": requested.len(),
+            "spp_requested": (!unbounded).then_some(requested.len()),
+            "time_limit_seconds": args.time,
             "spp_this_run": outcome.spp_done,
             "samples_held": header.samples.to_string(),
             "seed": args.seed,
             "sampler": scene.sampler.name(),
             "threads": pool.current_num_threads(),
-            "integrator": format!("{:?}", integrator),
+            "integrator": crate::settings_json::integrator(&integrator),
             "accel": accel.name(),
             "seconds": { "load": load_seconds, "bvh_build": build_seconds, "render": render_seconds },
             "primitives": world.primitive_count(),
@@ -263,6 +283,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "mrays_per_second": outcome.rays as f64 / render_seconds / 1e6,
             "samples": samples,
             "msamples_per_second": samples as f64 / render_seconds / 1e6,
+            "estimator_samples_per_sample": per_sample,
+            "mestimator_samples_per_second": per_sample.map(|n| n as f64 * samples as f64 / render_seconds / 1e6),
             "rejected_samples": outcome.film.rejected_samples(),
             "cancelled": outcome.cancelled,
         });
@@ -286,14 +308,44 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
+    let estimator = per_sample.filter(|&n| n > 1).map_or_else(String::new, |n| {
+        format!(
+            "; {} M light and direction samples/s, {n} per pixel sample",
+            significant(n as f64 * samples as f64 / render_seconds / 1e6)
+        )
+    });
     eprintln!(
-        "mcrender: {} spp in {:.2} s ({:.1} Msamples/s) → {}{saved}",
+        "mcrender: {} spp in {:.2} s ({} Msamples/s{estimator}) → {}{saved}",
         outcome.spp_done,
         render_seconds,
-        samples as f64 / render_seconds / 1e6,
+        significant(samples as f64 / render_seconds / 1e6),
         output.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The light and direction samples one pixel sample of the direct
+/// integrator draws (per-light allocation: every light's), `None` for the
+/// other integrators: what "samples per second" means to an estimator.
+fn estimator_samples(integrator: &Integrator, world: &World) -> Option<u64> {
+    let Integrator::Direct(s) = integrator else {
+        return None;
+    };
+    let lights = match s.allocation {
+        LightAllocation::PerLight => world.lights().len() as u64 * u64::from(s.light_samples),
+        LightAllocation::Total => u64::from(s.light_samples),
+    };
+    let light = if s.strategy.samples_lights() {
+        lights
+    } else {
+        0
+    };
+    let directions = if s.strategy.samples_lights() && s.strategy != Strategy::Mis {
+        0
+    } else {
+        u64::from(s.bsdf_samples)
+    };
+    Some(light + directions)
 }
 
 /// Says how many samples the film rejected, if any.
@@ -363,6 +415,18 @@ fn default_output(scene: Option<&Path>) -> PathBuf {
         |s| s.to_string_lossy().into_owned(),
     );
     PathBuf::from(format!("{stem}.exr"))
+}
+
+/// A progress bar over the time budget (`--time` alone), with throughput,
+/// on a terminal; hidden otherwise.
+fn progress_bar_timed(limit: Duration) -> ProgressBar {
+    let bar =
+        ProgressBar::with_draw_target(Some(limit.as_millis() as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {elapsed} of the time budget  {msg}")
+            .expect("the template is valid"),
+    );
+    bar
 }
 
 /// A progress bar with ETA and throughput on a terminal; hidden otherwise.

@@ -1,11 +1,14 @@
 //! What every rendering command sets up: the worker threads, the flag that
-//! SIGINT/SIGTERM set, and the `--time` budget.
+//! SIGINT/SIGTERM set, and the `--time` budget (with its spp cap).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
+
+/// The spp "cap" of a render bounded by time alone (`--time` without `--spp`).
+pub const UNBOUNDED_SPP: u32 = u32::MAX / 2;
 
 /// More worker threads than this is a typo, not a machine.
 const MAX_THREADS: usize = 1024;

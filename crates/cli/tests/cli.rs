@@ -988,6 +988,124 @@ fn time_limit_stops_early() {
     assert_finite(&read(&dir.join("out.exr")), "out.exr");
 }
 
+/// `--time` alone renders until the time is up, past the scene's spp (64
+/// in the Cornell box), and the EXR says how many spp it holds; `--spp`
+/// caps it; without `--time` the file has no `spp` attribute (the images of
+/// `bench/image_check.sh` stay byte-identical).
+#[test]
+fn time_alone_ignores_the_scene_spp_and_the_file_says_its_spp() {
+    let dir = scratch("time-alone");
+    let cornell = cornell_xml();
+    let base = ["render", &cornell, "-D", "res=4", "--stats", "stats.json"];
+    let spp_of = |name: &str| render::image_io::exr_spp(&dir.join(name));
+
+    let output = run(
+        &dir,
+        &[&base[..], &["--time", "0.5", "-o", "t.exr"]].concat(),
+    );
+    assert_success(&output, "render --time 0.5");
+    let stats = read_json(&dir.join("stats.json"));
+    let spp = stats["spp"].as_u64().expect("spp");
+    assert!(spp > 64, "stopped at the scene's spp: {stats}");
+    assert_eq!(stats["spp_requested"], serde_json::Value::Null, "{stats}");
+    assert_eq!(stats["time_limit_seconds"], 0.5, "{stats}");
+    assert_eq!(spp_of("t.exr"), Some(spp as u32));
+
+    let capped = [&base[..], &["--time", "30", "--spp", "8", "-o", "c.exr"]].concat();
+    assert_success(&run(&dir, &capped), "render --time 30 --spp 8");
+    assert_eq!(read_json(&dir.join("stats.json"))["spp"], 8);
+    assert_eq!(spp_of("c.exr"), Some(8));
+
+    assert_success(
+        &run(&dir, &[&base[..], &["-o", "s.exr"]].concat()),
+        "render",
+    );
+    assert_eq!(read_json(&dir.join("stats.json"))["spp"], 64);
+    assert_eq!(spp_of("s.exr"), None);
+}
+
+/// `--stats` names the integrator's settings as fields and counts the light
+/// and direction samples one pixel sample of the direct integrator draws
+/// (every light's under per-light allocation), so that per-light renders
+/// report their real throughput; the last line says it when it is not 1.
+#[test]
+fn stats_name_the_settings_and_count_estimator_samples() {
+    let dir = scratch("estimator-samples");
+    let cornell = cornell_xml();
+    let four_lights = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../render/tests/data/emitters-everywhere/scene.xml")
+        .display()
+        .to_string();
+    let cases: [(&str, &[&str], Option<u64>); 5] = [
+        (
+            &cornell,
+            &[
+                "--strategy",
+                "mis",
+                "--light-samples",
+                "3",
+                "--bsdf-samples",
+                "2",
+            ],
+            Some(5),
+        ),
+        (
+            &cornell,
+            &["--strategy", "light-area", "--light-samples", "4"],
+            Some(4),
+        ),
+        (&cornell, &["--strategy", "bsdf"], Some(1)),
+        (
+            &four_lights,
+            &[
+                "--strategy",
+                "light-area",
+                "--light-allocation",
+                "per-light",
+                "--light-samples",
+                "2",
+            ],
+            Some(8),
+        ),
+        (&cornell, &["--integrator", "path"], None),
+    ];
+    for (scene, flags, expected) in cases {
+        let size: &[&str] = if scene == cornell {
+            &["-D", "res=4"]
+        } else {
+            &[]
+        };
+        let args = [&["render", scene, "--spp", "2"][..], size, flags]
+            .concat()
+            .into_iter()
+            .chain(["-o", "out.exr", "--stats", "stats.json"])
+            .collect::<Vec<_>>();
+        let output = run(&dir, &args);
+        assert_success(&output, &format!("{flags:?}"));
+        let stats = read_json(&dir.join("stats.json"));
+        assert_eq!(
+            stats["estimator_samples_per_sample"].as_u64(),
+            expected,
+            "{flags:?}: {stats}"
+        );
+        let kind = if expected.is_some() { "direct" } else { "path" };
+        assert_eq!(stats["integrator"]["kind"], kind, "{stats}");
+        let line = stderr(&output);
+        match expected {
+            Some(n) if n > 1 => {
+                assert!(line.contains(&format!(", {n} per pixel sample)")), "{line}");
+                assert_eq!(stats["integrator"]["strategy"], flags[1], "{stats}");
+                let rate = stats["mestimator_samples_per_second"]
+                    .as_f64()
+                    .expect("rate");
+                let samples = stats["msamples_per_second"].as_f64().expect("rate");
+                assert!((rate / samples - n as f64).abs() < 1e-9, "{stats}");
+            }
+            _ => assert!(!line.contains("per pixel sample"), "{line}"),
+        }
+    }
+}
+
 /// `-D` overrides a scene's `<default>`s: spp and resolution.
 #[test]
 fn define_overrides_scene_defaults() {

@@ -1485,9 +1485,7 @@ fn lab_mask(dir: &Path) {
     let mask = Image::from_fn(8, 8, |x, _| {
         glam::Vec3::splat(if x < 4 { 1.0 } else { 0.0 })
     });
-    let options = render::image_io::WriteOptions {
-        exposure_stops: 0.0,
-    };
+    let options = render::image_io::WriteOptions::default();
     render::image_io::write_image(&dir.join("half.png"), &mask, &options).expect("write the mask");
     let (masked, _) = compare_json(dir, "m", &[&flags[..], &["--mask", "half.png"]].concat());
     let (region, _) = compare_json(dir, "r", &[&flags[..], &["--region", "0,0,4,8"]].concat());

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use glam::{DVec3, Vec3};
 use render::film::{Film, FilmError, FilmTile, TileRect};
 use render::image_io::{
-    Image, ImageError, ImageFormat, WriteOptions, linear_to_srgb, read_image, srgb_to_linear,
-    write_image,
+    Image, ImageError, ImageFormat, WriteOptions, exr_spp, linear_to_srgb, read_image,
+    srgb_to_linear, write_image,
 };
 
 fn data(name: &str) -> PathBuf {
@@ -441,6 +441,24 @@ fn exr_round_trip_is_bit_exact() {
 }
 
 #[test]
+fn exr_spp_attribute_round_trips_and_other_files_have_none() {
+    let dir = scratch("exr-spp");
+    let image = test_image();
+    let with = WriteOptions {
+        spp: Some(1234),
+        ..WriteOptions::default()
+    };
+    write_image(&dir.join("spp.exr"), &image, &with).unwrap();
+    assert_eq!(exr_spp(&dir.join("spp.exr")), Some(1234));
+    assert_eq!(read_image(&dir.join("spp.exr")).unwrap(), image);
+    write_image(&dir.join("plain.exr"), &image, &WriteOptions::default()).unwrap();
+    assert_eq!(exr_spp(&dir.join("plain.exr")), None);
+    write_image(&dir.join("spp.pfm"), &image, &with).unwrap();
+    assert_eq!(exr_spp(&dir.join("spp.pfm")), None);
+    assert_eq!(exr_spp(&dir.join("missing.exr")), None);
+}
+
+#[test]
 fn pfm_round_trip_is_bit_exact_and_stores_rows_bottom_up() {
     let path = scratch("pfm").join("image.pfm");
     let image = test_image();
@@ -535,6 +553,7 @@ fn png_round_trip_within_one_srgb_code_and_applies_exposure() {
         &half,
         &WriteOptions {
             exposure_stops: 1.0,
+            ..WriteOptions::default()
         },
     )
     .unwrap();

@@ -6,8 +6,7 @@ use anyhow::{Result, bail};
 
 use super::reference::REFERENCE_FACTOR;
 
-/// The spp "cap" of a render bounded by time alone.
-pub const UNBOUNDED: u32 = u32::MAX / 2;
+pub use crate::workers::UNBOUNDED_SPP as UNBOUNDED;
 
 /// How much one render may do: `spp` samples per pixel at most, and at most
 /// `time` (stopping at the first pass boundary past it).

@@ -381,10 +381,14 @@ fn grid_picture(
 ) -> Result<Picture> {
     let reference = &session.reference;
     let reference_lines = match &reference.source {
-        ReferenceSource::File(path) => vec![path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        )],
+        ReferenceSource::File { path, spp } => {
+            let mut lines = vec![path.file_name().map_or_else(
+                || path.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            )];
+            lines.extend(spp.map(|n| format!("{n} spp")));
+            lines
+        }
         ReferenceSource::Rendered { spp, seconds, .. } => vec![
             "rendered here".to_owned(),
             format!("{spp} spp, {} s", significant(*seconds)),

@@ -10,6 +10,7 @@ use render::image_io::{Image, WriteOptions, write_image};
 pub fn write_exr_and_png(dir: &Path, stem: &str, image: &Image, exposure: f32) -> Result<()> {
     let options = WriteOptions {
         exposure_stops: exposure,
+        ..WriteOptions::default()
     };
     write_image(&dir.join(format!("{stem}.exr")), image, &options)?;
     write_image(&dir.join(format!("{stem}.png")), image, &options)?;

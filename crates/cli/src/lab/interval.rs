@@ -4,6 +4,8 @@
 
 use sampling::stats::{RunningStats, t_for_confidence};
 
+pub use crate::significant;
+
 /// The confidence level of every interval the lab reports.
 pub const LEVEL: f64 = 0.95;
 
@@ -43,24 +45,6 @@ impl Interval {
     pub fn bounds(&self) -> (f64, f64) {
         let h = self.half_width.unwrap_or(0.0);
         (self.mean - h, self.mean + h)
-    }
-}
-
-/// `x` with 3 significant digits: fixed notation from 10⁻² to 10⁴,
-/// scientific (`1.23e-5`) outside; `-` for a non-finite value.
-pub fn significant(x: f64) -> String {
-    if !x.is_finite() {
-        return "-".into();
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let magnitude = x.abs().log10().floor() as i32;
-    if (-2..4).contains(&magnitude) {
-        let decimals = (2 - magnitude).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.2e}")
     }
 }
 

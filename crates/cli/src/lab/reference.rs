@@ -16,7 +16,7 @@ use std::sync::atomic::AtomicBool;
 
 use anyhow::{Result, bail};
 use render::film::Film;
-use render::image_io::{Image, read_image};
+use render::image_io::{Image, exr_spp, read_image};
 use render::integrator::Integrator;
 use render::metrics::REL_MSE_EPSILON;
 use serde_json::json;
@@ -44,7 +44,13 @@ const REFERENCE_SEED_OFFSET: u64 = 0x9E37_79B9_7F4A_7C15;
 #[derive(Clone, Debug, PartialEq)]
 pub enum ReferenceSource {
     /// Read from this file.
-    File(PathBuf),
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The samples per pixel it says it holds (an EXR of `render
+        /// --time`), if it says so.
+        spp: Option<u32>,
+    },
     /// Rendered by the lab.
     Rendered {
         /// The render options it was rendered with.
@@ -81,9 +87,10 @@ impl Reference {
     /// One sentence for reports.
     pub fn describe(&self) -> String {
         match &self.source {
-            ReferenceSource::File(path) => format!(
-                "reference: {} (its own error is unknown: not included in any figure)",
-                path.display()
+            ReferenceSource::File { path, spp } => format!(
+                "reference: {}{} (its own error is unknown: not included in any figure)",
+                path.display(),
+                spp.map_or_else(String::new, |n| format!(", {n} spp"))
             ),
             ReferenceSource::Rendered {
                 options,
@@ -131,9 +138,10 @@ impl Reference {
                 .collect::<Vec<_>>()
         });
         match &self.source {
-            ReferenceSource::File(path) => json!({
+            ReferenceSource::File { path, spp } => json!({
                 "source": "file",
                 "path": path.display().to_string(),
+                "spp": spp,
             }),
             ReferenceSource::Rendered {
                 options,
@@ -263,7 +271,10 @@ fn read_reference(scene: &LabScene, path: &Path) -> Result<Reference> {
     }
     Ok(Reference {
         image,
-        source: ReferenceSource::File(path.to_owned()),
+        source: ReferenceSource::File {
+            path: path.to_owned(),
+            spp: exr_spp(path),
+        },
         own: None,
     })
 }

@@ -72,6 +72,9 @@ pub struct WriteOptions {
     /// PNG only: the image is multiplied by 2^`exposure_stops` before sRGB
     /// encoding. Linear formats ignore it.
     pub exposure_stops: f32,
+    /// EXR only: the samples per pixel the image holds, written as the
+    /// header's integer attribute `spp` (other formats have no place for it).
+    pub spp: Option<u32>,
 }
 
 /// Why an image file could not be read or written. Each names the file.
@@ -142,6 +145,12 @@ pub fn decode_image(format: ImageFormat, bytes: &[u8]) -> Result<Image, String> 
     }
 }
 
+/// The samples per pixel an EXR file says it holds (its `spp` attribute,
+/// written by `render --time`), if it says so.
+pub fn exr_spp(path: &Path) -> Option<u32> {
+    openexr::spp_attribute(input::open(path, input::MAX_LARGE_FILE_BYTES).ok()?)
+}
+
 /// Writes `image` to `path` atomically, in the format its extension names:
 /// `.exr`, `.pfm` and `.hdr` linear, `.png` sRGB after `options.exposure_stops`.
 pub fn write_image(path: &Path, image: &Image, options: &WriteOptions) -> Result<(), ImageError> {
@@ -150,7 +159,7 @@ pub fn write_image(path: &Path, image: &Image, options: &WriteOptions) -> Result
         Err("the image has no pixels".to_owned())
     } else {
         match format {
-            ImageFormat::Exr => openexr::encode(image),
+            ImageFormat::Exr => openexr::encode(image, options.spp),
             ImageFormat::Pfm => Ok(pfm::encode(image)),
             ImageFormat::Hdr => hdr::encode(image),
             ImageFormat::Png => png::encode(image, options.exposure_stops),

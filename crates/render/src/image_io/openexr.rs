@@ -4,6 +4,7 @@
 use std::io::Cursor;
 
 use exr::meta::MetaData;
+use exr::meta::attribute::{AttributeValue, Text};
 use exr::prelude::{
     AnyChannel, Encoding, FlatSamples, ReadChannels, ReadLayers, SpecificChannels, Vec2,
     WritableImage, read,
@@ -16,19 +17,45 @@ use super::Image;
 /// a forged header cannot exhaust memory: 2^28 float32 samples = 1 GiB.
 const MAX_SAMPLES: usize = 1 << 28;
 
-/// The file of `image`: channels R, G, B as float32, ZIP-compressed scan lines.
-pub(super) fn encode(image: &Image) -> Result<Vec<u8>, String> {
+/// The file of `image`: channels R, G, B as float32, ZIP-compressed scan
+/// lines, and the integer attribute `spp` when given.
+pub(super) fn encode(image: &Image, spp: Option<u32>) -> Result<Vec<u8>, String> {
     let size = (image.width() as usize, image.height() as usize);
     let channels = SpecificChannels::rgb(|at: Vec2<usize>| {
         image.get(at.x() as u32, at.y() as u32).to_array().into()
     });
-    let file = exr::image::Image::from_encoded_channels(size, Encoding::SMALL_LOSSLESS, channels);
+    let mut file =
+        exr::image::Image::from_encoded_channels(size, Encoding::SMALL_LOSSLESS, channels);
+    if let Some(spp) = spp {
+        let spp = i32::try_from(spp).map_err(|_| format!("{spp} spp do not fit the header"))?;
+        file.attributes
+            .other
+            .insert(Text::from("spp"), AttributeValue::I32(spp));
+    }
     let mut bytes = Cursor::new(Vec::new());
     file.write()
         .non_parallel()
         .to_buffered(&mut bytes)
         .map_err(|e| e.to_string())?;
     Ok(bytes.into_inner())
+}
+
+/// The header attribute `spp` of an EXR file (read up to its header), if it
+/// has one (the crate reads an attribute it does not know as the layer's own).
+pub(super) fn spp_attribute(file: impl std::io::Read) -> Option<u32> {
+    let meta = MetaData::read_from_unbuffered(file, false).ok()?;
+    let name = Text::from("spp");
+    meta.headers.iter().find_map(|h| {
+        match h
+            .own_attributes
+            .other
+            .get(&name)
+            .or_else(|| h.shared_attributes.other.get(&name))
+        {
+            Some(AttributeValue::I32(spp)) => u32::try_from(*spp).ok(),
+            _ => None,
+        }
+    })
 }
 
 /// The first layer's R, G, B channels (or its Y channel as grey), in any
