@@ -39,6 +39,7 @@ pub fn write_image(path: PathBuf, image: &Bound<'_, PyAny>, exposure: f32) -> Py
         &image,
         &WriteOptions {
             exposure_stops: exposure,
+            ..WriteOptions::default()
         },
     )
     .py()

@@ -10,9 +10,10 @@
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use mcrender_cli::render_command::warn_about_rejected;
+use mcrender_cli::render_command::{estimator_samples, warn_about_rejected};
 use mcrender_cli::render_options::RenderOptions;
-use mcrender_cli::workers::{thread_pool, time_budget};
+use mcrender_cli::settings_json;
+use mcrender_cli::workers::{UNBOUNDED_SPP, thread_pool, time_budget};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -113,7 +114,8 @@ struct Rendered {
     outcome: RenderOutcome,
     build_seconds: f64,
     primitives: usize,
-    integrator: String,
+    integrator: serde_json::Value,
+    estimator_samples: Option<u64>,
 }
 
 /// Renders `scene` as `mcrender render` would with `request`.
@@ -121,7 +123,11 @@ pub fn render(py: Python<'_>, scene: &Scene, request: &Request) -> PyResult<Rend
     let mut description = scene.description.clone();
     if let Some(spp) = request.spp {
         description.spp = spp;
+    } else if request.time.is_some() {
+        // `time` alone: the time decides, not the scene's spp (as `--time`).
+        description.spp = UNBOUNDED_SPP;
     }
+    let unbounded = description.spp == UNBOUNDED_SPP;
     if description.spp == 0 {
         return Err(error("--spp must be at least 1"));
     }
@@ -163,7 +169,8 @@ pub fn render(py: Python<'_>, scene: &Scene, request: &Request) -> PyResult<Rend
             outcome,
             build_seconds,
             primitives: world.primitive_count(),
-            integrator: format!("{integrator:?}"),
+            integrator: settings_json::integrator(&integrator),
+            estimator_samples: estimator_samples(&integrator, &world),
         })
     };
     let (joined, interrupted) = watched(py, &cancel, || pool.install(work));
@@ -173,9 +180,13 @@ pub fn render(py: Python<'_>, scene: &Scene, request: &Request) -> PyResult<Rend
     };
     let outcome = &rendered.outcome;
     if outcome.spp_done == 0 && interrupted {
+        let of = if unbounded {
+            String::new()
+        } else {
+            format!(" of {}", description.spp)
+        };
         return Err(PyKeyboardInterrupt::new_err(format!(
-            "interrupted before the first pass completed (0 spp of {})",
-            description.spp
+            "interrupted before the first pass completed (0 spp{of})"
         )));
     }
     warn_about_rejected(&outcome.film);
@@ -186,11 +197,14 @@ pub fn render(py: Python<'_>, scene: &Scene, request: &Request) -> PyResult<Rend
     stats.set_item("width", width)?;
     stats.set_item("height", height)?;
     stats.set_item("spp", outcome.spp_done)?;
-    stats.set_item("spp_requested", description.spp)?;
+    stats.set_item("spp_requested", (!unbounded).then_some(description.spp))?;
+    stats.set_item("time_limit_seconds", request.time)?;
     stats.set_item("seed", request.seed)?;
     stats.set_item("sampler", description.sampler.name())?;
     stats.set_item("threads", pool.current_num_threads())?;
-    stats.set_item("integrator", &rendered.integrator)?;
+    let json = py.import("json")?;
+    let integrator = json.call_method1("loads", (rendered.integrator.to_string(),))?;
+    stats.set_item("integrator", integrator)?;
     stats.set_item("accel", accel.name())?;
     let seconds = PyDict::new(py);
     seconds.set_item("bvh_build", rendered.build_seconds)?;
@@ -205,6 +219,13 @@ pub fn render(py: Python<'_>, scene: &Scene, request: &Request) -> PyResult<Rend
     )?;
     stats.set_item("samples", samples)?;
     stats.set_item("msamples_per_second", samples as f64 / render_seconds / 1e6)?;
+    stats.set_item("estimator_samples_per_sample", rendered.estimator_samples)?;
+    stats.set_item(
+        "mestimator_samples_per_second",
+        rendered
+            .estimator_samples
+            .map(|n| n as f64 * samples as f64 / render_seconds / 1e6),
+    )?;
     stats.set_item("rejected_samples", outcome.film.rejected_samples())?;
     stats.set_item("cancelled", outcome.cancelled)?;
     Ok(RenderResult {

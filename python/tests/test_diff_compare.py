@@ -42,7 +42,7 @@ def test_compare_gives_the_labs_numbers(cli, tmp_path):
     cli("compare", "-D", "res=24", "--strategies", "uniform-hemisphere,mis", "--spp", 8, "--seed", 4,
         "--out", tmp_path)
     theirs = json.loads((tmp_path / "table.json").read_text())
-    assert [r["strategy"] for r in ours.table] == [r["strategy"] for r in theirs["rows"]]
+    assert [r["variant"] for r in ours.table] == [r["variant"] for r in theirs["rows"]]
     for mine, lab in zip(ours.table, theirs["rows"]):
         for key in ("spp", "rays", "rmse", "relmse", "mean_variance", "rmse_slope", "relmse_slope"):
             assert mine[key] == lab[key], (key, mine[key], lab[key])
@@ -55,17 +55,40 @@ def test_compare_gives_the_labs_numbers(cli, tmp_path):
         assert [{k: v for k, v in p.items() if k != "seconds"} for p in ours_series["points"]] == [
             {k: v for k, v in p.items() if k != "seconds"} for p in lab_series["points"]]
         assert ours_series["rmse_slope"] == lab_series["rmse_slope"]
-    rows = {r["strategy"]: r for r in ours.table}
+    rows = {r["variant"]: r for r in ours.table}
     assert rows["mis"]["relmse"] < rows["uniform-hemisphere"]["relmse"]
-    assert "| mis |" in ours.markdown and "16×" in ours.reference_note
+    assert "--strategy mis" in ours.reference_note
+    assert {k: v for k, v in ours.reference_info.items() if k != "seconds"} == {
+        k: v for k, v in theirs["reference"].items() if k != "seconds"}
+    assert ours.reference_info["spp"] == 16 * 8
+    assert "| mis |" in ours.markdown and "one estimate" in ours.markdown
 
 
 def test_compare_takes_any_options_and_a_reference(cornell):
     reference = cornell.render(spp=64, seed=99, strategy="mis")
     variants = {"area": {"strategy": "light-area"}, "area-sobol": {"strategy": "light-area", "sampler": "sobol"}}
     result = mcrender.compare(cornell, variants, spp=4, reference=reference)
-    assert [r["strategy"] for r in result.table] == ["area", "area-sobol"]
-    assert result.reference_note == "reference: given"
+    assert [r["variant"] for r in result.table] == ["area", "area-sobol"]
+    assert result.reference_note.startswith("reference: given")
     assert np.array_equal(result.reference, reference.image)
     timed = mcrender.compare(cornell, {"mis": {"strategy": "mis"}}, time=0.1, reference=reference.image)
     assert timed.table[0]["spp"] >= 1
+
+
+def test_compare_with_seeds_regions_and_the_path_tracer(cli, tmp_path):
+    scene = mcrender.load(None, res=16)
+    variants = {"path": {"integrator": "path"}, "nee-off": {"integrator": "path", "nee": False}}
+    ours = mcrender.compare(scene, variants, spp=4, seeds=2, regions={"top": (0, 0, 16, 4)},
+                            exclude_emitters=True)
+    cli("compare", "-D", "res=16", "--variant", "path=--integrator path",
+        "--variant", "nee-off=--integrator path --nee off", "--spp", 4, "--seeds", 2,
+        "--region", "top=0,0,16,4", "--exclude-emitters", "--out", tmp_path)
+    theirs = json.loads((tmp_path / "table.json").read_text())
+    assert [b["region"] for b in ours.regions] == [b["region"] for b in theirs["regions"]]
+    for mine, lab in zip(ours.regions, theirs["regions"]):
+        for a, b in zip(mine["rows"], lab["rows"]):
+            for key in ("variant", "spp", "rmse", "rmse_ci95", "relmse", "relmse_ci95"):
+                assert a[key] == b[key], (mine["region"], key, a[key], b[key])
+    assert all(r["relmse_ci95"] is not None for r in ours.table)
+    assert "--integrator path" in ours.reference_note
+    assert ours.variances["path"].shape == (16, 16, 3)

@@ -111,7 +111,9 @@ BAD_INPUTS = [
     lambda: mcrender.compare(mcrender.load(None, res=8), {"a": "strategy=mis"}),
     lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {"strategy": "nope"}}),
     lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {}}, spp=1, reference=np.zeros((4, 4, 3))),
-    lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {"integrator": "path"}}, spp=1),
+    lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {"integrator": "path"}, "b": {"integrator": "direct"}}, spp=1),
+    lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {}}, spp=1, seeds=0),
+    lambda: mcrender.compare(mcrender.load(None, res=8), {"a": {}}, spp=1, regions={"r": (0, 0, 9, 9)}),
 ]
 
 

@@ -71,6 +71,24 @@ def test_time_budget_stops_at_a_pass(cornell):
     assert result.stats["spp_requested"] == 1_000_000
 
 
+def test_time_alone_is_not_capped_by_the_scenes_spp():
+    # As `render --time`: the scene's 64 spp do not stop it, `spp` would.
+    result = mcrender.load(None, res=4).render(time=0.3)
+    assert result.spp > 64, result.stats
+    assert result.stats["spp_requested"] is None and result.stats["time_limit_seconds"] == 0.3
+
+
+def test_stats_name_the_integrator_and_count_estimator_samples(cornell):
+    stats = cornell.render(spp=1, strategy="mis", light_samples=3, bsdf_samples=2).stats
+    assert stats["integrator"]["kind"] == "direct" and stats["integrator"]["strategy"] == "mis"
+    assert stats["integrator"]["light_samples"] == 3
+    assert stats["estimator_samples_per_sample"] == 5
+    rate = stats["mestimator_samples_per_second"] / stats["msamples_per_second"]
+    assert abs(rate - 5) < 1e-9
+    path = cornell.render(spp=1, integrator="path").stats
+    assert path["integrator"]["kind"] == "path" and path["estimator_samples_per_sample"] is None
+
+
 def test_the_gil_is_released_while_rendering():
     scene = mcrender.load(None, res=64)
     ticks = []
