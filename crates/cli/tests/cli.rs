@@ -1167,7 +1167,8 @@ fn integrator_and_depth_overrides() {
     assert!(black > 16 * 16 / 2, "{black} black pixels");
 }
 
-/// A bare OBJ scene with an orbiter camera takes the window size of the file.
+/// A bare OBJ scene with an orbiter camera takes the window size of the file;
+/// an older file without one leaves the scene's film.
 #[test]
 fn obj_scene_with_orbiter_camera() {
     let dir = scratch("orbiter");
@@ -1187,6 +1188,15 @@ fn obj_scene_with_orbiter_camera() {
     );
     assert_success(&output, "render lamp.obj");
     assert_rendered(&read(&dir.join("out.exr")), (32, 24), 0.0, "out.exr");
+
+    // An older gKit file (`s size` alone, no `f` line) keeps the scene's film.
+    write_files(&dir, &[("old.txt", "c 0 1 0\np 0 0\nr 20 0\ns 6\n")]);
+    let cornell = cornell_xml();
+    let args = [
+        "render", &cornell, "-D", "res=16", "--camera", "old.txt", "--spp", "2", "-o", "old.exr",
+    ];
+    assert_success(&run(&dir, &args), "render --camera old.txt");
+    assert_eq!(read(&dir.join("old.exr")).width(), 16);
 }
 
 /// `info` describes the Cornell box: geometry, lights with power, materials,

@@ -60,8 +60,10 @@ pub fn load_scene(
     };
     if let Some(orbiter) = orbiter {
         scene.camera = orbiter.camera;
-        scene.film.width = orbiter.width;
-        scene.film.height = orbiter.height;
+        if let Some((width, height)) = orbiter.window {
+            scene.film.width = width;
+            scene.film.height = height;
+        }
     }
     let ValidationReport {
         degenerate_triangles_removed,

@@ -715,7 +715,7 @@ fn ply_errors_say_what_is_wrong() {
 fn orbiter_files_give_the_camera_position_and_direction() {
     let parse = |text: &str| orbiter::parse(text, Path::new("view.txt"));
     let camera = parse("c 1 2 3\np 0 0\nr 0 0\ns 5 1\nf 45 640 480\n").unwrap();
-    assert_eq!((camera.width, camera.height), (640, 480));
+    assert_eq!(camera.window, Some((640, 480)));
     assert_eq!(
         (camera.camera.fov_degrees, camera.camera.fov_axis),
         (45.0, FovAxis::Y)
@@ -747,9 +747,9 @@ fn orbiter_files_give_the_camera_position_and_direction() {
         ("c 0 0\n", "view.txt:1", "3 finite numbers"),
         ("c 0 0 0\nc 0 0 0\n", "view.txt:2", "a second"),
         (
-            "c 0 0 0\np 0 0\nr 0 0\ns 5 1\n",
+            "c 0 0 0\np 0 0\nr 0 0\nf 45 64 64\n",
             "view.txt",
-            "f fov width height",
+            "has no line 's size radius'",
         ),
         (
             "c 0 0 0\np 0 0\nr 0 0\ns 5 1\nf 45 6.5 4\n",
@@ -761,6 +761,84 @@ fn orbiter_files_give_the_camera_position_and_direction() {
         let err = parse(text).unwrap_err();
         assert_eq!(err.location, location, "{err}");
         assert!(err.message.contains(fragment), "{err}");
+    }
+}
+
+/// gKit's orbiter files of any angles give a to_world whose last row is
+/// exactly 0 0 0 1 — the inverse of a 4×4 f32 matrix does not (the row of
+/// `1.0000001` that refused the framework's own Cornell box), as the test
+/// shows for the same files.
+#[test]
+fn orbiter_cameras_are_exactly_affine() {
+    let mut inexact = 0;
+    for i in 0..600 {
+        let (rx, ry, size) = (
+            -89.0 + 7.3 * (i % 25) as f32,
+            13.7 * (i / 25) as f32,
+            0.7 + 1.9 * (i % 7) as f32,
+        );
+        let (center, pan) = (Vec3::new(0.3, 1.1, -0.7), (0.1f32, -0.2f32));
+        let text = format!(
+            "c {} {} {}\np {} {}\nr {rx} {ry}\ns {size} 2\nf 45 64 48\n",
+            center.x, center.y, center.z, pan.0, pan.1
+        );
+        let camera = orbiter::parse(&text, Path::new("view.txt")).unwrap().camera;
+        assert_eq!(camera.to_world.row(3), glam::Vec4::W, "{text}");
+        assert_eq!(validate::affine(camera.to_world), Ok(camera.to_world));
+        let view = Mat4::from_translation(Vec3::new(-pan.0, -pan.1, -size))
+            * Mat4::from_rotation_x(rx.to_radians())
+            * Mat4::from_rotation_y(ry.to_radians())
+            * Mat4::from_translation(-center);
+        if view.inverse().row(3) != glam::Vec4::W {
+            inexact += 1;
+        }
+    }
+    assert!(inexact > 0, "no file shows the f32 inverse's rounding");
+}
+
+/// Older gKit files: `s size` alone (radius = size) and no `f` line (45°,
+/// the scene's film); three numbers on `s` are still an error.
+#[test]
+fn older_orbiter_files_are_read() {
+    let parse = |text: &str| orbiter::parse(text, Path::new("view.txt"));
+    let old = parse("c 0 0 0\np 0 0\nr 0 0\ns 5\n").unwrap();
+    assert_eq!(old.window, None);
+    assert_eq!(old.camera.fov_degrees, 45.0);
+    assert_eq!((old.camera.near_clip, old.camera.far_clip), (0.1, 10.0));
+    let new = parse("c 0 0 0\np 0 0\nr 0 0\ns 5 5\nf 45 64 48\n").unwrap();
+    assert_eq!(new.camera, old.camera);
+    assert_eq!(new.window, Some((64, 48)));
+    let err = parse("c 0 0 0\np 0 0\nr 0 0\ns 5 1 2\n").unwrap_err();
+    assert_eq!(err.location, "view.txt:4", "{err}");
+    assert!(err.message.contains("2 (or 1) finite numbers"), "{err}");
+}
+
+/// An affine matrix composed in f32 is accepted within rounding and returned
+/// exactly affine; a real projective row, a non-finite entry or a singular
+/// matrix are refused.
+#[test]
+fn affine_matrices_are_accepted_within_f32_rounding() {
+    let mut rounded = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0));
+    rounded.w_axis.w = 1.000_000_1;
+    rounded.x_axis.w = -3e-7;
+    let exact = validate::affine(rounded).unwrap();
+    assert_eq!(exact.row(3), glam::Vec4::W);
+    assert_eq!(exact.w_axis.truncate(), Vec3::new(1.0, 2.0, 3.0));
+    let mut projective = Mat4::IDENTITY;
+    projective.z_axis.w = 0.001;
+    let mut scaled = Mat4::IDENTITY;
+    scaled.w_axis.w = 1.01;
+    for (m, fragment) in [
+        (projective, "is not 0 0 0 1"),
+        (scaled, "is not 0 0 0 1"),
+        (Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0)), "singular"),
+        (
+            Mat4::from_translation(Vec3::new(f32::NAN, 0.0, 0.0)),
+            "non-finite",
+        ),
+    ] {
+        let err = validate::affine(m).unwrap_err();
+        assert!(err.contains(fragment), "{m}: {err}");
     }
 }
 

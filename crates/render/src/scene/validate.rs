@@ -78,6 +78,7 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
             "max_depth must be ≥ −1 and rr_depth ≥ 1".into(),
         ));
     }
+    scene.camera.to_world = affine(scene.camera.to_world).map_err(|m| fail("camera", m))?;
     check_camera(&scene.camera).map_err(|m| fail("camera", m))?;
 
     for material in &scene.materials {
@@ -144,8 +145,9 @@ pub(crate) fn check_emission(c: Vec3, what: &str) -> Result<(), String> {
     }
 }
 
+/// The camera's field of view and clip planes (its to_world is checked by
+/// [`affine`]).
 fn check_camera(camera: &CameraDescription) -> Result<(), String> {
-    check_affine(&camera.to_world)?;
     let fov = camera.fov_degrees;
     if !(fov > 0.0 && fov < 180.0) {
         return Err(format!("fov {fov}° is not in (0°, 180°)"));
@@ -159,19 +161,33 @@ fn check_camera(camera: &CameraDescription) -> Result<(), String> {
     Ok(())
 }
 
-/// A finite, invertible affine transform (last row 0 0 0 1).
-pub(crate) fn check_affine(m: &Mat4) -> Result<(), String> {
+/// How far each entry of an affine matrix's last row may be from 0 0 0 1:
+/// the rounding of a matrix composed or inverted in f32 (`1.0000001` is one
+/// ulp), far below the entries of a real projective row.
+pub const AFFINE_ROW_TOLERANCE: f32 = 1e-5;
+
+/// `m` as a finite, invertible affine transform: its last row 0 0 0 1 within
+/// [`AFFINE_ROW_TOLERANCE`] (f32 rounding), returned exactly 0 0 0 1.
+pub fn affine(m: Mat4) -> Result<Mat4, String> {
     if !m.is_finite() {
         return Err("to_world has a non-finite entry".into());
     }
-    if m.row(3) != glam::Vec4::W {
-        return Err(format!("to_world's last row {} is not 0 0 0 1", m.row(3)));
+    if (m.row(3) - glam::Vec4::W).abs().max_element() > AFFINE_ROW_TOLERANCE {
+        return Err(format!(
+            "to_world's last row {} is not 0 0 0 1 (a projective matrix)",
+            m.row(3)
+        ));
     }
-    let det = Mat3::from_mat4(*m).determinant();
+    let det = Mat3::from_mat4(m).determinant();
     if det == 0.0 || !det.is_finite() {
         return Err("to_world is singular (determinant 0)".into());
     }
-    Ok(())
+    let mut exact = m;
+    exact.x_axis.w = 0.0;
+    exact.y_axis.w = 0.0;
+    exact.z_axis.w = 0.0;
+    exact.w_axis.w = 1.0;
+    Ok(exact)
 }
 
 /// Checks one shape and returns how many degenerate triangles it lost.

@@ -493,8 +493,7 @@ fn transform_of(element: &Element) -> Result<Mat4, LoadError> {
         // Each operation applies after the ones before it.
         m = step * m;
     }
-    validate::check_affine(&m).map_err(|message| element.at.error(message))?;
-    Ok(m)
+    validate::affine(m).map_err(|message| element.at.error(message))
 }
 
 // ----- Plugins -----
