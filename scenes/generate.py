@@ -9,6 +9,8 @@
     sky/scene.xml, sky.pfm two diffuse spheres on a floor under a procedural
                            latitude-longitude sky (128 × 64) whose 2 × 2-texel sun
                            carries most of the light: environment-map sampling.
+    sky/glossy.xml         the same with Blinn-Phong balls (exponents 40 and 400):
+                           products of a glossy lobe and a peaked sky.
 
 Run `python3 scenes/generate.py`; the outputs are committed, this is how they were made.
 """
@@ -173,7 +175,17 @@ def write_pfm(path, rows):
             f.write(struct.pack("<" + "f" * 3 * width, *[v for c in row for v in c]))
 
 
-def sky():
+def sky(glossy=False):
+    """The sky scene; `glossy`: the balls in mcrender's Blinn-Phong (`phong`,
+    not a Mitsuba plugin) of exponents 40 and 400, for the product strategies."""
+    if glossy:
+        left = ('<bsdf type="phong"><rgb name="diffuse_reflectance" value="0.25, 0.08, 0.05"/>'
+                '<rgb name="specular_reflectance" value="0.6"/><float name="exponent" value="40"/></bsdf>')
+        right = ('<bsdf type="phong"><rgb name="diffuse_reflectance" value="0.05, 0.1, 0.2"/>'
+                 '<rgb name="specular_reflectance" value="0.7"/><float name="exponent" value="400"/></bsdf>')
+    else:
+        left = '<bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.3, 0.2"/></bsdf>'
+        right = '<bsdf type="diffuse"><rgb name="reflectance" value="0.3, 0.6, 0.8"/></bsdf>'
     out = ['<scene version="3.0.0">',
            '    <default name="spp" value="64"/>',
            '    <default name="res" value="128"/>',
@@ -204,12 +216,12 @@ def sky():
            '    <shape type="sphere" id="left">',
            '        <point name="center" x="-0.9" y="0.7" z="0"/>',
            '        <float name="radius" value="0.7"/>',
-           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.3, 0.2"/></bsdf>',
+           f'        {left}',
            '    </shape>',
            '    <shape type="sphere" id="right">',
            '        <point name="center" x="0.9" y="0.5" z="0.6"/>',
            '        <float name="radius" value="0.5"/>',
-           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.3, 0.6, 0.8"/></bsdf>',
+           f'        {right}',
            '    </shape>',
            '</scene>']
     return "\n".join(out) + "\n"
@@ -218,7 +230,7 @@ def sky():
 
 
 for name, text in [("veach-mis/scene.xml", veach()), ("many-lights/scene.xml", many_lights()),
-                   ("sky/scene.xml", sky())]:
+                   ("sky/scene.xml", sky()), ("sky/glossy.xml", sky(glossy=True))]:
     path = os.path.join(HERE, name)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:

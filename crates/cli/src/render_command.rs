@@ -202,10 +202,11 @@ enum NeeSamplingName {
 /// `--nee-sampling ris`).
 #[derive(Args, Debug)]
 struct RisArgs {
-    /// Candidates per resampled sample (default 8).
+    /// Candidates per resampled sample (default 4).
     #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
     ris_candidates: Option<u32>,
-    /// Where the candidates come from (default mis: light or BSDF sampling, ½ each).
+    /// Where the candidates come from: light sampling (default), or mis,
+    /// light and BSDF sampling in turn.
     #[arg(long, value_parser = RisSource::parse)]
     ris_source: Option<RisSource>,
 }

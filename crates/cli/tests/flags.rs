@@ -136,13 +136,13 @@ const ROWS: &[Row] = &[
     Row {
         commands: &["render"],
         flag: "--ris-candidates",
-        checks: "lamps, --strategy ris: 1, 4, 8 candidates give three images with the same mean, 8 the default, 8 less variance than 1; --nee-sampling ris likewise for 1 and 8; refused without ris",
+        checks: "lamps, --strategy ris: 1, 4, 8 candidates give three images with the same mean, 4 the default, 8 less variance than 1; --nee-sampling ris likewise for 1 and 4; refused without ris",
         run: ris_candidates,
     },
     Row {
         commands: &["render"],
         flag: "--ris-source",
-        checks: "lamps, --strategy ris: light and mis give two images with the same mean, mis the default; refused without ris",
+        checks: "lamps, --strategy ris: light and mis give two images with the same mean, light the default; refused without ris",
         run: ris_source,
     },
     Row {
@@ -888,7 +888,7 @@ fn nee_sampling(dir: &Path) {
 fn ris_candidates(dir: &Path) {
     let direct = ["--strategy", "ris"];
     let counts = ["1", "4", "8"];
-    let renders = each_value(dir, lamps(dir), &direct, "--ris-candidates", &counts, 2);
+    let renders = each_value(dir, lamps(dir), &direct, "--ris-candidates", &counts, 1);
     let mean_variance = |r: &Render| {
         r.variance
             .pixels()
@@ -906,7 +906,7 @@ fn ris_candidates(dir: &Path) {
         lamps_path(dir),
         &path,
         "--ris-candidates",
-        &["1", "8"],
+        &["1", "4"],
         1,
     );
     refused_without_ris(dir, &["--ris-candidates", "4"]);
@@ -920,7 +920,7 @@ fn ris_source(dir: &Path) {
         &direct,
         "--ris-source",
         &["light", "mis"],
-        1,
+        0,
     );
     refused_without_ris(dir, &["--ris-source", "light"]);
 }

@@ -642,11 +642,13 @@ fn every_strategy() -> Vec<Config> {
     for heuristic in [Heuristic::POWER, Heuristic::BALANCE] {
         configs.push(config(Strategy::Mis, heuristic, light.0, light.1));
     }
-    configs.push(with_ris(
+    // Pure resampling: light and BSDF candidates, no BSDF sample beside.
+    let mixture = with_ris(
         config(Strategy::Ris, Heuristic::POWER, light.0, light.1),
-        3,
-        RisSource::Light,
-    ));
+        5,
+        RisSource::Mis,
+    );
+    configs.push(with_counts(mixture, 1, 0));
     configs
 }
 
@@ -1279,18 +1281,18 @@ fn path_configs() -> Vec<Config> {
             },
         ),
         (
-            "path, NEE by RIS (8 × mis)",
+            "path, NEE by RIS (4 × light)",
             PathSettings {
                 nee_ris: Some(RisSettings::default()),
                 ..base
             },
         ),
         (
-            "path, NEE by RIS (3 × light)",
+            "path, NEE by RIS (3 × mis)",
             PathSettings {
                 nee_ris: Some(RisSettings {
                     candidates: 3,
-                    source: RisSource::Light,
+                    source: RisSource::Mis,
                 }),
                 ..base
             },

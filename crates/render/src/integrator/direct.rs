@@ -234,7 +234,8 @@ pub fn estimate_batch(
         }
         _ => None,
     };
-    let mis = settings.strategy == Strategy::Mis;
+    // `ris` is MIS-combined with its BSDF samples as `mis` is.
+    let mis = matches!(settings.strategy, Strategy::Mis | Strategy::Ris);
     let direction_sampler = if mis {
         Some(DirectionSampler::Bsdf)
     } else {
@@ -446,11 +447,22 @@ impl Vertex<'_> {
             let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
                 continue;
             };
+            // Weighted against the BSDF samples by the power heuristic of its
+            // light-sampling density, as theirs are against it (a point
+            // light: 1): a deterministic partition of unity (`super::ris`).
+            let weight = kept.light_pdf.map_or(1.0, |light_pdf| {
+                let (_, wi_local) = shading.eval(kept.wi);
+                let bsdf_pdf = shading.material.pdf(shading.wo, wi_local, shading.uv);
+                settings.heuristic.weight(
+                    Technique::new(settings.light_samples as f32, light_pdf),
+                    &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
+                )
+            });
             *rays += 1;
             shadows.push(
                 world.shadow_ray(&mut hit.spawn_origins(), kept.wi, kept.distance),
                 pixel,
-                kept.value,
+                kept.value * weight,
             );
         }
     }

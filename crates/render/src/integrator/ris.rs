@@ -82,11 +82,12 @@ pub struct RisSettings {
 }
 
 impl Default for RisSettings {
-    /// Eight candidates, four by light and four by BSDF sampling.
+    /// Four candidates by light sampling: the most efficient of the settings
+    /// measured with one BSDF sample beside them (docs/comparisons.md).
     fn default() -> Self {
         Self {
-            candidates: 8,
-            source: RisSource::Mis,
+            candidates: 4,
+            source: RisSource::Light,
         }
     }
 }
@@ -108,8 +109,8 @@ pub struct Resampled {
 /// One candidate, before weighting.
 struct Candidate {
     wi: Vec3,
-    /// `wi` in the shading frame, as far as the material reads it.
-    wi_local: Vec3,
+    /// The BSDF sampling density of `wi` where BSDF candidates are drawn too.
+    bsdf_pdf: f32,
     distance: f32,
     /// `Le · fr |cos θ|`.
     f: Rgb,
@@ -155,10 +156,9 @@ impl Resampler<'_> {
         for i in 0..m {
             let k = block(i);
             let candidate = if settings.source == RisSource::Mis && i % 2 == 1 {
-                *rays += 1;
-                self.bsdf_candidate(numbers, k)
+                self.bsdf_candidate(numbers, k, rays)
             } else {
-                self.light_candidate(numbers, k)
+                self.light_candidate(numbers, k, counts.1 > 0.0)
             };
             let Some(candidate) = candidate else {
                 continue;
@@ -199,17 +199,17 @@ impl Resampler<'_> {
             Density::Delta => return lights * candidate.pick,
             Density::Continuous(pdf) => pdf.value() * candidate.pick,
         };
-        if bsdfs == 0.0 {
-            return lights * light;
-        }
-        let bsdf = DirectionSampler::Bsdf
-            .pdf(self.shading, candidate.wi_local)
-            .value();
-        lights * light + bsdfs * bsdf
+        lights * light + bsdfs * candidate.bsdf_pdf
     }
 
-    /// A light picked and a direction drawn on it.
-    fn light_candidate(&self, numbers: &mut PixelSample, k: u32) -> Option<Candidate> {
+    /// A light picked and a direction drawn on it (with its BSDF density
+    /// where `with_bsdf_pdf`); `None` where its target is 0.
+    fn light_candidate(
+        &self,
+        numbers: &mut PixelSample,
+        k: u32,
+        with_bsdf_pdf: bool,
+    ) -> Option<Candidate> {
         let world = self.world;
         let (light, pick) = world.choose_light(self.pick, || dimensions::light_pick(numbers, k))?;
         let u = dimensions::light_point(numbers, k);
@@ -217,10 +217,19 @@ impl Resampler<'_> {
             position: self.hit.position,
         };
         let sample = world.lights()[light].sample(&ctx, u, self.sampling)?;
-        let (f_cos, wi_local) = self.shading.eval(sample.wi);
+        if sample.radiance == Rgb::ZERO {
+            return None;
+        }
+        // fr and its density share their costly terms (a cosᵐ): one call.
+        let (f_cos, bsdf_pdf) = if with_bsdf_pdf {
+            let (f_cos, pdf) = self.shading.eval_pdf(DirectionSampler::Bsdf, sample.wi);
+            (f_cos, pdf.value())
+        } else {
+            (self.shading.eval(sample.wi).0, 0.0)
+        };
         Some(Candidate {
             wi: sample.wi,
-            wi_local,
+            bsdf_pdf,
             distance: sample.distance,
             f: f_cos * sample.radiance,
             light: sample.pdf,
@@ -228,14 +237,25 @@ impl Resampler<'_> {
         })
     }
 
-    /// A direction drawn by the material, and the emission it meets first.
-    fn bsdf_candidate(&self, numbers: &mut PixelSample, k: u32) -> Option<Candidate> {
+    /// A direction drawn by the material, and the emission it meets first
+    /// (found by a ray against the emitters, counted in `rays`); `None` where
+    /// its target is 0.
+    fn bsdf_candidate(
+        &self,
+        numbers: &mut PixelSample,
+        k: u32,
+        rays: &mut u32,
+    ) -> Option<Candidate> {
         let (world, shading) = (self.world, self.shading);
         let u = dimensions::direction(numbers, k);
         let lobe = || dimensions::lobe(numbers, k);
-        let (wi_local, _) = DirectionSampler::Bsdf.sample(shading, lobe, u)?;
-        let f_cos = shading.material.eval(shading.wo, wi_local, shading.uv) * wi_local.z.abs();
+        let (wi_local, bsdf_pdf, f) = DirectionSampler::Bsdf.sample_eval(shading, lobe, u)?;
+        let f_cos = f * wi_local.z.abs();
+        if f_cos == Rgb::ZERO {
+            return None;
+        }
         let wi = shading.frame.to_world(wi_local);
+        *rays += 1;
         let ray = crate::geometry::Ray {
             origin: world.spawn_origin(self.hit, wi),
             direction: wi,
@@ -248,7 +268,7 @@ impl Resampler<'_> {
         let pdf = world.lights()[seen.light].pdf(&ctx, wi, seen.point.as_ref(), self.sampling);
         Some(Candidate {
             wi,
-            wi_local,
+            bsdf_pdf: bsdf_pdf.value(),
             distance: seen.distance,
             f: f_cos * seen.radiance,
             light: Density::Continuous(pdf),
