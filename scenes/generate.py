@@ -11,11 +11,16 @@
                            carries most of the light: environment-map sampling.
     sky/glossy.xml         the same with Blinn-Phong balls (exponents 40 and 400):
                            products of a glossy lobe and a peaked sky.
+    lanterns/scene.xml,    10 000 small emissive triangles of varied size, orientation
+    lanterns/*.ply         and radiance (four meshes: four colours and strengths) over a
+                           20 × 20 floor: the light BVH against power picking.
 
 Run `python3 scenes/generate.py`; the outputs are committed, this is how they were made.
 """
 import math
 import os
+import random
+import struct
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -229,8 +234,92 @@ def sky(glossy=False):
 
 
 
+LANTERN_MESHES = [("warm", "1.5, 1.1, 0.6"), ("amber", "5, 2.5, 0.5"), ("blue", "0.4, 0.8, 4"), ("white", "11, 11, 11")]
+
+
+def lantern_meshes(count=10_000, seed=7):
+    """`count` triangles spread over the meshes of LANTERN_MESHES: centres
+    uniform over x, z in [-20, 20] at heights 0.3-2, edges 0.03-0.15 long,
+    normals uniform on the sphere (half of them face the floor). Returns
+    {name: binary little-endian PLY bytes}."""
+    rng = random.Random(seed)
+    triangles = {name: [] for name, _ in LANTERN_MESHES}
+    for k in range(count):
+        name = LANTERN_MESHES[k % len(LANTERN_MESHES)][0]
+        c = [rng.uniform(-20, 20), rng.uniform(0.3, 2.0), rng.uniform(-20, 20)]
+        z = rng.uniform(-1, 1)
+        phi = rng.uniform(0, 2 * math.pi)
+        r = math.sqrt(1 - z * z)
+        n = [r * math.cos(phi), z, r * math.sin(phi)]
+        helper = [1, 0, 0] if abs(n[0]) < 0.9 else [0, 1, 0]
+        t = norm(cross(n, helper))
+        b = cross(n, t)
+        size = rng.uniform(0.03, 0.15)
+        corners = []
+        for i in range(3):
+            a = 2 * math.pi * i / 3
+            corners.append(add(c, add(scale(t, size * math.cos(a)), scale(b, size * math.sin(a)))))
+        # Counter-clockwise about n: the front face (Mitsuba's) faces n.
+        triangles[name].append(corners)
+    files = {}
+    for name, tris in triangles.items():
+        header = ("ply\nformat binary_little_endian 1.0\n"
+                  f"element vertex {3 * len(tris)}\nproperty float x\nproperty float y\nproperty float z\n"
+                  f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n")
+        body = bytearray(header.encode())
+        for tri in tris:
+            for v in tri:
+                body += struct.pack("<3f", *v)
+        for i in range(len(tris)):
+            body += struct.pack("<B3i", 3, 3 * i, 3 * i + 1, 3 * i + 2)
+        files[name] = bytes(body)
+    return files
+
+
+def lanterns():
+    out = ['<scene version="3.0.0">',
+           '    <default name="spp" value="16"/>',
+           '    <default name="res" value="192"/>',
+           '    <!-- -D hide=true: the floor alone, what light picking changes -->',
+           '    <default name="hide" value="false"/>',
+           '    <integrator type="direct"><boolean name="hide_emitters" value="$hide"/></integrator>',
+           '    <sensor type="perspective">',
+           '        <float name="fov" value="45"/>',
+           '        <transform name="to_world">',
+           '            <lookat origin="0,14,24" target="0,0,-3" up="0,1,0"/>',
+           '        </transform>',
+           '        <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>',
+           '        <film type="hdrfilm">',
+           '            <integer name="width" value="$res"/>',
+           '            <integer name="height" value="$res"/>',
+           '            <rfilter type="box"/>',
+           '        </film>',
+           '    </sensor>',
+           '    <shape type="rectangle" id="floor">',
+           '        <transform name="to_world">',
+           '            <matrix value="21 0 0 0 0 0 1 0 0 -21 0 0 0 0 0 1"/>',
+           '        </transform>',
+           '        <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>',
+           '    </shape>']
+    for name, radiance in LANTERN_MESHES:
+        out += [f'    <shape type="ply" id="{name}">',
+                f'        <string name="filename" value="{name}.ply"/>',
+                f'        <emitter type="area"><rgb name="radiance" value="{radiance}"/></emitter>',
+                '    </shape>']
+    out.append('</scene>')
+    return "\n".join(out) + "\n"
+
+
+for name, data in lantern_meshes().items():
+    path = os.path.join(HERE, "lanterns", f"{name}.ply")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(data)
+    print("wrote", path)
+
 for name, text in [("veach-mis/scene.xml", veach()), ("many-lights/scene.xml", many_lights()),
-                   ("sky/scene.xml", sky()), ("sky/glossy.xml", sky(glossy=True))]:
+                   ("sky/scene.xml", sky()), ("sky/glossy.xml", sky(glossy=True)),
+                   ("lanterns/scene.xml", lanterns())]:
     path = os.path.join(HERE, name)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:

@@ -290,6 +290,9 @@ enum PickName {
     Power,
     /// ∝ surface area.
     Area,
+    /// ∝ what each light can bring to the shading point, by the light BVH
+    /// (lights at infinity beside it).
+    Bvh,
 }
 
 /// `--mis-heuristic` values.
@@ -354,6 +357,7 @@ impl DirectArgs {
             PickName::Uniform => LightPick::Uniform,
             PickName::Power => LightPick::Power,
             PickName::Area => LightPick::Area,
+            PickName::Bvh => LightPick::Bvh,
         })
     }
 

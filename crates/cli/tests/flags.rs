@@ -808,7 +808,7 @@ fn light_allocation(dir: &Path) {
 }
 
 fn light_pick(dir: &Path) {
-    let picks = ["uniform", "power", "area"];
+    let picks = ["uniform", "power", "area", "bvh"];
     let light = ["--strategy", "light-solid-angle"];
     each_value(dir, lamps(dir), &light, "--light-pick", &picks, 1);
     each_value(dir, lamps_path(dir), &[], "--light-pick", &picks, 1);

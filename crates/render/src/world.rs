@@ -11,7 +11,7 @@ use crate::accel::{Accel, AccelError, AccelKind};
 use crate::bsdf::Material;
 use crate::camera::Camera;
 use crate::geometry::{self, Ray, SpawnOrigins};
-use crate::light::{AreaLight, Light, LightPoint};
+use crate::light::{AreaLight, Light, LightBvh, LightContext, LightPoint};
 use crate::scene::{Geometry, LoadError, Rgb, SceneDescription};
 use crate::shape::Shape;
 
@@ -25,11 +25,17 @@ pub enum LightPick {
     /// ∝ surface area; lights without area (point, environment) get the mean
     /// area of the area lights (or 1), so that none is left unsampled.
     Area = 2,
+    /// ∝ an estimate of what each light brings to the shading point, by a
+    /// walk down the light BVH ([`LightBvh`]); lights at infinity beside it.
+    Bvh = 3,
 }
 
 impl LightPick {
     /// Every distribution, in index order.
-    pub const ALL: [Self; 3] = [Self::Uniform, Self::Power, Self::Area];
+    pub const ALL: [Self; 4] = [Self::Uniform, Self::Power, Self::Area, Self::Bvh];
+    /// The distributions fixed for the scene (the same at every point), in
+    /// index order.
+    const FIXED: [Self; 3] = [Self::Uniform, Self::Power, Self::Area];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -37,13 +43,14 @@ impl LightPick {
             Self::Uniform => "uniform",
             Self::Power => "power",
             Self::Area => "area",
+            Self::Bvh => "bvh",
         }
     }
 
-    /// The unnormalised weight of each light.
+    /// The unnormalised weight of each light, for the fixed distributions.
     fn weights(self, lights: &[Light]) -> Vec<f32> {
         match self {
-            Self::Uniform => vec![1.0; lights.len()],
+            Self::Uniform | Self::Bvh => vec![1.0; lights.len()],
             Self::Power => {
                 let powers: Vec<f32> = lights
                     .iter()
@@ -123,6 +130,16 @@ impl SurfaceHit {
         SpawnOrigins::new(self.position, self.geometric_normal)
     }
 
+    /// Where light is sampled from at the hit: its position and shading
+    /// normal.
+    #[inline]
+    pub fn light_context(&self) -> LightContext {
+        LightContext {
+            position: self.position,
+            normal: self.shading_normal,
+        }
+    }
+
     /// The hit as a point of the light it is on.
     #[inline]
     pub fn light_point(&self) -> LightPoint {
@@ -179,8 +196,10 @@ pub struct World {
     vertex_normals: Vec<Vec3>,
     materials: Vec<Material>,
     lights: Vec<Light>,
-    /// One distribution per [`LightPick`], in `LightPick::ALL` order.
+    /// One distribution per fixed [`LightPick`], in `LightPick::FIXED` order.
     light_picks: [Option<DiscreteDistribution>; 3],
+    /// The tree of [`LightPick::Bvh`] (`None` without lights).
+    light_bvh: Option<LightBvh>,
     environment: Option<usize>,
     /// The camera for the description's film size.
     pub camera: Camera,
@@ -268,7 +287,7 @@ impl World {
             }
             lights.push(emitter.clone());
         }
-        let light_picks = LightPick::ALL.map(|pick| {
+        let light_picks = LightPick::FIXED.map(|pick| {
             let weights = pick.weights(&lights);
             if lights.is_empty() {
                 return Ok(None);
@@ -279,6 +298,15 @@ impl World {
         });
         let [uniform, power, area] = light_picks;
         let light_picks = [uniform?, power?, area?];
+        let light_bvh = if lights.is_empty() {
+            None
+        } else {
+            let bounds: Vec<_> = lights.iter().map(Light::bounds).collect();
+            Some(
+                LightBvh::build(&bounds)
+                    .map_err(|e| LoadError::element(&scene.source, "emitters", e))?,
+            )
+        };
         let accel_error = |e: AccelError| {
             LoadError::element(&scene.source, "acceleration structure", e.to_string())
         };
@@ -292,6 +320,7 @@ impl World {
             materials,
             lights,
             light_picks,
+            light_bvh,
             environment,
             camera: Camera::new(&scene.camera, scene.film.width, scene.film.height),
         })
@@ -495,9 +524,20 @@ impl World {
         self.environment
     }
 
-    /// Pick a light from the `pick` distribution, with its probability.
+    /// Pick a light for `ctx` from the `pick` distribution, with its
+    /// probability; `None` where none can be picked (no lights, or under
+    /// [`LightPick::Bvh`] none that can reach `ctx`).
     #[inline]
-    pub fn pick_light_with(&self, pick: LightPick, u: f32) -> Option<(usize, Pdf<Discrete>)> {
+    pub fn pick_light_with(
+        &self,
+        pick: LightPick,
+        ctx: &LightContext,
+        u: f32,
+    ) -> Option<(usize, Pdf<Discrete>)> {
+        if pick == LightPick::Bvh {
+            let (light, probability) = self.light_bvh.as_ref()?.sample(ctx, u)?;
+            return Some((light, Pdf::new(probability)));
+        }
         let sample = self.light_picks[pick as usize].as_ref()?.sample(u);
         Some((sample.index, sample.probability))
     }
@@ -511,17 +551,33 @@ impl World {
     pub fn choose_light(
         &self,
         pick: LightPick,
+        ctx: &LightContext,
         draw: impl FnOnce() -> f32,
     ) -> Option<(usize, Pdf<Discrete>)> {
         match self.lights.len() {
             1 => Some((0, Pdf::new(1.0))),
-            _ => self.pick_light_with(pick, draw()),
+            _ => self.pick_light_with(pick, ctx, draw()),
         }
     }
 
-    /// The probability that the `pick` distribution picks `light`.
+    /// The probability that [`World::choose_light`] for `ctx` picks `light`
+    /// from the `pick` distribution.
     #[inline]
-    pub fn light_probability_with(&self, pick: LightPick, light: usize) -> Pdf<Discrete> {
+    pub fn light_probability_with(
+        &self,
+        pick: LightPick,
+        light: usize,
+        ctx: &LightContext,
+    ) -> Pdf<Discrete> {
+        if self.lights.len() == 1 {
+            return Pdf::new(1.0);
+        }
+        if pick == LightPick::Bvh {
+            return self
+                .light_bvh
+                .as_ref()
+                .map_or(Pdf::ZERO, |tree| Pdf::new(tree.probability(ctx, light)));
+        }
         self.light_picks[pick as usize]
             .as_ref()
             .map_or(Pdf::ZERO, |d| d.probability(light))

@@ -1852,9 +1852,7 @@ fn shadow_rays_to_a_sphere_light_are_not_blocked_by_the_light_itself() {
         let (mut visible, mut blocked) = (0u32, 0u32);
         for i in 0..1 << 20 {
             let u = SampleStream::new(3, 0, i).next_2d();
-            let ctx = LightContext {
-                position: hit.position,
-            };
+            let ctx = LightContext::at(hit.position);
             let Some(s) = light.sample(&ctx, u, sampling) else {
                 continue;
             };

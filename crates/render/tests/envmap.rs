@@ -108,9 +108,7 @@ fn power_of_a_constant_map_is_four_pi_squared_radiance() {
 #[test]
 fn the_sampler_matches_its_density() {
     let light = environment(structured(64, 32), 1.0);
-    let ctx = LightContext {
-        position: Vec3::ZERO,
-    };
+    let ctx = LightContext::at(Vec3::ZERO);
     let sample = |u: Vec2| {
         light
             .sample(&ctx, u, LightSampling::SolidAngle)
@@ -366,9 +364,7 @@ fn bad_maps_are_refused_with_a_message_and_a_black_one_is_dark() {
     let world = build_with("black", &envmap("black.pfm", ""), &[("black.pfm", &black)])
         .expect("a black map loads");
     let light = &world.lights()[0];
-    let ctx = LightContext {
-        position: Vec3::ZERO,
-    };
+    let ctx = LightContext::at(Vec3::ZERO);
     assert!(
         light
             .sample(&ctx, Vec2::splat(0.5), LightSampling::SolidAngle)

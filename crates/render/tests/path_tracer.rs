@@ -234,6 +234,7 @@ fn furnace_settings(max_depth: i32, rr_depth: u32) -> Vec<PathSettings> {
         (LightSampling::Area, LightPick::Uniform),
         (LightSampling::SolidAngle, LightPick::Area),
         (LightSampling::Auto, LightPick::Power),
+        (LightSampling::Auto, LightPick::Bvh),
     ];
     for (i, &bounce) in BOUNCES.iter().enumerate() {
         for (j, &(light_sampling, light_pick)) in lights.iter().enumerate() {
@@ -753,6 +754,7 @@ fn nee_on_off(
         (LightSampling::SolidAngle, LightPick::Power),
         (LightSampling::Area, LightPick::Uniform),
         (LightSampling::Auto, LightPick::Power),
+        (LightSampling::Auto, LightPick::Bvh),
     ]
     .into_iter()
     .enumerate()

@@ -10,8 +10,9 @@ mod common;
 
 use std::path::Path;
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use render::geometry::Ray;
+use render::light::LightContext;
 use render::load::load_scene;
 use render::scene::SceneDescription;
 use render::world::{Coherence, LightPick, SurfaceHit, World};
@@ -104,12 +105,19 @@ fn a_single_light_is_chosen_with_its_probability_and_no_number() {
     ] {
         let world = World::build(&scene).expect("the scene builds");
         assert_eq!(world.lights().len(), 1, "{name}");
+        let ctx = LightContext::at(Vec3::new(0.1, 0.2, 0.3));
         for pick in LightPick::ALL {
             let (light, probability) = world
-                .choose_light(pick, || panic!("{name}: a number drawn for one light"))
+                .choose_light(pick, &ctx, || {
+                    panic!("{name}: a number drawn for one light")
+                })
                 .expect("a light");
             assert_eq!(light, 0);
-            assert_eq!(probability, world.light_probability_with(pick, 0), "{name}");
+            assert_eq!(
+                probability,
+                world.light_probability_with(pick, 0, &ctx),
+                "{name}"
+            );
             assert_eq!(probability.value(), 1.0, "{name}");
         }
     }

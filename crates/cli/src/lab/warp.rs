@@ -302,9 +302,7 @@ fn build(name: &str, exponent: f32, image: Option<&Path>) -> Result<Option<Warp>
             let map = EnvironmentMap::new(texels, 1.0, to_world, &path.display().to_string())
                 .map_err(anyhow::Error::msg)?;
             let light = Light::Environment(map);
-            let ctx = LightContext {
-                position: Vec3::ZERO,
-            };
+            let ctx = LightContext::at(Vec3::ZERO);
             let (sampled, density) = (light.clone(), light);
             direction(
                 Box::new(move |u| {

@@ -361,9 +361,7 @@ impl Vertex<'_> {
             return;
         }
         let lights = world.lights().len();
-        let ctx = LightContext {
-            position: hit.position,
-        };
+        let ctx = hit.light_context();
         let rounds = match settings.allocation {
             LightAllocation::PerLight => lights as u32 * n,
             LightAllocation::Total => n,
@@ -372,7 +370,9 @@ impl Vertex<'_> {
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
                 LightAllocation::Total => {
-                    match world.choose_light(settings.pick, || dimensions::light_pick(sample, k)) {
+                    match world
+                        .choose_light(settings.pick, &ctx, || dimensions::light_pick(sample, k))
+                    {
                         Some((light, p)) => (light, p.value()),
                         None => continue,
                     }
@@ -515,7 +515,7 @@ impl Vertex<'_> {
                     settings,
                     world,
                     seen.light,
-                    hit.position,
+                    &hit.light_context(),
                     wi,
                     seen.point.as_ref(),
                 );
@@ -536,21 +536,20 @@ impl Vertex<'_> {
     }
 }
 
-/// The density of the light technique for the direction `wi` from `p`, which
-/// meets `light` at `point`: the light's own solid-angle density, times its
-/// pick probability with `Total`.
+/// The density of the light technique for the direction `wi` from `ctx`,
+/// which meets `light` at `point`: the light's own solid-angle density, times
+/// its pick probability with `Total`.
 fn light_technique_pdf(
     settings: &DirectSettings,
     world: &World,
     light: usize,
-    p: Vec3,
+    ctx: &LightContext,
     wi: Vec3,
     point: Option<&LightPoint>,
 ) -> Pdf<SolidAngle> {
-    let ctx = LightContext { position: p };
-    let pdf = world.lights()[light].pdf(&ctx, wi, point, LightSampling::SolidAngle);
+    let pdf = world.lights()[light].pdf(ctx, wi, point, LightSampling::SolidAngle);
     match settings.allocation {
         LightAllocation::PerLight => pdf,
-        LightAllocation::Total => world.light_probability_with(settings.pick, light) * pdf,
+        LightAllocation::Total => world.light_probability_with(settings.pick, light, ctx) * pdf,
     }
 }

@@ -81,8 +81,9 @@ struct PathState {
     /// The density of the bounce that produced the current ray; None for the
     /// camera ray (emitters it sees get full weight).
     bounce_pdf: Option<Pdf<SolidAngle>>,
-    /// Where the current ray starts (the previous vertex, not offset).
-    previous: Vec3,
+    /// Where the current ray starts (the previous vertex, not offset, with
+    /// its shading normal; none for the camera), as light picks see it.
+    previous: LightContext,
     /// Segments so far, the current one included.
     segments: u32,
 }
@@ -131,7 +132,7 @@ pub fn estimate_batch(
     paths.extend(camera_rays.iter().map(|ray| PathState {
         throughput: Rgb::ONE,
         bounce_pdf: None,
-        previous: ray.origin,
+        previous: LightContext::at(ray.origin),
         segments: 1,
     }));
     let tracer = Tracer {
@@ -215,7 +216,7 @@ impl Tracer<'_> {
                     settings,
                     world,
                     env,
-                    path.previous,
+                    &path.previous,
                     direction,
                     None,
                     path.bounce_pdf,
@@ -234,7 +235,7 @@ impl Tracer<'_> {
                     settings,
                     world,
                     light,
-                    path.previous,
+                    &path.previous,
                     direction,
                     Some(&hit.light_point()),
                     path.bounce_pdf,
@@ -278,7 +279,7 @@ impl Tracer<'_> {
         }
         path.throughput *= f_cos / pdf.value();
         path.bounce_pdf = Some(pdf);
-        path.previous = hit.position;
+        path.previous = hit.light_context();
         path.segments += 1;
 
         if path.segments > settings.rr_depth {
@@ -313,7 +314,7 @@ impl Tracer<'_> {
             settings,
             world,
             seen.light,
-            path.previous,
+            &path.previous,
             ray.direction,
             seen.point.as_ref(),
             path.bounce_pdf,
@@ -361,13 +362,11 @@ fn next_event(
         let ray = world.shadow_ray(origins, kept.wi, kept.distance);
         return Some((ray, kept.value * weight));
     }
-    let (light, pick) = world.choose_light(settings.light_pick, || {
+    let ctx = hit.light_context();
+    let (light, pick) = world.choose_light(settings.light_pick, &ctx, || {
         dimensions::light_pick(numbers, vertex)
     })?;
     let u_light = dimensions::light_point(numbers, vertex);
-    let ctx = LightContext {
-        position: hit.position,
-    };
     let sample = world.lights()[light].sample(&ctx, u_light, settings.light_sampling)?;
     if sample.radiance == Rgb::ZERO {
         return None;
@@ -394,7 +393,7 @@ fn emission_weight(
     settings: &PathSettings,
     world: &World,
     light: usize,
-    previous: Vec3,
+    previous: &LightContext,
     direction: Vec3,
     point: Option<&LightPoint>,
     bounce_pdf: Option<Pdf<SolidAngle>>,
@@ -402,9 +401,8 @@ fn emission_weight(
     let Some(bounce_pdf) = bounce_pdf.filter(|_| settings.nee) else {
         return 1.0;
     };
-    let ctx = LightContext { position: previous };
-    let light_pdf = world.light_probability_with(settings.light_pick, light)
-        * world.lights()[light].pdf(&ctx, direction, point, settings.light_sampling);
+    let light_pdf = world.light_probability_with(settings.light_pick, light, previous)
+        * world.lights()[light].pdf(previous, direction, point, settings.light_sampling);
     power_heuristic(bounce_pdf, light_pdf)
 }
 

@@ -41,7 +41,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
-use crate::light::{LightContext, LightSampling};
+use crate::light::LightSampling;
 use crate::scene::{Rgb, luminance};
 use crate::world::{LightPick, SurfaceHit, World};
 
@@ -211,11 +211,10 @@ impl Resampler<'_> {
         with_bsdf_pdf: bool,
     ) -> Option<Candidate> {
         let world = self.world;
-        let (light, pick) = world.choose_light(self.pick, || dimensions::light_pick(numbers, k))?;
+        let ctx = self.hit.light_context();
+        let (light, pick) =
+            world.choose_light(self.pick, &ctx, || dimensions::light_pick(numbers, k))?;
         let u = dimensions::light_point(numbers, k);
-        let ctx = LightContext {
-            position: self.hit.position,
-        };
         let sample = world.lights()[light].sample(&ctx, u, self.sampling)?;
         if sample.radiance == Rgb::ZERO {
             return None;
@@ -262,9 +261,7 @@ impl Resampler<'_> {
             t_max: f32::INFINITY,
         };
         let seen = world.emission_along(&ray)?;
-        let ctx = LightContext {
-            position: self.hit.position,
-        };
+        let ctx = self.hit.light_context();
         let pdf = world.lights()[seen.light].pdf(&ctx, wi, seen.point.as_ref(), self.sampling);
         Some(Candidate {
             wi,
@@ -272,7 +269,9 @@ impl Resampler<'_> {
             distance: seen.distance,
             f: f_cos * seen.radiance,
             light: Density::Continuous(pdf),
-            pick: world.light_probability_with(self.pick, seen.light).value(),
+            pick: world
+                .light_probability_with(self.pick, seen.light, &ctx)
+                .value(),
         })
     }
 }

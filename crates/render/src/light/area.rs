@@ -9,7 +9,8 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle, area_to_solid_angle};
 
 use super::{
-    Emitter, LightContext, LightPoint, LightSample, LightSampling, SOLID_ANGLE_THRESHOLD, rgb,
+    Emitter, LightBounds, LightContext, LightPoint, LightSample, LightSampling,
+    SOLID_ANGLE_THRESHOLD, rgb,
 };
 use crate::scene::Rgb;
 use crate::scene::validate::check_emission;
@@ -194,5 +195,22 @@ impl Emitter for AreaLight {
 
     fn area(&self) -> Option<f32> {
         Some(self.shape().area())
+    }
+
+    /// The shape's box; a flat shape's emitting normal (the back one if
+    /// flipped) as the axis, any direction for a sphere; Lambertian, so each
+    /// point emits over the hemisphere of its normal.
+    fn bounds(&self) -> Option<LightBounds> {
+        let (axis, cos_normals) = match self.shape().flat_normal() {
+            Some(n) => (-self.cos_sign * n, 1.0),
+            None => (Vec3::Z, -1.0),
+        };
+        Some(LightBounds {
+            bounds: self.shape().bounds(),
+            power: self.power().element_sum() / 3.0,
+            axis,
+            cos_normals,
+            cos_emission: 0.0,
+        })
     }
 }

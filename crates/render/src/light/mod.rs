@@ -19,6 +19,7 @@
 //! [`ShapeSampler`]: crate::shape::ShapeSampler
 
 mod area;
+mod bvh;
 mod constant;
 mod envmap;
 mod point;
@@ -29,6 +30,7 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle};
 
 pub use area::AreaLight;
+pub use bvh::{LightBounds, LightBvh};
 pub use constant::ConstantLight;
 pub use envmap::EnvironmentMap;
 pub use point::PointLight;
@@ -63,6 +65,19 @@ pub const SOLID_ANGLE_THRESHOLD: f32 = 0.1;
 pub struct LightContext {
     /// The shading point's position.
     pub position: Vec3,
+    /// Its unit shading normal, or zero where there is none (the light
+    /// BVH's receiver cosine is then left out; either side counts).
+    pub normal: Vec3,
+}
+
+impl LightContext {
+    /// The context of a point without a surface (no receiver cosine).
+    pub fn at(position: Vec3) -> Self {
+        Self {
+            position,
+            normal: Vec3::ZERO,
+        }
+    }
 }
 
 /// A point of a light's surface, where a ray met it.
@@ -132,6 +147,12 @@ pub trait Emitter {
 
     /// Surface area of a light with a surface.
     fn area(&self) -> Option<f32> {
+        None
+    }
+
+    /// Where the light is and towards where it emits, for the light BVH;
+    /// `None` for lights without a place (at infinity), picked beside it.
+    fn bounds(&self) -> Option<LightBounds> {
         None
     }
 
@@ -238,6 +259,11 @@ impl Light {
     /// Surface area of an area light; `None` for point and environment lights.
     pub fn area(&self) -> Option<f32> {
         each_light!(self, kind => kind.area())
+    }
+
+    /// Its bounds for the light BVH ([`Emitter::bounds`]).
+    pub fn bounds(&self) -> Option<LightBounds> {
+        each_light!(self, kind => kind.bounds())
     }
 
     /// Whether no ray (of BSDF sampling) can hit the light.

@@ -7,7 +7,7 @@ use std::fmt;
 use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle};
 
-use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
+use super::{Emitter, LightBounds, LightContext, LightPoint, LightSample, LightSampling, rgb};
 use crate::scene::Rgb;
 use crate::scene::validate::{check_emission, check_finite};
 
@@ -76,5 +76,19 @@ impl Emitter for PointLight {
 
     fn is_delta(&self) -> bool {
         true
+    }
+
+    /// The point, emitting in every direction.
+    fn bounds(&self) -> Option<LightBounds> {
+        Some(LightBounds {
+            bounds: crate::geometry::Bounds3 {
+                min: self.position,
+                max: self.position,
+            },
+            power: self.power().element_sum() / 3.0,
+            axis: Vec3::Z,
+            cos_normals: -1.0,
+            cos_emission: 0.0,
+        })
     }
 }
