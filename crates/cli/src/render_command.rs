@@ -326,15 +326,17 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
 
 /// The light and direction samples one pixel sample of the direct
 /// integrator draws (per-light allocation: every light's; `ris`: every
-/// candidate), `None` for the other integrators: what "samples per second"
+/// candidate, and its BSDF samples), `None` for the other integrators: what "samples per second"
 /// means to an estimator.
 pub fn estimator_samples(integrator: &Integrator, world: &World) -> Option<u64> {
     let Integrator::Direct(s) = integrator else {
         return None;
     };
     let lights = match s.allocation {
-        LightAllocation::PerLight => world.lights().len() as u64 * u64::from(s.light_samples),
-        LightAllocation::Total => u64::from(s.light_samples),
+        LightAllocation::PerLight if s.strategy != Strategy::Ris => {
+            world.lights().len() as u64 * u64::from(s.light_samples)
+        }
+        _ => u64::from(s.light_samples),
     };
     let candidates = if s.strategy == Strategy::Ris {
         u64::from(s.ris.candidates)
@@ -346,11 +348,13 @@ pub fn estimator_samples(integrator: &Integrator, world: &World) -> Option<u64> 
     } else {
         0
     };
-    let directions = if s.strategy.samples_lights() && s.strategy != Strategy::Mis {
-        0
-    } else {
-        u64::from(s.bsdf_samples)
-    };
+    // `mis` and `ris` add their BSDF samples to the light samples.
+    let directions =
+        if s.strategy.samples_lights() && !matches!(s.strategy, Strategy::Mis | Strategy::Ris) {
+            0
+        } else {
+            u64::from(s.bsdf_samples)
+        };
     Some(light + directions)
 }
 

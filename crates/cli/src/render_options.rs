@@ -170,10 +170,11 @@ pub enum NeeSamplingName {
 /// `--nee-sampling ris`).
 #[derive(Args, Clone, Debug, Default, PartialEq)]
 pub struct RisOptions {
-    /// Candidates per resampled sample (default 8).
+    /// Candidates per resampled sample (default 4).
     #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub ris_candidates: Option<u32>,
-    /// Where the candidates come from (default mis: light or BSDF sampling, ½ each).
+    /// Where the candidates come from: light sampling (default), or mis,
+    /// light and BSDF sampling in turn.
     #[arg(long, value_parser = RisSource::parse)]
     pub ris_source: Option<RisSource>,
 }
@@ -214,6 +215,9 @@ pub enum PickName {
     Power,
     /// ∝ surface area.
     Area,
+    /// ∝ what each light can bring to the shading point, by the light BVH
+    /// (lights at infinity beside it).
+    Bvh,
 }
 
 /// `--mis-heuristic` values.
@@ -464,6 +468,7 @@ impl DirectOptions {
             PickName::Uniform => LightPick::Uniform,
             PickName::Power => LightPick::Power,
             PickName::Area => LightPick::Area,
+            PickName::Bvh => LightPick::Bvh,
         })
     }
 

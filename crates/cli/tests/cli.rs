@@ -1026,7 +1026,7 @@ fn time_alone_ignores_the_scene_spp_and_the_file_says_its_spp() {
 
 /// `--stats` names the integrator's settings as fields and counts the light
 /// and direction samples one pixel sample of the direct integrator draws
-/// (every light's under per-light allocation, every candidate of `ris`), so that per-light renders
+/// (every light's under per-light allocation, every candidate and BSDF sample of `ris`), so that per-light renders
 /// report their real throughput; the last line says it when it is not 1.
 #[test]
 fn stats_name_the_settings_and_count_estimator_samples() {
@@ -1039,7 +1039,7 @@ fn stats_name_the_settings_and_count_estimator_samples() {
     let cases: [(&str, &[&str], Option<u64>); 6] = [
         (
             &cornell,
-            &["--strategy", "ris", "--ris-candidates", "4"],
+            &["--strategy", "ris", "--ris-candidates", "3"],
             Some(4),
         ),
         (

@@ -340,6 +340,7 @@ impl EnvmapWarp {
     /// Where the map is seen from.
     const CENTRE: LightContext = LightContext {
         position: Vec3::ZERO,
+        normal: Vec3::ZERO,
     };
 }
 

@@ -234,7 +234,8 @@ pub fn estimate_batch(
         }
         _ => None,
     };
-    let mis = settings.strategy == Strategy::Mis;
+    // `ris` is MIS-combined with its BSDF samples as `mis` is.
+    let mis = matches!(settings.strategy, Strategy::Mis | Strategy::Ris);
     let direction_sampler = if mis {
         Some(DirectionSampler::Bsdf)
     } else {
@@ -335,9 +336,7 @@ impl Vertex<'_> {
             return;
         }
         let lights = world.lights().len();
-        let ctx = LightContext {
-            position: hit.position,
-        };
+        let ctx = hit.light_context();
         let rounds = match settings.allocation {
             LightAllocation::PerLight => lights as u32 * n,
             LightAllocation::Total => n,
@@ -346,7 +345,9 @@ impl Vertex<'_> {
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
                 LightAllocation::Total => {
-                    match world.choose_light(settings.pick, || dimensions::light_pick(sample, k)) {
+                    match world
+                        .choose_light(settings.pick, &ctx, || dimensions::light_pick(sample, k))
+                    {
                         Some((light, p)) => (light, p.value()),
                         None => continue,
                     }
@@ -421,11 +422,22 @@ impl Vertex<'_> {
             let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
                 continue;
             };
+            // Weighted against the BSDF samples by the power heuristic of its
+            // light-sampling density, as theirs are against it (a point
+            // light: 1): a deterministic partition of unity (`super::ris`).
+            let weight = kept.light_pdf.map_or(1.0, |light_pdf| {
+                let (_, wi_local) = shading.eval(kept.wi);
+                let bsdf_pdf = shading.material.pdf(shading.wo, wi_local, shading.uv);
+                settings.heuristic.weight(
+                    Technique::new(settings.light_samples as f32, light_pdf),
+                    &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
+                )
+            });
             *rays += 1;
             shadows.push(
                 world.shadow_ray(&mut hit.spawn_origins(), kept.wi, kept.distance),
                 pixel,
-                kept.value,
+                kept.value * weight,
             );
         }
     }
@@ -478,7 +490,7 @@ impl Vertex<'_> {
                     settings,
                     world,
                     seen.light,
-                    hit.position,
+                    &hit.light_context(),
                     wi,
                     seen.point.as_ref(),
                 );
@@ -499,21 +511,20 @@ impl Vertex<'_> {
     }
 }
 
-/// The density of the light technique for the direction `wi` from `p`, which
-/// meets `light` at `point`: the light's own solid-angle density, times its
-/// pick probability with `Total`.
+/// The density of the light technique for the direction `wi` from `ctx`,
+/// which meets `light` at `point`: the light's own solid-angle density, times
+/// its pick probability with `Total`.
 fn light_technique_pdf(
     settings: &DirectSettings,
     world: &World,
     light: usize,
-    p: Vec3,
+    ctx: &LightContext,
     wi: Vec3,
     point: Option<&LightPoint>,
 ) -> Pdf<SolidAngle> {
-    let ctx = LightContext { position: p };
-    let pdf = world.lights()[light].pdf(&ctx, wi, point, LightSampling::SolidAngle);
+    let pdf = world.lights()[light].pdf(ctx, wi, point, LightSampling::SolidAngle);
     match settings.allocation {
         LightAllocation::PerLight => pdf,
-        LightAllocation::Total => world.light_probability_with(settings.pick, light) * pdf,
+        LightAllocation::Total => world.light_probability_with(settings.pick, light, ctx) * pdf,
     }
 }
