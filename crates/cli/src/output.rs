@@ -7,6 +7,10 @@ use anyhow::{Context, Result, bail};
 use render::film::Film;
 use render::image_io::{ImageError, ImageFormat, WriteOptions, write_image};
 
+use crate::lab::colormap::LogScale;
+use crate::lab::heatmap::heatmap;
+use crate::lab::picture::preview_scale;
+
 /// Fails before any work when an output `path` cannot be written: its
 /// extension names no image format (when it is an `image`), it is a
 /// directory, its directory does not exist, or a file cannot be created there.
@@ -62,7 +66,9 @@ pub fn create_output_dir(dir: &Path) -> Result<()> {
 }
 
 /// Writes the film's mean to `image` and, if asked, its variance of the mean
-/// to `variance`.
+/// to `variance`: the values in a linear format, or as a PNG the heat map of
+/// the channels' mean on a log scale with its colour bar (the lab's
+/// variance maps) — linear sRGB would be near black.
 pub fn write_film_images(
     film: &Film,
     image: &Path,
@@ -71,7 +77,26 @@ pub fn write_film_images(
 ) -> Result<()> {
     write_image(image, &film.mean_image(), options)?;
     if let Some(path) = variance {
-        write_image(path, &film.variance_of_mean_image(), options)?;
+        let variance = film.variance_of_mean_image();
+        if ImageFormat::from_path(path) == Some(ImageFormat::Png) {
+            let values: Vec<f64> = variance
+                .pixels()
+                .iter()
+                .map(|v| f64::from(v.element_sum()) / 3.0)
+                .collect();
+            let (width, height) = (variance.width(), variance.height());
+            let map = heatmap(
+                &values,
+                width,
+                height,
+                preview_scale(width, height),
+                &LogScale::spanning(values.iter().copied()),
+                "variance of the mean (log scale)",
+            )?;
+            map.write_png(path)?;
+        } else {
+            write_image(path, &variance, options)?;
+        }
     }
     Ok(())
 }

@@ -872,6 +872,38 @@ fn stats_and_variance_files() {
         variance.pixels().iter().any(|p| p.max_element() > 0.0),
         "the variance image is all zero"
     );
+
+    // As a PNG it is the log-scaled heat map with a title and a colour bar,
+    // not near-black linear values.
+    let args = [
+        "render",
+        &cornell,
+        "-D",
+        "res=16",
+        "--spp",
+        "3",
+        "-o",
+        "out.exr",
+        "--variance",
+        "var.png",
+    ];
+    assert_success(&run(&dir, &args), "render --variance var.png");
+    let map = read(&dir.join("var.png"));
+    assert!(
+        map.width() > 16 * 4 && map.height() > 16 * 4,
+        "{}×{}: no colour bar or title",
+        map.width(),
+        map.height()
+    );
+    let colourful = map
+        .pixels()
+        .iter()
+        .filter(|p| p.max_element() - p.min_element() > 0.2)
+        .count();
+    assert!(
+        colourful > 16 * 16,
+        "{colourful} coloured pixels: not a heat map"
+    );
 }
 
 /// The image does not depend on the thread count, and does on the seed.

@@ -1,7 +1,9 @@
 //! Ambient occlusion: the cosine-weighted fraction of the hemisphere above
 //! the first surface the camera sees that is open up to a distance r,
 //!
-//!     AO(p) = 1/π ∫_{Ω+} V_r(p, ω) cos θ dω  ∈ [0, 1],
+//! ```text
+//! AO(p) = 1/π ∫_{Ω+} V_r(p, ω) cos θ dω  ∈ [0, 1],
+//! ```
 //!
 //! estimated with N directions of one of the lecture's hemisphere warps:
 //! `V cos θ / (π p(ω))` — `V` under cosine sampling (p = cos θ / π), `2 V cos θ`
