@@ -273,6 +273,22 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--sampler", "halton"],
             &["halton", "independent, stratified, sobol"],
         ),
+        render_ok(
+            "--strategy cosnie (a typo)",
+            &["--strategy", "cosnie"],
+            &["cosnie", "did you mean `cosine`?"],
+        ),
+        render_ok(
+            "--sampler sobl (a typo)",
+            &["--sampler", "sobl"],
+            &["did you mean `sobol`?"],
+        ),
+        case(
+            "warp theta_phi (a typo)",
+            &[],
+            &["warp", "theta_phi"],
+            &["unknown warp `theta_phi`", "did you mean `theta-phi`?"],
+        ),
         render_ok("--spp -5", &["--spp", "-5"], &["--spp", "-5"]),
         render_ok("-D without =", &["-D", "res"], &["-D", "NAME=VALUE", "res"]),
         render_ok("-D without a name", &["-D", "=5"], &["-D", "NAME=VALUE"]),

@@ -384,7 +384,11 @@ pub fn run(args: &WarpArgs) -> Result<ExitCode> {
     }
     let Some(warp) = build(name, args.exponent, args.image.as_deref())? else {
         let names: Vec<&str> = WARPS.iter().map(|(n, _)| *n).collect();
-        bail!("unknown warp `{name}`; the warps are: {}", names.join(", "));
+        bail!(
+            "unknown warp `{name}`; the warps are: {}{}",
+            names.join(", "),
+            sampling::names::did_you_mean(name, &names)
+        );
     };
     let out = args
         .out
