@@ -42,6 +42,7 @@
 //! which can only drop constraints from the min/max reductions (see
 //! `intersect_node`): the test stays conservative.
 
+mod coincident;
 mod packet;
 
 use std::mem::MaybeUninit;
@@ -348,7 +349,8 @@ fn intersect_node(node: &Node, ray: &NodeRay, t_end: f32) -> (u32, [Vec4; GROUPS
 impl Bvh8 {
     /// Build over the primitives `subset` of `primitives` (indices into it):
     /// boxes in parallel, a binary BVH by PLOC with reinsertion (obvhs's
-    /// medium-quality settings), collapsed to eight wide. Hits name
+    /// medium-quality settings; long runs of coincident primitives kept out of
+    /// it, so that it stays O(n log n)), collapsed to eight wide. Hits name
     /// primitives by their index in `primitives`.
     pub(super) fn build(primitives: &[Primitive], subset: &[u32]) -> Self {
         let boxes: Vec<Aabb> = subset
@@ -369,14 +371,21 @@ impl Bvh8 {
         if subset.is_empty() {
             return scene;
         }
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+        // Runs of coincident primitives go to PLOC as one box each, and
+        // come back as multi-primitive leaves (see `coincident`).
+        let items = coincident::Items::of(&boxes);
+        let ploc_boxes = items.as_ref().map_or(&boxes, |items| &items.boxes);
+        let mut bvh2 = PlocBuilder::with_capacity(ploc_boxes.len()).build(
             PlocSearchDistance::Medium,
-            &boxes,
-            (0..boxes.len() as u32).collect(),
+            ploc_boxes,
+            (0..ploc_boxes.len() as u32).collect(),
             SortPrecision::U64,
             3,
         );
         ReinsertionOptimizer::default().run(&mut bvh2, REINSERTION_BATCH_RATIO, None);
+        if let Some(items) = &items {
+            items.expand(&mut bvh2);
+        }
         scene.collapse(&bvh2, &boxes, primitives, subset);
         scene
     }
@@ -412,17 +421,18 @@ impl Bvh8 {
                     .into_iter()
                     .map(|c| (Subtree::Binary(c), *bvh2.nodes[c].aabb()))
                     .collect(),
-                // More primitives than a leaf holds in one binary leaf (obvhs's
-                // PLOC makes leaves of one primitive, so only as a fallback), or
-                // in a run: split the run into up to eight.
+                // More primitives than a leaf holds in one binary leaf (a run
+                // of coincident primitives: obvhs's PLOC makes leaves of one),
+                // or in a part of one: split it into up to eight by medians.
                 subtree => {
-                    let list = match subtree {
+                    let mut list = match subtree {
                         Subtree::Binary(n) => plan.primitives(bvh2, n),
                         Subtree::Primitives(list) => list,
                     };
-                    let chunk = list.len().div_ceil(ARITY);
-                    list.chunks(chunk)
-                        .map(|run| {
+                    coincident::split_run(&mut list, boxes)
+                        .into_iter()
+                        .map(|part| {
+                            let run = &list[part];
                             let b = run
                                 .iter()
                                 .fold(Aabb::empty(), |b, &i| b.union(&boxes[i as usize]));
