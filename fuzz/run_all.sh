@@ -5,7 +5,7 @@
 cd "$(dirname "$0")" || exit 1
 seconds=${1:-600}
 [ $# -gt 0 ] && shift
-targets=${*:-mitsuba ply obj exr pfm orbiter}
+targets=${*:-mitsuba ply obj exr pfm orbiter state}
 mkdir -p logs
 for t in $targets; do
     mkdir -p "corpus/$t" "artifacts/$t"

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use anyhow::{Result, bail};
 use clap::Args;
 use render::image_io::WriteOptions;
-use render::render_state::SampleSet;
+use render::render_state::{MAX_SAMPLE_RANGES, SampleSet};
 
 use crate::output::{check_output, write_film_images};
 use crate::render_command::warn_about_rejected;
@@ -75,6 +75,13 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
                 part.header.samples,
                 overlap.start,
                 overlap.end
+            );
+        }
+        if header.samples.ranges().len() > MAX_SAMPLE_RANGES {
+            bail!(
+                "{}: cannot merge: the parts' samples would fall into more than \
+                 {MAX_SAMPLE_RANGES} separate ranges",
+                path.display()
             );
         }
         film.merge(&part.film)?;

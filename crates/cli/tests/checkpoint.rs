@@ -271,6 +271,26 @@ fn four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit() {
     );
 }
 
+/// A state whose header lists more sample ranges than a state may hold is
+/// refused at once by `merge` and `--resume`, before its ranges are read.
+#[test]
+fn a_header_listing_too_many_ranges_is_refused() {
+    let dir = scratch("ranges");
+    let forged = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../render/tests/data/fuzz/state/limit-ranges-100000.state");
+    std::fs::copy(&forged, dir.join("many.state")).expect("copy the forged state");
+    let needles = ["many.state", "100000 sample ranges", "65536"];
+    assert_refused(&dir, &["merge", "many.state", "-o", "m.exr"], &needles);
+    assert_refused(
+        &dir,
+        &render_args(
+            "res=2",
+            &["--spp", "4", "-o", "r.exr", "--resume", "many.state"],
+        ),
+        &needles,
+    );
+}
+
 /// Corrupted, truncated and mismatched states are refused by `--resume` and
 /// `merge` with the file and the differing field named, and overlapping
 /// parts do not merge.

@@ -10,8 +10,11 @@
 //! File format ([`RenderState::to_bytes`]), little-endian: magic `MCRSTATE`,
 //! version (u32), width, height (u32), seed, scene and settings fingerprints
 //! (u64), the requested sample range (two u32), the number of held ranges
-//! (u32) and each range (two u32), the FNV-1a hash of all of that (u64), then
-//! the film ([`Film::to_bytes`], which carries its own checksum).
+//! (u32, at most [`MAX_SAMPLE_RANGES`]) and each range (two u32), the FNV-1a
+//! hash of all of that (u64), then the film ([`Film::to_bytes`], which
+//! carries its own checksum). Reading checks the header's checksum before it
+//! interprets any field but the magic, version and range count (which says
+//! where the checksum is), and takes time linear in the header's length.
 
 use std::fmt;
 use std::ops::Range;
@@ -135,6 +138,11 @@ impl RenderIdentity {
     }
 }
 
+/// The most sample ranges a state's header may list: 2¹⁶ (a header of
+/// 512 KiB). A render's own state holds one; only merges of parts with gaps
+/// between them make more.
+pub const MAX_SAMPLE_RANGES: usize = 1 << 16;
+
 /// A set of sample indices: sorted, disjoint, non-adjacent ranges.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SampleSet {
@@ -144,41 +152,41 @@ pub struct SampleSet {
 impl SampleSet {
     /// The samples of `range`.
     pub fn from_range(range: Range<u32>) -> Self {
-        let mut set = Self::default();
-        // Nothing to overlap in an empty set.
-        let _ = set.insert(range);
-        set
+        let ranges = if range.is_empty() {
+            Vec::new()
+        } else {
+            vec![range]
+        };
+        Self { ranges }
     }
 
-    /// Adds `range`; fails with the first held range it overlaps.
-    pub fn insert(&mut self, range: Range<u32>) -> Result<(), Range<u32>> {
-        if range.is_empty() {
-            return Ok(());
-        }
-        if let Some(r) = self
-            .ranges
-            .iter()
-            .find(|r| r.start < range.end && range.start < r.end)
-        {
-            return Err(r.clone());
-        }
-        let at = self.ranges.partition_point(|r| r.start < range.start);
-        self.ranges.insert(at, range);
-        // Coalesce with neighbours that touch it.
-        let mut merged: Vec<Range<u32>> = Vec::with_capacity(self.ranges.len());
-        for r in self.ranges.drain(..) {
-            match merged.last_mut() {
-                Some(last) if last.end == r.start => last.end = r.end,
-                _ => merged.push(r),
+    /// Adds every range of `other`; fails with the first held range that
+    /// overlaps one of `other`'s, leaving `self` as it was. Linear in the
+    /// number of ranges of both.
+    pub fn union(&mut self, other: &SampleSet) -> Result<(), Range<u32>> {
+        let (a, b) = (&self.ranges, &other.ranges);
+        let mut merged: Vec<Range<u32>> = Vec::with_capacity(a.len() + b.len());
+        let mut push = |r: &Range<u32>| match merged.last_mut() {
+            // Coalesce with the range before it when they touch.
+            Some(last) if last.end == r.start => last.end = r.end,
+            _ => merged.push(r.clone()),
+        };
+        let (mut i, mut j) = (0, 0);
+        while let (Some(x), Some(y)) = (a.get(i), b.get(j)) {
+            if x.start < y.end && y.start < x.end {
+                return Err(x.clone());
+            }
+            if x.end <= y.start {
+                push(x);
+                i += 1;
+            } else {
+                push(y);
+                j += 1;
             }
         }
+        a[i..].iter().chain(&b[j..]).for_each(&mut push);
         self.ranges = merged;
         Ok(())
-    }
-
-    /// Adds every range of `other`; fails with the first overlap.
-    pub fn union(&mut self, other: &SampleSet) -> Result<(), Range<u32>> {
-        other.ranges.iter().try_for_each(|r| self.insert(r.clone()))
     }
 
     /// The ranges, sorted.
@@ -228,6 +236,12 @@ pub enum StateError {
     /// The header is cut short or its checksum does not match.
     #[error("the state's header is corrupted or truncated (checksum mismatch)")]
     Corrupted,
+    /// The header lists more sample ranges than [`MAX_SAMPLE_RANGES`].
+    #[error("the header lists {count} sample ranges, more than the {MAX_SAMPLE_RANGES} allowed")]
+    TooManyRanges {
+        /// The count in the header.
+        count: u32,
+    },
     /// The header's checksum matches but its contents are inconsistent.
     #[error("inconsistent state: {0}")]
     Inconsistent(String),
@@ -238,6 +252,9 @@ pub enum StateError {
 
 const STATE_MAGIC: &[u8; 8] = b"MCRSTATE";
 const STATE_VERSION: u32 = 1;
+/// Where the header's range count is: after the magic, version, size, seed,
+/// fingerprints and requested range.
+const RANGE_COUNT_AT: usize = 8 + 4 * 3 + 8 * 3 + 4 * 2;
 
 /// What a film is a render of and which of its samples it holds.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -296,37 +313,59 @@ impl RenderState {
     }
 
     /// The state of [`RenderState::to_bytes`]'s output; checks the magic
-    /// number, version, checksums and that the film's size and the held
+    /// number, version, range count, checksums and that the film's size and the held
     /// samples agree with the header.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
         if bytes.get(..8) != Some(STATE_MAGIC) {
             return Err(StateError::NotAState);
         }
-        let mut reader = Reader { bytes, at: 8 };
-        let version = reader.u32()?;
+        let field = |at| Reader { bytes, at }.u32();
+        let version = field(8)?;
         if version != STATE_VERSION {
             return Err(StateError::UnsupportedVersion { found: version });
         }
+        // The range count says where the checksum is: bound it, then verify
+        // the checksum before reading anything else.
+        let count = field(RANGE_COUNT_AT)?;
+        if count as usize > MAX_SAMPLE_RANGES {
+            return Err(StateError::TooManyRanges { count });
+        }
+        let header_end = RANGE_COUNT_AT + 4 + 8 * count as usize + 8;
+        let header = bytes
+            .get(..header_end)
+            .and_then(hash::unseal)
+            .ok_or(StateError::Corrupted)?;
+        let mut reader = Reader {
+            bytes: header,
+            at: 12,
+        };
         let (width, height) = (reader.u32()?, reader.u32()?);
         let (seed, scene, settings) = (reader.u64()?, reader.u64()?, reader.u64()?);
         let requested = reader.range()?;
-        let count = reader.u32()?;
-        let mut samples = SampleSet::default();
+        reader.u32()?;
+        let mut ranges: Vec<Range<u32>> = Vec::with_capacity(count as usize);
         for _ in 0..count {
             let r = reader.range()?;
             if r.start >= r.end {
                 return Err(StateError::Inconsistent(format!("empty range {r:?}")));
             }
-            samples
-                .insert(r.clone())
-                .map_err(|o| StateError::Inconsistent(format!("ranges {r:?} and {o:?} overlap")))?;
+            if let Some(last) = ranges.last().filter(|last| r.start <= last.end) {
+                return Err(StateError::Inconsistent(format!(
+                    "range {r:?} does not follow {last:?} with a gap"
+                )));
+            }
+            ranges.push(r);
         }
-        let header_end = reader.at;
-        let checksum = reader.u64()?;
-        if hash::fnv64(&bytes[..header_end]) != checksum {
-            return Err(StateError::Corrupted);
+        if let Some(outside) = ranges
+            .iter()
+            .find(|r| r.start < requested.start || r.end > requested.end)
+        {
+            return Err(StateError::Inconsistent(format!(
+                "it holds samples {outside:?}, outside the requested {requested:?}"
+            )));
         }
-        let film = Film::from_bytes(&bytes[reader.at..])?;
+        let samples = SampleSet { ranges };
+        let film = Film::from_bytes(&bytes[header_end..])?;
         if (film.width(), film.height()) != (width, height) {
             return Err(StateError::Inconsistent(format!(
                 "the header says {width}×{height}, the film is {}×{}",
@@ -396,20 +435,36 @@ mod tests {
     fn sample_sets_stay_sorted_and_coalesced_and_refuse_overlaps() {
         let mut set = SampleSet::from_range(8..12);
         for r in [0..4, 12..16, 4..6] {
-            set.insert(r).unwrap();
+            set.union(&SampleSet::from_range(r)).unwrap();
         }
         assert_eq!(set.ranges(), &[0..6, 8..16]);
         assert_eq!((set.len(), set.to_string()), (14, "0..6, 8..16".into()));
-        assert_eq!(set.insert(5..9), Err(0..6));
-        assert_eq!(set.insert(15..20), Err(8..16));
+        assert_eq!(set.union(&SampleSet::from_range(5..9)), Err(0..6));
+        assert_eq!(set.union(&SampleSet::from_range(15..20)), Err(8..16));
+        // A failed union changes nothing.
+        assert_eq!(set.ranges(), &[0..6, 8..16]);
         set.union(&SampleSet::from_range(6..8)).unwrap();
         assert_eq!(set, SampleSet::from_range(0..16));
         assert_eq!(SampleSet::default().to_string(), "none");
+        assert!(SampleSet::from_range(3..3).is_empty());
+    }
+
+    #[test]
+    fn interleaved_sets_unite_into_one_range() {
+        let even = SampleSet {
+            ranges: (0..1000).map(|i| 2 * i..2 * i + 1).collect(),
+        };
+        let mut odd = SampleSet {
+            ranges: (0..1000).map(|i| 2 * i + 1..2 * i + 2).collect(),
+        };
+        odd.union(&even).unwrap();
+        assert_eq!(odd, SampleSet::from_range(0..2000));
+        assert_eq!(odd.union(&even), Err(0..2000));
     }
 
     fn state() -> RenderState {
         let mut samples = SampleSet::from_range(0..2);
-        samples.insert(5..7).unwrap();
+        samples.union(&SampleSet::from_range(5..7)).unwrap();
         RenderState {
             header: StateHeader {
                 identity: RenderIdentity {
@@ -442,6 +497,41 @@ mod tests {
         assert_eq!(
             RenderState::from_bytes(b"MCRFILM\0"),
             Err(StateError::NotAState)
+        );
+    }
+
+    #[test]
+    fn headers_are_verified_before_they_are_read() {
+        let state = state();
+        let mut bytes = state.to_bytes();
+        // Ranges 0..2, 5..7 made to overlap (0..6, 5..7), checksum left as
+        // it was: refused as corrupted, not read.
+        bytes[RANGE_COUNT_AT + 8..RANGE_COUNT_AT + 12].copy_from_slice(&6u32.to_le_bytes());
+        assert_eq!(RenderState::from_bytes(&bytes), Err(StateError::Corrupted));
+        // A count over the limit is refused before anything else is read.
+        bytes[RANGE_COUNT_AT..RANGE_COUNT_AT + 4].copy_from_slice(&100_000u32.to_le_bytes());
+        assert_eq!(
+            RenderState::from_bytes(&bytes),
+            Err(StateError::TooManyRanges { count: 100_000 })
+        );
+    }
+
+    #[test]
+    fn the_most_ranges_round_trip_and_inconsistent_headers_are_refused() {
+        let mut state = state();
+        let spp = 2 * MAX_SAMPLE_RANGES as u32;
+        state.header.requested = 0..spp;
+        state.header.samples = SampleSet {
+            ranges: (0..spp).step_by(2).map(|i| i..i + 1).collect(),
+        };
+        let bytes = state.to_bytes();
+        assert_eq!(RenderState::from_bytes(&bytes).unwrap(), state);
+        // Checksummed, but holding samples it was not asked for.
+        state.header.requested = 0..100;
+        let message = RenderState::from_bytes(&state.to_bytes()).unwrap_err();
+        assert_eq!(
+            message.to_string(),
+            "inconsistent state: it holds samples 100..101, outside the requested 0..100"
         );
     }
 

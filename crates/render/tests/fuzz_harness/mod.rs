@@ -10,19 +10,21 @@
 use std::path::Path;
 
 use render::image_io::{ImageFormat, decode_image};
+use render::render_state::RenderState;
 use render::scene::{LoadError, mitsuba, obj, orbiter, ply, validate};
 
 /// A target: bytes in, whether the loader accepted them.
 pub type Target = fn(&[u8]) -> bool;
 
 /// The targets by name (the fuzz binary and the data directory).
-pub const TARGETS: [(&str, Target); 6] = [
+pub const TARGETS: [(&str, Target); 7] = [
     ("mitsuba", mitsuba_xml),
     ("obj", obj_mtl),
     ("ply", ply_mesh),
     ("orbiter", orbiter_camera),
     ("exr", exr_image),
     ("pfm", pfm_image),
+    ("state", render_state),
 ];
 
 /// A Mitsuba scene, loaded and validated; mesh files it names do not exist.
@@ -70,4 +72,9 @@ pub fn exr_image(data: &[u8]) -> bool {
 /// A PFM image.
 pub fn pfm_image(data: &[u8]) -> bool {
     decode_image(ImageFormat::Pfm, data).is_ok()
+}
+
+/// A render state (`--checkpoint`, `--resume`, `merge`).
+pub fn render_state(data: &[u8]) -> bool {
+    RenderState::from_bytes(data).is_ok()
 }
