@@ -12,7 +12,7 @@ use clap::Args;
 use render::image_io::WriteOptions;
 use render::render_state::{MAX_SAMPLE_RANGES, SampleSet};
 
-use crate::output::{check_output, write_film_images};
+use crate::output::{check_distinct, check_output, write_film_images};
 use crate::render_command::warn_about_rejected;
 use crate::state_file::{read_state, write_state};
 
@@ -51,6 +51,10 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
+    let mut outputs = vec![("-o", args.output.as_path())];
+    outputs.extend(args.variance.as_deref().map(|p| ("--variance", p)));
+    outputs.extend(args.state.as_deref().map(|p| ("--state", p)));
+    check_distinct(&outputs, &args.parts)?;
     let (first_path, rest) = args.parts.split_first().expect("clap requires a part");
     let first = read_state(first_path)?;
     let mut header = first.header;

@@ -28,7 +28,7 @@ use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 use sampling::{Sampler, SamplerKind};
 
-use crate::output::{check_output, write_film_images};
+use crate::output::{check_distinct, check_output, write_film_images};
 use crate::scene_args::SceneArgs;
 use crate::state_file::{read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
@@ -351,7 +351,9 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let loaded = args.scene.load()?;
+    let (loaded, inputs) = render::input::recording(|| args.scene.load());
+    let loaded = loaded?;
+    check_outputs_distinct(args, &output, checkpoint, &inputs)?;
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;
@@ -558,6 +560,32 @@ pub fn warn_about_rejected(film: &Film) {
             render::film::MAX_SAMPLE
         );
     }
+}
+
+/// Refuses outputs that are one file (`-o`, `--variance`, `--stats`, the
+/// checkpoint) or that would overwrite an input: the files the scene load
+/// read (`inputs`), and `--resume`'s state, which only the checkpoint may
+/// replace.
+fn check_outputs_distinct(
+    args: &RenderArgs,
+    output: &Path,
+    checkpoint: Option<&PathBuf>,
+    inputs: &[PathBuf],
+) -> Result<()> {
+    let mut outputs = vec![("-o", output)];
+    outputs.extend(args.variance.as_deref().map(|p| ("--variance", p)));
+    outputs.extend(args.stats.as_deref().map(|p| ("--stats", p)));
+    check_distinct(&outputs, &[inputs, args.resume.as_slice()].concat())?;
+    if let Some(path) = checkpoint {
+        let flag = if args.checkpoint.is_some() {
+            "--checkpoint"
+        } else {
+            "--resume"
+        };
+        outputs.push((flag, path));
+        check_distinct(&outputs, inputs)?;
+    }
+    Ok(())
 }
 
 /// The film saved in `path` and the next sample to render, after checking

@@ -8,7 +8,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{assert_success, command, cornell_xml, read, read_json, run, scratch, stderr, stdout};
@@ -346,10 +346,11 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--resume", "none.state"],
             &["none.state", "No such file"],
         ),
-        render_ok(
-            "--resume of a scene, not a state",
-            &["--resume", "ok.xml"],
-            &["ok.xml", "not an mcrender state file"],
+        case(
+            "--resume of a text file, not a state",
+            &[ok(), ("text.state", "hello\n".into())],
+            &["render", "ok.xml", "--resume", "text.state"],
+            &["text.state", "not an mcrender state file"],
         ),
         case(
             "merge of a missing part",
@@ -498,8 +499,80 @@ fn resource_limit_cases() -> Vec<BadInput> {
     ]
 }
 
-/// Every bad input: non-zero status, nothing on stdout, and one line on stderr
-/// (`mcrender: error: …`, no panic or backtrace) naming the place and the fault.
+/// What is wrong with `output` as the refusal of a bad input: it must fail
+/// (not be killed), print nothing on stdout and one line on stderr
+/// (`mcrender: error: …`, no panic or backtrace) containing every needle —
+/// the place and the fault.
+fn refusal_problems(output: &Output, needles: &[&str]) -> Vec<String> {
+    let err = stderr(output);
+    let lines: Vec<&str> = err.lines().collect();
+    let mut problems = Vec::new();
+    if output.status.success() {
+        problems.push("exited with status 0".to_owned());
+    }
+    if output.status.code().is_none() {
+        problems.push(format!("killed: {:?}", output.status));
+    }
+    if lines.len() != 1 {
+        problems.push(format!("{} stderr lines, not 1", lines.len()));
+    }
+    if !err.starts_with("mcrender: error: ") {
+        problems.push("stderr does not start with `mcrender: error: `".into());
+    }
+    for bad in ["panicked", "backtrace", "internal error", "Usage:"] {
+        if err.contains(bad) {
+            problems.push(format!("stderr contains {bad:?}"));
+        }
+    }
+    if err.matches("(os error").count() > 1 {
+        problems.push("the OS error is repeated".into());
+    }
+    for needle in needles {
+        if !err.contains(needle) {
+            problems.push(format!("stderr lacks {needle:?}"));
+        }
+    }
+    if !output.stdout.is_empty() {
+        problems.push(format!("stdout is not empty: {:?}", stdout(output)));
+    }
+    problems
+}
+
+/// The entries of `dir` and below, each with its contents (a symbolic
+/// link: its target), sorted: what a refused command must leave as it was.
+fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut entries = Vec::new();
+    let mut pending = vec![dir.to_owned()];
+    while let Some(d) = pending.pop() {
+        for entry in std::fs::read_dir(&d).expect("list a test directory") {
+            let path = entry.expect("list a test directory").path();
+            let kind = std::fs::symlink_metadata(&path).expect("stat a test file");
+            let contents = if kind.is_symlink() {
+                std::fs::read_link(&path)
+                    .expect("read a link")
+                    .into_os_string()
+                    .into_encoded_bytes()
+            } else if kind.is_dir() {
+                pending.push(path.clone());
+                Vec::new()
+            } else {
+                std::fs::read(&path).expect("read a test file")
+            };
+            let name = path
+                .strip_prefix(dir)
+                .expect("below dir")
+                .display()
+                .to_string();
+            entries.push((name, contents));
+        }
+    }
+    entries.sort();
+    entries
+}
+
+/// Every bad input: non-zero status, nothing on stdout, one line on stderr
+/// naming the place and the fault ([`refusal_problems`]), and no file
+/// written.
 #[test]
 fn bad_input_is_one_line_on_stderr_and_a_failure() {
     let dir = scratch("bad-input");
@@ -509,51 +582,26 @@ fn bad_input_is_one_line_on_stderr_and_a_failure() {
         std::fs::create_dir_all(&case_dir).expect("create the case directory");
         let files: Vec<(&str, &str)> = case.files.iter().map(|(n, c)| (*n, c.as_str())).collect();
         write_files(&case_dir, &files);
+        let before = listing(&case_dir);
         let args: Vec<&str> = case.args.iter().map(String::as_str).collect();
         let start = Instant::now();
         let output = run(&case_dir, &args);
         let elapsed = start.elapsed();
-        let err = stderr(&output);
-        let lines: Vec<&str> = err.lines().collect();
-        let mut problems = Vec::new();
-        if output.status.success() {
-            problems.push("exited with status 0".to_owned());
-        }
-        if output.status.code().is_none() {
-            problems.push(format!("killed: {:?}", output.status));
-        }
-        if lines.len() != 1 {
-            problems.push(format!("{} stderr lines, not 1", lines.len()));
-        }
-        if !err.starts_with("mcrender: error: ") {
-            problems.push("stderr does not start with `mcrender: error: `".into());
-        }
-        for bad in ["panicked", "backtrace", "internal error", "Usage:"] {
-            if err.contains(bad) {
-                problems.push(format!("stderr contains {bad:?}"));
-            }
-        }
-        if err.matches("(os error").count() > 1 {
-            problems.push("the OS error is repeated".into());
-        }
-        for needle in case.needles {
-            if !err.contains(needle) {
-                problems.push(format!("stderr lacks {needle:?}"));
-            }
-        }
-        if !output.stdout.is_empty() {
-            problems.push(format!("stdout is not empty: {:?}", stdout(&output)));
-        }
+        let mut problems = refusal_problems(&output, case.needles);
         // Bad input is caught before any rendering.
         if elapsed > Duration::from_secs(5) {
             problems.push(format!("took {elapsed:?}"));
         }
+        if listing(&case_dir) != before {
+            problems.push("left files behind or changed one".into());
+        }
         if !problems.is_empty() {
             failures.push(format!(
-                "{} (`mcrender {}`): {}\n    stderr: {err:?}",
+                "{} (`mcrender {}`): {}\n    stderr: {:?}",
                 case.name,
                 args.join(" "),
-                problems.join("; ")
+                problems.join("; "),
+                stderr(&output)
             ));
         }
     }
@@ -563,6 +611,188 @@ fn bad_input_is_one_line_on_stderr_and_a_failure() {
         failures.len(),
         failures.join("\n  ")
     );
+}
+
+/// Outputs that are one file, or that would overwrite an input — by the
+/// same name, through `..`, a symbolic link (dangling too) or a hard link —
+/// are refused: one line naming the flag and the other file, and every file
+/// left as it was.
+#[test]
+fn outputs_that_alias_inputs_or_each_other_are_refused() {
+    let dir = scratch("aliases");
+    let mesh_scene = scene_xml(&format!(
+        r#"{LIGHT}<shape type="obj"><string name="filename" value="mesh.obj"/></shape>"#
+    ));
+    write_files(
+        &dir,
+        &[
+            ("scene.xml", &mesh_scene),
+            ("mesh.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            ("lamp.obj", LAMP_OBJ),
+            ("lamp.mtl", LAMP_MTL),
+            ("cam.txt", ORBITER),
+            ("sub/", ""),
+        ],
+    );
+    let render = |args: &[&str]| {
+        let mut all = vec!["render", "-D", "res=8", "--spp", "1"];
+        all.extend_from_slice(args);
+        assert_success(&run(&dir, &all), &args.join(" "));
+    };
+    render(&[
+        "-o",
+        "out.exr",
+        "--checkpoint",
+        "a.state",
+        "--spp-range",
+        "0..1",
+    ]);
+    render(&[
+        "-o",
+        "out.png",
+        "--checkpoint",
+        "b.state",
+        "--spp-range",
+        "1..2",
+    ]);
+    render(&["-o", "ref.png"]);
+    std::os::unix::fs::symlink("out.exr", dir.join("link.exr")).expect("symlink");
+    std::os::unix::fs::symlink("sub/new.exr", dir.join("dangling.exr")).expect("symlink");
+    std::fs::hard_link(dir.join("scene.xml"), dir.join("hard.json")).expect("hard link");
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["render", "scene.xml", "--checkpoint", "scene.xml"],
+            &[
+                "--checkpoint scene.xml",
+                "the same file as the input scene.xml",
+            ],
+        ),
+        (
+            &["render", "scene.xml", "-o", "x.exr", "--stats", "mesh.obj"],
+            &["--stats mesh.obj", "input", "mesh.obj"],
+        ),
+        (
+            &[
+                "render",
+                "lamp.obj",
+                "-o",
+                "x.exr",
+                "--checkpoint",
+                "lamp.mtl",
+            ],
+            &["--checkpoint lamp.mtl", "input", "lamp.mtl"],
+        ),
+        (
+            &[
+                "render",
+                "lamp.obj",
+                "--camera",
+                "cam.txt",
+                "-o",
+                "x.exr",
+                "--stats",
+                "sub/../cam.txt",
+            ],
+            &["--stats sub/../cam.txt", "input cam.txt"],
+        ),
+        (
+            &["render", "scene.xml", "-o", "x.exr", "--stats", "hard.json"],
+            &["--stats hard.json", "input scene.xml"],
+        ),
+        (
+            &["render", "-o", "out.exr", "--variance", "out.exr"],
+            &["--variance out.exr", "the same file as -o out.exr"],
+        ),
+        (
+            &["render", "-o", "out.exr", "--checkpoint", "link.exr"],
+            &["--checkpoint link.exr", "-o out.exr"],
+        ),
+        (
+            &["render", "-o", "sub/new.exr", "--variance", "dangling.exr"],
+            &["--variance dangling.exr", "-o sub/new.exr"],
+        ),
+        (
+            &["render", "-o", "x.exr", "--stats", "./sub/../x.exr"],
+            &["--stats ./sub/../x.exr", "-o x.exr"],
+        ),
+        (
+            &[
+                "render",
+                "-o",
+                "x.exr",
+                "--stats",
+                "c.state",
+                "--checkpoint",
+                "c.state",
+            ],
+            &["--checkpoint c.state", "--stats c.state"],
+        ),
+        (
+            &[
+                "render", "-o", "x.exr", "--resume", "a.state", "--stats", "a.state",
+            ],
+            &["--stats a.state", "input a.state"],
+        ),
+        (
+            &[
+                "render",
+                "scene.xml",
+                "-o",
+                "x.exr",
+                "--resume",
+                "scene.xml",
+            ],
+            &["--resume scene.xml", "input scene.xml"],
+        ),
+        (
+            &[
+                "merge", "a.state", "b.state", "-o", "m.exr", "--state", "a.state",
+            ],
+            &["--state a.state", "input a.state"],
+        ),
+        (
+            &[
+                "merge", "a.state", "b.state", "-o", "m.exr", "--state", "m.exr",
+            ],
+            &["--state m.exr", "-o m.exr"],
+        ),
+        (
+            &[
+                "merge",
+                "a.state",
+                "b.state",
+                "-o",
+                "m.exr",
+                "--variance",
+                "link.exr",
+                "--state",
+                "sub/../link.exr",
+            ],
+            &["--state sub/../link.exr", "--variance link.exr"],
+        ),
+        (
+            &["diff", "out.png", "ref.png", "--heatmap", "out.png"],
+            &["--heatmap out.png", "input out.png"],
+        ),
+    ];
+    let before = listing(&dir);
+    let mut failures = Vec::new();
+    for (args, needles) in cases {
+        let output = run(&dir, args);
+        let mut problems = refusal_problems(&output, needles);
+        if listing(&dir) != before {
+            problems.push("left files behind or changed one".into());
+        }
+        if !problems.is_empty() {
+            failures.push(format!(
+                "`mcrender {}`: {}\n    stderr: {:?}",
+                args.join(" "),
+                problems.join("; "),
+                stderr(&output)
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// A bad output path is caught before the render, not after it.

@@ -1,11 +1,35 @@
 //! Opening input files (scenes, meshes, materials, cameras, images, render
 //! states): only regular files, and none larger than its kind's limit, so that
 //! an input naming `/dev/zero`, a FIFO or a huge file fails with a message
-//! instead of filling memory.
+//! instead of filling memory. [`recording`] lists the files a loader opened,
+//! so that a command can refuse outputs that would overwrite them.
 
+use std::cell::RefCell;
 use std::fs::File;
 use std::io::{self, Read};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+thread_local! {
+    /// The files [`open`] opened on this thread while [`recording`] runs.
+    static OPENED: RefCell<Option<Vec<PathBuf>>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` and returns its result with every file that [`open`] (and so
+/// [`read_bytes`] and [`read_text`]) opened on this thread meanwhile, in
+/// order: for a scene loader, the scene and every mesh, material and camera
+/// file it read.
+pub fn recording<T>(f: impl FnOnce() -> T) -> (T, Vec<PathBuf>) {
+    let outer = OPENED.replace(Some(Vec::new()));
+    let value = f();
+    let opened = OPENED.replace(outer).unwrap_or_default();
+    // An enclosing recording sees these files too.
+    OPENED.with_borrow_mut(|outer| {
+        if let Some(outer) = outer {
+            outer.extend_from_slice(&opened);
+        }
+    });
+    (value, opened)
+}
 
 /// The largest mesh (OBJ text, PLY), image or render-state file read: 8 GiB
 /// (a state of the largest film, 2^26 pixels of 104 bytes, is 6.5 GiB).
@@ -31,6 +55,11 @@ pub fn open(path: &Path, max_bytes: u64) -> io::Result<io::Take<File>> {
             format!("larger than {} MiB", max_bytes >> 20),
         ));
     }
+    OPENED.with_borrow_mut(|opened| {
+        if let Some(opened) = opened {
+            opened.push(path.to_owned());
+        }
+    });
     Ok(file.take(max_bytes))
 }
 
@@ -66,5 +95,24 @@ mod tests {
         assert_eq!(read_bytes(&path, 10).unwrap(), b"0123456789");
         assert!(message(read_text(&path, 9)).contains("larger than"));
         std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn recording_lists_the_files_opened_inside_it() {
+        let dir = std::env::temp_dir().join(format!("mcrender-recording-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (a, b) = (dir.join("a.txt"), dir.join("b.txt"));
+        std::fs::write(&a, "a").unwrap();
+        std::fs::write(&b, "b").unwrap();
+        read_text(&a, 1).unwrap();
+        let ((inner, text), outer) = recording(|| {
+            let inner = recording(|| read_text(&b, 1).unwrap()).1;
+            // Refused files are not listed.
+            assert!(read_text(&a, 0).is_err());
+            (inner, read_text(&a, 1).unwrap())
+        });
+        assert_eq!((inner, text), (vec![b.clone()], "a".to_owned()));
+        assert_eq!(outer, [b, a]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -13,7 +13,7 @@ use render::metrics::{self, MetricsError};
 use super::colormap::LogScale;
 use super::heatmap::heatmap;
 use super::picture::preview_scale;
-use crate::output::check_directory_exists;
+use crate::output::{check_directory_exists, check_distinct};
 
 /// Options of `mcrender diff`.
 #[derive(Args, Debug)]
@@ -73,6 +73,7 @@ fn describe(error: MetricsError, a: &Path, b: &Path) -> anyhow::Error {
 pub fn run(args: &DiffArgs) -> Result<ExitCode> {
     if let Some(path) = &args.heatmap {
         check_heatmap_path(path)?;
+        check_distinct(&[("--heatmap", path)], &[args.a.clone(), args.b.clone()])?;
     }
     let a = read_image(&args.a)?;
     let b = read_image(&args.b)?;
