@@ -19,6 +19,7 @@ use render::integrator::{
     DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
 };
 use render::light::LightSampling;
+use render::limits::MAX_TECHNIQUE_SAMPLES;
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
@@ -106,11 +107,13 @@ struct DirectArgs {
     /// Direct-lighting estimator (implies `--integrator direct`).
     #[arg(long, value_parser = Strategy::parse)]
     strategy: Option<Strategy>,
-    /// Light samples per shading point (per light with `--light-allocation per-light`).
-    #[arg(long, value_name = "N")]
+    /// Light samples per shading point (per light with `--light-allocation
+    /// per-light`), at most 65536 in all.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     light_samples: Option<u32>,
-    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ; the BSDF half of `mis`).
-    #[arg(long, value_name = "N")]
+    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ;
+    /// the BSDF half of `mis`), at most 65536.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     bsdf_samples: Option<u32>,
     /// Spread light samples over every light, or draw N lights in total.
     #[arg(long, value_enum)]
@@ -405,6 +408,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
             args.direct.apply(settings)?;
+            check_sample_counts(settings, world.lights().len(), &args.direct, &scene.source)?;
             warn_about_unseen_lights(settings.strategy, &world);
         }
         Integrator::Path(settings) => {
@@ -611,6 +615,57 @@ fn resume(path: &Path, identity: &RenderIdentity, requested: &Range<u32>) -> Res
         ),
     };
     Ok((state.film, next))
+}
+
+/// A sample count of one technique: 0 to [`MAX_TECHNIQUE_SAMPLES`].
+fn technique_samples(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n <= u64::from(MAX_TECHNIQUE_SAMPLES) => Ok(n as u32),
+        Ok(n) => Err(format!(
+            "{n} is more than the {MAX_TECHNIQUE_SAMPLES} samples per shading point allowed"
+        )),
+        Err(_) => Err(format!("expected a number of samples, got `{text}`")),
+    }
+}
+
+/// Refuses direct-lighting sample counts (from the command line or, named
+/// by `source`, from the scene) over [`MAX_TECHNIQUE_SAMPLES`] per shading
+/// point — with `per-light`, N for each of the `lights` lights.
+fn check_sample_counts(
+    settings: &DirectSettings,
+    lights: usize,
+    args: &DirectArgs,
+    source: &str,
+) -> Result<()> {
+    let limit = MAX_TECHNIQUE_SAMPLES;
+    let per_point = settings.light_samples_per_point(lights);
+    if per_point > limit {
+        let what = match args.light_samples {
+            Some(_) => "--light-samples".to_owned(),
+            None => format!("{source}: emitter_samples"),
+        };
+        let each = match settings.allocation {
+            LightAllocation::PerLight => format!(
+                " ({} for each of {lights} lights with --light-allocation per-light)",
+                settings.light_samples
+            ),
+            LightAllocation::Total => String::new(),
+        };
+        bail!(
+            "{what}: {per_point} light samples per shading point{each}, more than the {limit} allowed"
+        );
+    }
+    if settings.bsdf_samples > limit {
+        let what = match args.bsdf_samples {
+            Some(_) => "--bsdf-samples".to_owned(),
+            None => format!("{source}: bsdf_samples"),
+        };
+        bail!(
+            "{what}: {} direction samples per shading point, more than the {limit} allowed",
+            settings.bsdf_samples
+        );
+    }
+    Ok(())
 }
 
 /// `A..B` with A < B: samples A to B − 1.

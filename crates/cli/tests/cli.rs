@@ -438,6 +438,37 @@ fn resource_limit_cases() -> Vec<BadInput> {
         ))
     };
     vec![
+        render_ok(
+            "--light-samples beyond the limit",
+            &["--strategy", "mis", "--light-samples", "4294967295"],
+            &["--light-samples", "4294967295", "65536"],
+        ),
+        render_ok(
+            "--bsdf-samples beyond the limit",
+            &["--strategy", "bsdf", "--bsdf-samples", "100000"],
+            &["--bsdf-samples", "100000", "65536"],
+        ),
+        case(
+            "per-light samples whose product is beyond the limit",
+            &[("two.xml", scene_xml(&LIGHT.repeat(2)))],
+            &[
+                "render",
+                "two.xml",
+                "--strategy",
+                "light-area",
+                "--light-allocation",
+                "per-light",
+                "--light-samples",
+                "40000",
+            ],
+            &["--light-samples", "80000", "2 lights", "65536"],
+        ),
+        case(
+            "warp --n beyond the limit",
+            &[],
+            &["warp", "cosine", "--n", "4294967295"],
+            &["--n", "4294967295", "16777216"],
+        ),
         case(
             "a mesh that is an endless device",
             &[("zero.xml", obj_scene("/dev/zero"))],

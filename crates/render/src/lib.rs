@@ -13,6 +13,7 @@ pub mod image_io;
 pub mod input;
 pub mod integrator;
 pub mod light;
+pub mod limits;
 pub mod load;
 pub mod material;
 pub mod metrics;

@@ -76,8 +76,9 @@ pub struct WarpArgs {
     /// Print every warp's name with a one-line description, and stop.
     #[arg(long)]
     pub list: bool,
-    /// How many sample points to draw.
-    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..))]
+    /// How many sample points to draw, 1 to 16777216 (2²⁴, 256 per pixel
+    /// of a point panel).
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=MAX_POINTS))]
     pub n: u32,
     /// How many samples the histogram counts.
     #[arg(long, default_value_t = 1 << 20, value_parser = clap::value_parser!(u32).range(1..))]
@@ -92,6 +93,10 @@ pub struct WarpArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }
+
+/// The most points `--n` draws: more only redraw the same pixels of the
+/// panels (drawn one point at a time, nothing is kept per point).
+const MAX_POINTS: i64 = 1 << 24;
 
 type DirectionPdf = Box<dyn Fn(Vec3) -> f64>;
 type PlanePdf = Box<dyn Fn(Vec2) -> f64>;
@@ -478,11 +483,11 @@ fn draw(
     let u = |i: u32| SampleStream::new(args.seed, 0, i).next_2d();
     match warp {
         Warp::Direction { sample, .. } => {
-            let points: Vec<Vec3> = (0..args.n).map(|i| sample(u(i))).collect();
+            let points = || (0..args.n).map(|i| sample(u(i)));
             let lo = Vec2::splat(-1.0);
             let hi = Vec2::splat(1.0);
-            let above = points_panel(points.iter().map(|w| Vec2::new(w.x, w.y)), lo, hi, true);
-            let side = points_panel(points.iter().map(|w| Vec2::new(w.x, w.z)), lo, hi, true);
+            let above = points_panel(points().map(|w| Vec2::new(w.x, w.y)), lo, hi, true);
+            let side = points_panel(points().map(|w| Vec2::new(w.x, w.z)), lo, hi, true);
             canvas.blit(&above, left, top);
             canvas.blit(&side, left, bottom);
             labels.push(caption("from above (x, y)", left, top));

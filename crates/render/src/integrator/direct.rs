@@ -128,6 +128,21 @@ pub struct DirectSettings {
     pub hide_emitters: bool,
 }
 
+impl DirectSettings {
+    /// The light samples one shading point takes among `lights` lights: N
+    /// of each with `PerLight`, N with `Total` (at most `u32::MAX`). The
+    /// scene loaders and the command line keep it within
+    /// [`crate::limits::MAX_TECHNIQUE_SAMPLES`].
+    pub fn light_samples_per_point(&self, lights: usize) -> u32 {
+        match self.allocation {
+            LightAllocation::PerLight => u32::try_from(lights)
+                .unwrap_or(u32::MAX)
+                .saturating_mul(self.light_samples),
+            LightAllocation::Total => self.light_samples,
+        }
+    }
+}
+
 impl Default for DirectSettings {
     /// MIS with one light and one BSDF sample, the power heuristic, lights
     /// picked ∝ power: Mitsuba's `direct` defaults.
@@ -176,12 +191,47 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
     } else {
         settings.strategy.direction_sampler()
     };
+    // Rays each pixel queues at most, per half (0: the half is off).
+    let lights = world.lights().len();
+    let light_per_pixel = match light_sampling {
+        Some(_) if lights > 0 => settings.light_samples_per_point(lights),
+        _ => 0,
+    };
+    let direction_per_pixel = match direction_sampler {
+        Some(_) => settings.bsdf_samples,
+        None => 0,
+    };
+    start_sums(light_per_pixel, pixels.len(), light_sums);
+    start_sums(direction_per_pixel, pixels.len(), direction_sums);
+    // After every `run` pixels, the halves with sums are traced into them,
+    // so that a queue holds at most QUEUE_LIMIT rays (nearly always one run:
+    // no flush).
+    let most = light_per_pixel.max(direction_per_pixel) as usize;
+    let run = (QUEUE_LIMIT / most.max(1)).max(1);
+    let mut next_flush = if run < pixels.len() { run } else { usize::MAX };
     for (pixel, ((sample, ray), first)) in pixels
         .iter_mut()
         .zip(&*camera_rays)
         .zip(&*first_hits)
         .enumerate()
     {
+        if pixel == next_flush {
+            flush(
+                shadows,
+                light_per_pixel,
+                light_sums,
+                world,
+                Coherence::Coherent,
+            );
+            flush(
+                emissions,
+                direction_per_pixel,
+                direction_sums,
+                world,
+                Coherence::Incoherent,
+            );
+            next_flush += run;
+        }
         let estimate = &mut estimates[pixel];
         let Some(hit) = first else {
             if !settings.hide_emitters {
@@ -202,7 +252,13 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
             pixel,
         };
         if let Some(sampling) = light_sampling {
-            vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
+            vertex.queue_light_samples(
+                sampling,
+                light_per_pixel,
+                sample,
+                shadows,
+                &mut estimate.rays,
+            );
         }
         if let Some(sampler) = direction_sampler {
             vertex.queue_direction_samples(sampler, sample, emissions, &mut estimate.rays);
@@ -212,36 +268,67 @@ pub fn estimate_batch(settings: &DirectSettings, world: &World, batch: &mut Batc
     // Each half is the mean of its samples (none: it adds nothing); the
     // light half's first, as one pixel at a time adds them.
     shadows.trace(world, Coherence::Coherent);
-    if light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty() {
-        let per_pixel = match settings.allocation {
-            LightAllocation::PerLight => world.lights().len() as u32 * settings.light_samples,
-            LightAllocation::Total => settings.light_samples,
-        };
+    if light_per_pixel > 0 {
         add_means(
             shadows,
-            per_pixel,
+            light_per_pixel,
             settings.light_samples,
             estimates,
             light_sums,
         );
     }
     emissions.trace(world, Coherence::Incoherent);
-    if direction_sampler.is_some() && settings.bsdf_samples > 0 {
+    if direction_per_pixel > 0 {
         let n = settings.bsdf_samples;
-        add_means(emissions, n, n, estimates, direction_sums);
+        add_means(emissions, direction_per_pixel, n, estimates, direction_sums);
+    }
+}
+
+/// Rays a queue holds at most (or one pixel's samples, where there are
+/// more) before it is traced into the pixels' sums ([`flush`]): its memory
+/// is bounded whatever the sample counts ask.
+const QUEUE_LIMIT: usize = 1 << 14;
+
+/// Zeroes the pixels' `sums` of a half that queues `per_pixel` rays per
+/// pixel, where there are sums: with more than one (see [`add_means`]).
+fn start_sums(per_pixel: u32, pixels: usize, sums: &mut Vec<Rgb>) {
+    if per_pixel > 1 {
+        sums.clear();
+        sums.resize(pixels, Rgb::ZERO);
+    }
+}
+
+/// Traces the rays of `queue`, of a half that queues `per_pixel` rays per
+/// pixel, adds their unblocked contributions to the pixels' `sums` and
+/// empties it — each pixel's sum still adds its contributions in the order
+/// they were queued; with at most one ray per pixel (no sums) it leaves the
+/// queue, which then holds at most one ray per pixel of the batch, as it is.
+#[cold]
+fn flush(
+    queue: &mut ShadowQueue,
+    per_pixel: u32,
+    sums: &mut [Rgb],
+    world: &World,
+    coherence: Coherence,
+) {
+    if per_pixel > 1 {
+        queue.trace(world, coherence);
+        queue.add_unoccluded(sums);
+        queue.clear();
     }
 }
 
 /// Add to each pixel's estimate the sum of its unblocked contributions in
-/// `queue` divided by `count`; `per_pixel`: how many each pixel queued at
-/// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
-/// and `count` is 1), added without a buffer of sums.
+/// `queue` (traced), and in the `sums` of earlier flushes, divided by
+/// `count`; `per_pixel`: how many each pixel queued at most. With one, a
+/// pixel's sum is its contribution itself (`0 + c = c`, and `count` is 1),
+/// added without a buffer of sums.
 fn add_means(
     queue: &ShadowQueue,
     per_pixel: u32,
     count: u32,
     estimates: &mut [super::Estimate],
-    sums: &mut Vec<Rgb>,
+    sums: &mut [Rgb],
 ) {
     if per_pixel == 1 {
         for (pixel, contribution) in queue.unoccluded() {
@@ -249,8 +336,6 @@ fn add_means(
         }
         return;
     }
-    sums.clear();
-    sums.resize(estimates.len(), Rgb::ZERO);
     queue.add_unoccluded(sums);
     for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
         estimate.radiance += sum / count as f32;
@@ -270,11 +355,13 @@ struct Vertex<'a> {
 }
 
 impl Vertex<'_> {
-    /// The light-sampling half: N samples per light, or N picked lights, each
+    /// The light-sampling half: N samples per light, or N picked lights
+    /// (`rounds` in all: [`DirectSettings::light_samples_per_point`]), each
     /// queued as a shadow ray with its contribution to the sum of the half.
     fn queue_light_samples(
         &self,
         sampling: LightSampling,
+        rounds: u32,
         sample: &mut PixelSample,
         shadows: &mut ShadowQueue,
         rays: &mut u32,
@@ -288,14 +375,6 @@ impl Vertex<'_> {
             pixel,
         } = self;
         let n = settings.light_samples;
-        if n == 0 || world.lights().is_empty() {
-            return;
-        }
-        let lights = world.lights().len();
-        let rounds = match settings.allocation {
-            LightAllocation::PerLight => lights as u32 * n,
-            LightAllocation::Total => n,
-        };
         for k in 0..rounds {
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
