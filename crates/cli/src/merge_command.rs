@@ -1,7 +1,10 @@
 //! `mcrender merge`: add the film states of renders of disjoint samples of one
 //! render (`render --spp-range A..B --checkpoint part.state`, one per process
 //! or machine) and write the image of their union — bit for bit the image of
-//! a single render of those samples — and optionally the merged state.
+//! a single render of those samples — and optionally the merged state. A
+//! merge that lacks some of the requested samples fails unless
+//! `--allow-gaps` accepts it, so that a scheduler's next step never ships a
+//! partial image.
 
 use std::ops::Range;
 use std::path::PathBuf;
@@ -14,7 +17,7 @@ use render::render_state::{MAX_SAMPLE_RANGES, SampleSet};
 
 use crate::output::{check_distinct, check_output, write_film_images};
 use crate::render_command::warn_about_rejected;
-use crate::state_file::{read_state, write_state};
+use crate::state_file::{StateLock, read_state, write_state};
 
 /// Options of `mcrender merge`.
 #[derive(Args, Debug)]
@@ -34,6 +37,10 @@ pub struct MergeArgs {
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
+    /// Write the merge even when the parts do not hold every requested
+    /// sample (a part missing or interrupted); without it, that fails.
+    #[arg(long)]
+    allow_gaps: bool,
 }
 
 /// Run `mcrender merge`.
@@ -55,6 +62,8 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
     outputs.extend(args.variance.as_deref().map(|p| ("--variance", p)));
     outputs.extend(args.state.as_deref().map(|p| ("--state", p)));
     check_distinct(&outputs, &args.parts)?;
+    // Held until the merge is written: no second process writes this state.
+    let _lock = args.state.as_deref().map(StateLock::acquire).transpose()?;
     let (first_path, rest) = args.parts.split_first().expect("clap requires a part");
     let first = read_state(first_path)?;
     let mut header = first.header;
@@ -92,6 +101,16 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
         let (a, b) = (&header.requested, &part.header.requested);
         header.requested = a.start.min(b.start)..a.end.max(b.end);
     }
+    let held = &header.samples;
+    let complete = *held == SampleSet::from_range(header.requested.clone());
+    if !complete && !args.allow_gaps {
+        bail!(
+            "cannot merge: the parts hold samples {held}, not all of the requested {}: \
+             a part is missing or was interrupted (resume it with --resume, or pass \
+             --allow-gaps to merge what there is)",
+            range_text(&header.requested)
+        );
+    }
     let options = WriteOptions {
         exposure_stops: args.exposure,
     };
@@ -100,11 +119,9 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
         write_state(path, &header, &film)?;
     }
     warn_about_rejected(&film);
-    let held = &header.samples;
-    if *held != SampleSet::from_range(header.requested.clone()) {
+    if !complete {
         eprintln!(
-            "mcrender: warning: the parts hold samples {held}, not all of {}: \
-             a part is missing or was interrupted (resume it with --resume)",
+            "mcrender: warning: the parts hold samples {held}, not all of {} (--allow-gaps)",
             range_text(&header.requested)
         );
     }

@@ -31,7 +31,7 @@ use sampling::{Sampler, SamplerKind};
 
 use crate::output::{check_distinct, check_output, write_film_images};
 use crate::scene_args::SceneArgs;
-use crate::state_file::{read_state, write_state};
+use crate::state_file::{StateLock, read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
@@ -357,6 +357,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let (loaded, inputs) = render::input::recording(|| args.scene.load());
     let loaded = loaded?;
     check_outputs_distinct(args, &output, checkpoint, &inputs)?;
+    // Held until the render ends: no second process saves to this state.
+    let _lock = checkpoint
+        .map(|path| StateLock::acquire(path))
+        .transpose()?;
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;

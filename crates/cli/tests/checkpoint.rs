@@ -228,13 +228,24 @@ fn four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit() {
             "{ours} differs from {theirs}"
         );
     }
-    // Hierarchical: (p0 + p3) + (p1 + p2); the first merge has a gap.
-    let outer = run(
+    // Hierarchical: (p0 + p3) + (p1 + p2); the first merge has a gap, which
+    // fails unless --allow-gaps accepts it.
+    let gap = [
+        "merge", "p0.state", "p3.state", "-o", "a.exr", "--state", "a.state",
+    ];
+    assert_refused(
         &dir,
+        &gap,
         &[
-            "merge", "p0.state", "p3.state", "-o", "a.exr", "--state", "a.state",
+            "cannot merge",
+            "the parts hold samples 0..3, 9..12, not all of the requested 0..12",
+            "--allow-gaps",
         ],
     );
+    for file in ["a.exr", "a.state", ".a.state.lock"] {
+        assert!(!dir.join(file).exists(), "a refused merge left {file}");
+    }
+    let outer = run(&dir, &[&gap[..], &["--allow-gaps"]].concat());
     let printed = assert_success(&outer, "merge with a gap");
     assert!(
         printed
@@ -269,6 +280,100 @@ fn four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit() {
         bytes(&dir.join("ab.state")) == bytes(&dir.join("single.state")),
         "hierarchical state differs"
     );
+}
+
+/// While a render checkpoints to a state, a second render or merge writing
+/// it is refused, naming it; the lock goes when the render ends. A later
+/// start removes, and reports, the temporary files of saves a crash cut
+/// short, and nothing else.
+#[test]
+fn a_second_writer_of_a_state_is_refused_and_stale_temporaries_are_removed() {
+    let dir = scratch("lock");
+    let quick = |extra: &[&str]| {
+        let output = run(&dir, &render_args("res=8", extra));
+        assert_success(&output, &extra.join(" "));
+        output
+    };
+    quick(&["--spp", "1", "-o", "p.exr", "--checkpoint", "p.state"]);
+    let lock = dir.join(".busy.state.lock");
+    let mut child = command(
+        &dir,
+        &render_args(
+            "res=32",
+            &[
+                "--spp",
+                "100000",
+                "-o",
+                "busy.exr",
+                "--checkpoint",
+                "busy.state",
+            ],
+        ),
+    )
+    .stdin(Stdio::null())
+    .stdout(Stdio::null())
+    .stderr(Stdio::null())
+    .spawn()
+    .expect("start mcrender");
+    let start = Instant::now();
+    while !lock.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no lock after a minute"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let busy = ["busy.state", "another mcrender is writing this state"];
+    let second = ["--spp", "2", "-o", "x.exr"];
+    assert_refused(
+        &dir,
+        &render_args(
+            "res=32",
+            &[&second[..], &["--checkpoint", "busy.state"]].concat(),
+        ),
+        &busy,
+    );
+    assert_refused(
+        &dir,
+        &render_args(
+            "res=32",
+            &[&second[..], &["--resume", "busy.state"]].concat(),
+        ),
+        &busy,
+    );
+    assert_refused(
+        &dir,
+        &["merge", "p.state", "-o", "m.exr", "--state", "busy.state"],
+        &busy,
+    );
+    for file in ["x.exr", "m.exr"] {
+        assert!(!dir.join(file).exists(), "a refused command wrote {file}");
+    }
+    child.kill().expect("SIGKILL mcrender");
+    child.wait().expect("reap mcrender");
+    // A killed holder leaves the lock file, not the lock; a finished one
+    // leaves neither.
+    assert!(lock.exists());
+    let stale = [".busy.state.4242-0.tmp", ".busy.state.17-3.tmp"];
+    let kept = [".busy.state.notes", ".busy.state.1-2.tmp.keep"];
+    for name in stale.iter().chain(&kept) {
+        std::fs::write(dir.join(name), b"partial").unwrap();
+    }
+    let next = quick(&["--spp", "1", "-o", "busy.exr", "--checkpoint", "busy.state"]);
+    let err = stderr(&next);
+    for name in stale {
+        assert!(!dir.join(name).exists(), "{name} was not removed");
+        assert!(
+            err.contains(&format!(
+                "warning: removed {name}, left by a save of busy.state"
+            )),
+            "{err}"
+        );
+    }
+    for name in kept {
+        assert!(dir.join(name).exists(), "{name} was removed");
+    }
+    assert!(!lock.exists(), "the lock file outlived the render");
 }
 
 /// A state whose header lists more sample ranges than a state may hold is
