@@ -45,6 +45,27 @@ fn assert_refused(dir: &Path, args: &[&str], needles: &[&str]) {
     }
 }
 
+/// Starts the binary in `dir` with `args` (output discarded) and waits,
+/// a minute at most, until `file` exists.
+fn start_until(dir: &Path, args: &[&str], file: &Path) -> std::process::Child {
+    let child = command(dir, args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start mcrender");
+    let start = Instant::now();
+    while !file.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no {} after a minute",
+            file.display()
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child
+}
+
 /// A render of 1500 spp (about a second on one core) checkpointing every
 /// 50 ms is killed with SIGKILL as soon as its first checkpoint appears;
 /// `--resume` then finishes it. The image and the state equal those of an
@@ -54,7 +75,7 @@ fn a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit() {
     const SPP: &str = "1500";
     let dir = scratch("kill-resume");
     let checkpoint = dir.join("ck.state");
-    let mut child = command(
+    let mut child = start_until(
         &dir,
         &render_args(
             "res=32",
@@ -69,20 +90,8 @@ fn a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit() {
                 "0.05",
             ],
         ),
-    )
-    .stdin(Stdio::null())
-    .stdout(Stdio::null())
-    .stderr(Stdio::null())
-    .spawn()
-    .expect("start mcrender");
-    let start = Instant::now();
-    while !checkpoint.exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no checkpoint after a minute"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
+        &checkpoint,
+    );
     child.kill().expect("SIGKILL mcrender");
     child.wait().expect("reap mcrender");
     let saved = state(&checkpoint).header.samples;
@@ -296,7 +305,7 @@ fn a_second_writer_of_a_state_is_refused_and_stale_temporaries_are_removed() {
     };
     quick(&["--spp", "1", "-o", "p.exr", "--checkpoint", "p.state"]);
     let lock = dir.join(".busy.state.lock");
-    let mut child = command(
+    let mut child = start_until(
         &dir,
         &render_args(
             "res=32",
@@ -309,20 +318,8 @@ fn a_second_writer_of_a_state_is_refused_and_stale_temporaries_are_removed() {
                 "busy.state",
             ],
         ),
-    )
-    .stdin(Stdio::null())
-    .stdout(Stdio::null())
-    .stderr(Stdio::null())
-    .spawn()
-    .expect("start mcrender");
-    let start = Instant::now();
-    while !lock.exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no lock after a minute"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
+        &lock,
+    );
     let busy = ["busy.state", "another mcrender is writing this state"];
     let second = ["--spp", "2", "-o", "x.exr"];
     assert_refused(
