@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 use render::accel::{Accel, AccelKind};
-use render::geometry::Primitive;
+use render::shape::{Shape, Sphere, Triangle};
 use sampling::SampleStream;
 
 /// Builds per point; the median is reported.
@@ -23,52 +23,52 @@ fn point(stream: &mut SampleStream) -> Vec3 {
 }
 
 /// n triangles of side about 1 with corners uniform in a cube of side 100.
-fn random_triangles(n: usize) -> Vec<Primitive> {
+fn random_triangles(n: usize) -> Vec<Shape> {
     (0..n as u32)
         .map(|i| {
             let mut stream = SampleStream::new(1, 0, i);
             let corner = point(&mut stream) * 100.0;
-            Primitive::Triangle {
-                p0: corner + point(&mut stream),
-                p1: corner + point(&mut stream),
-                p2: corner + point(&mut stream),
-            }
+            Shape::Triangle(Triangle::new(
+                corner + point(&mut stream),
+                corner + point(&mut stream),
+                corner + point(&mut stream),
+            ))
         })
         .collect()
 }
 
 /// The triangle of the copies.
-const TRIANGLE: Primitive = Primitive::Triangle {
-    p0: Vec3::ZERO,
-    p1: Vec3::X,
-    p2: Vec3::Y,
-};
+fn triangle() -> Shape {
+    Shape::Triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y))
+}
 
 /// The sphere of the identical ones.
-const SPHERE: Primitive = Primitive::Sphere {
+const SPHERE: Shape = Shape::Sphere(Sphere {
     center: Vec3::ZERO,
     radius: 1.0,
-};
+});
 
 /// The primitives of a test scene of `n`.
-type Scene = fn(usize) -> Vec<Primitive>;
+type Scene = fn(usize) -> Vec<Shape>;
 
 fn main() {
     let scenes: [(&str, Scene); 4] = [
-        ("copies of one triangle", |n| vec![TRIANGLE; n]),
+        ("copies of one triangle", |n| vec![triangle(); n]),
         ("identical spheres", |n| vec![SPHERE; n]),
         ("concentric spheres", |n| {
             (1..=n)
-                .map(|r| Primitive::Sphere {
-                    center: Vec3::ZERO,
-                    radius: r as f32,
+                .map(|r| {
+                    Shape::Sphere(Sphere {
+                        center: Vec3::ZERO,
+                        radius: r as f32,
+                    })
                 })
                 .collect()
         }),
         ("random triangles", random_triangles),
     ];
     // Start the thread pool.
-    let _ = Accel::build(vec![TRIANGLE, SPHERE], AccelKind::Bvh8);
+    let _ = Accel::build(vec![triangle(), SPHERE], AccelKind::Bvh8);
     println!(
         "| primitives | n | build (ms, median of {RUNS}) | ns per n log₂ n |\n|---|---|---|---|"
     );

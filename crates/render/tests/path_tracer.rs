@@ -74,19 +74,24 @@ use std::sync::OnceLock;
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
+use render::bsdf::{Bsdf, Diffuse, Material, Sides};
 use render::film::Film;
 use render::image_io::Image;
 use render::integrator::{DirectSettings, DirectionSampler, Integrator, PathSettings};
 use render::light::LightSampling;
+use render::light::{ConstantLight, Light};
 use render::scene::{
-    CameraDescription, EmitterDescription, FilmDescription, FilterDescription, Geometry,
-    IntegratorDescription, MaterialDescription, MaterialModel, Rgb, SceneDescription,
-    ShapeDescription,
+    CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
+    MaterialDescription, Rgb, SceneDescription, ShapeDescription,
 };
+use render::shape::{Parallelogram, Shape, Sphere};
 use render::world::{LightPick, World};
 use sampling::{Sampler, SamplerKind};
 
-use common::{ZTest, cornell, image_mean_and_se, reference, render_sampled, render_with, sidak_z};
+use common::{
+    ZTest, cornell, image_mean_and_se, reference, render_sampled, render_with, residual_mean_test,
+    sidak_z,
+};
 
 // ---------------------------------------------------------------------------
 // 1. Furnaces
@@ -112,8 +117,7 @@ const CONVEX_ENVIRONMENT: [f32; 3] = [0.5, 1.0, 2.0];
 fn diffuse(name: &str, reflectance: Rgb) -> MaterialDescription {
     MaterialDescription {
         name: name.into(),
-        model: MaterialModel::Diffuse { reflectance },
-        two_sided: false,
+        material: Material::new(Bsdf::Diffuse(Diffuse::new(reflectance)), Sides::FrontOnly),
     }
 }
 
@@ -121,7 +125,7 @@ fn scene(
     camera: CameraDescription,
     material: MaterialDescription,
     sphere: ShapeDescription,
-    emitters: Vec<EmitterDescription>,
+    emitters: Vec<Light>,
 ) -> SceneDescription {
     SceneDescription {
         source: "path_tracer furnace".into(),
@@ -145,10 +149,10 @@ fn scene(
 fn closed_furnace() -> SceneDescription {
     let sphere = ShapeDescription {
         name: "inward sphere".into(),
-        geometry: Geometry::Sphere {
+        geometry: Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
-        },
+        })),
         material: 0,
         emission: Some(Rgb::splat(CLOSED_EMISSION)),
         flip_normals: true,
@@ -159,9 +163,9 @@ fn closed_furnace() -> SceneDescription {
         common::camera(eye, Vec3::new(-0.4, 0.5, 1.0), Vec3::Y, 70.0),
         diffuse("grey", Rgb::splat(CLOSED_ALBEDO)),
         sphere,
-        vec![EmitterDescription::Constant {
+        vec![Light::Constant(ConstantLight {
             radiance: Rgb::new(3.0, 2.0, 1.0),
-        }],
+        })],
     )
 }
 
@@ -170,10 +174,10 @@ fn closed_furnace() -> SceneDescription {
 fn convex_furnace() -> SceneDescription {
     let sphere = ShapeDescription {
         name: "ball".into(),
-        geometry: Geometry::Sphere {
+        geometry: Geometry::Shape(Shape::Sphere(Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
-        },
+        })),
         material: 0,
         emission: None,
         flip_normals: false,
@@ -187,9 +191,9 @@ fn convex_furnace() -> SceneDescription {
         ),
         diffuse("ball", Vec3::from_array(CONVEX_ALBEDO)),
         sphere,
-        vec![EmitterDescription::Constant {
+        vec![Light::Constant(ConstantLight {
             radiance: Vec3::from_array(CONVEX_ENVIRONMENT),
-        }],
+        })],
     )
 }
 
@@ -606,6 +610,63 @@ fn cornell_gi_image_mean_matches_mitsuba_for_every_seed() {
     assert!(failures.is_empty(), "image means off: {failures:?}");
 }
 
+/// Cornell GI under the stratified and Sobol samplers against Mitsuba's
+/// reference (independent of our samplers): the per-pixel test (the film's
+/// SE is an upper bound under these samplers) and the image mean by
+/// [`residual_mean_test`], whose variance is right for them, detecting a
+/// 0.5 % bias of it. Roulette and every vertex's dimension block are used, so
+/// a sampler whose dimensions correlate along a path (a block reused, a pair
+/// misaligned) shows here where the furnaces, whose estimates depend only on
+/// roulette numbers, cannot.
+#[test]
+fn cornell_gi_matches_mitsuba_under_the_stratified_and_sobol_samplers() {
+    let (scene, world) = small_cornell(GI_SIZE);
+    let size = (scene.film.width, scene.film.height);
+    let k = 256 / GI_SIZE;
+    let reference = block_mean(&reference(GI_REFERENCE), k);
+    let z = image_z_threshold(size.0, size.1);
+    let rmse = GI_REFERENCE_RMSE / f64::from(k);
+    let failures: Vec<String> = [SamplerKind::Stratified, SamplerKind::Sobol]
+        .par_iter()
+        .flat_map_iter(|&sampler| {
+            let spp = 64;
+            let film = render_sampled(
+                &world,
+                &mitsuba_path(-1, 5),
+                size,
+                spp,
+                0,
+                201,
+                Sampler::new(sampler, spp),
+            );
+            let what = format!(
+                "Cornell GI {GI_SIZE}², {spp} spp, {} sampler",
+                sampler.name()
+            );
+            let pixels = ZTest::against_reference(&film, &reference, rmse, z, 0.0);
+            let (mean_z, detectable) = residual_mean_test(&film.mean_image(), &reference, Z_MEAN);
+            println!(
+                "{what}: {pixels}; image mean z {:+.2} {:+.2} {:+.2}, detects {:.2} %",
+                mean_z.x,
+                mean_z.y,
+                mean_z.z,
+                100.0 * detectable.max_element()
+            );
+            let mut failures = Vec::new();
+            if pixels.pass_fraction() < MIN_PASS_FRACTION {
+                failures.push(format!("{what}: {pixels}"));
+            }
+            if mean_z.abs().max_element() > Z_MEAN || detectable.max_element() > 0.005 {
+                failures.push(format!(
+                    "{what}: image mean z {mean_z}, detects {detectable}"
+                ));
+            }
+            failures
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// The Cornell box at `size`², for the tests that compare two renders of ours.
 fn small_cornell(size: u32) -> (SceneDescription, World) {
     let mut scene = cornell();
@@ -657,11 +718,11 @@ fn two_light_cornell(size: u32) -> (SceneDescription, World) {
         scene.shapes.push(ShapeDescription {
             name: name.into(),
             // Front face edge_u × edge_v = −y: facing down, as the original.
-            geometry: Geometry::Rectangle {
+            geometry: Geometry::Shape(Shape::Parallelogram(Parallelogram {
                 corner: Vec3::new(x0, 0.99, -0.6),
                 edge_u: Vec3::new(0.8, 0.0, 0.0),
                 edge_v: Vec3::new(0.0, 0.0, 1.2),
-            },
+            })),
             emission: Some(base * scale),
             ..template.clone()
         });

@@ -145,6 +145,38 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
     (sum / p, (variance / (p * p)).map(f64::sqrt))
 }
 
+/// The test of an image's mean against a reference's: per channel, the z
+/// of the residuals `r_i = ours_i − expected_i` summed over pixels,
+/// `z = Σ r_i / √(Σ r_i²)`. Pixels are independent estimates whatever the
+/// sampler (each pixel's numbers are its own scrambled sequence), and under
+/// no bias every `r_i` has mean 0, so `Σ r_i²` estimates the variance of
+/// `Σ r_i` without the film's per-pixel variance — which stratified and
+/// Sobol sampling make an overestimate — and with the reference's own noise
+/// included. Also returns the relative bias of the image mean that a
+/// threshold `z` would detect with probability 0.9:
+/// `(z + 1.28) √(Σ r_i²) / |Σ expected_i|`.
+pub fn residual_mean_test(ours: &Image, expected: &Image, z: f64) -> (DVec3, DVec3) {
+    let (mut sum, mut squares, mut total) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+    for (a, b) in ours.pixels().iter().zip(expected.pixels()) {
+        let (a, b) = (a.as_dvec3(), b.as_dvec3());
+        for c in 0..3 {
+            let r = a[c] - b[c];
+            sum[c] += r;
+            squares[c] += r * r;
+            total[c] += b[c];
+        }
+    }
+    let zs = DVec3::from_array([0, 1, 2].map(|c| {
+        if squares[c] > 0.0 {
+            sum[c] / squares[c].sqrt()
+        } else {
+            0.0
+        }
+    }));
+    let detectable = (squares.map(f64::sqrt) * (z + 1.28)) / total.abs();
+    (zs, detectable)
+}
+
 /// The threshold |z| of a two-sided test at level α Šidák-corrected over n tests.
 pub fn sidak_z(alpha: f64, n: usize) -> f64 {
     use statrs::distribution::{ContinuousCDF, Normal};
@@ -267,6 +299,35 @@ impl std::fmt::Display for ZTest {
             self.max_abs_z
         )
     }
+}
+
+/// The `n`-point Gauss–Legendre rule on [a, b]: nodes and weights, exact for
+/// polynomials of degree 2n − 1 (Newton's method on the Legendre polynomial,
+/// from Chebyshev starting points; Numerical Recipes §4.6).
+pub fn gauss_legendre(n: usize, a: f64, b: f64) -> Vec<(f64, f64)> {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    (0..n)
+        .map(|i| {
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut derivative = 0.0;
+            for _ in 0..100 {
+                // P_n(x) and P_{n−1}(x) by the three-term recurrence.
+                let (mut p, mut previous) = (1.0, 0.0);
+                for k in 1..=n {
+                    let k = k as f64;
+                    (p, previous) = (((2.0 * k - 1.0) * x * p - (k - 1.0) * previous) / k, p);
+                }
+                derivative = n as f64 * (x * p - previous) / (x * x - 1.0);
+                let step = p / derivative;
+                x -= step;
+                if step.abs() < 1e-15 {
+                    break;
+                }
+            }
+            let weight = 2.0 / ((1.0 - x * x) * derivative * derivative);
+            (mid + half * x, half * weight)
+        })
+        .collect()
 }
 
 /// A camera at `eye` looking at `target` with `up` (`Vec3::ZERO`: any

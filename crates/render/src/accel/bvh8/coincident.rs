@@ -165,7 +165,8 @@ fn halve(part: &mut [u32], boxes: &[Aabb]) {
 mod tests {
     use super::*;
     use crate::accel::bvh8::Bvh8;
-    use crate::geometry::{Primitive, Ray};
+    use crate::geometry::Ray;
+    use crate::shape::{Shape, Sphere, Triangle};
     use glam::{Vec3, Vec3A};
 
     fn cube(center: Vec3A, half: f32) -> Aabb {
@@ -228,14 +229,12 @@ mod tests {
     #[test]
     fn coincident_primitives_build_a_shallow_tree_that_holds_each_once() {
         let n = 20_000;
-        let triangle = Primitive::Triangle {
-            p0: Vec3::ZERO,
-            p1: Vec3::X,
-            p2: Vec3::Y,
-        };
-        let sphere = |radius| Primitive::Sphere {
-            center: Vec3::ZERO,
-            radius,
+        let triangle = Shape::Triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y));
+        let sphere = |radius| {
+            Shape::Sphere(Sphere {
+                center: Vec3::ZERO,
+                radius,
+            })
         };
         // With the primitive a ray from above meets first, where only one does.
         let scenes = [

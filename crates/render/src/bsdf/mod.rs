@@ -1,0 +1,215 @@
+//! BSDFs at render time, one file per model, in the local shading frame
+//! (z = shading normal, directions pointing away from the surface;
+//! DESIGN.md §1.4). [`Bsdf`] is the closed set of models, each with its
+//! value, sampling, density and lobe flags for front-facing directions;
+//! [`Material`] is what a surface has: a model on each side (one-sided
+//! materials are black from the back, as in Mitsuba; `twosided` mirrors the
+//! directions to the front), and it is what integrators call.
+//!
+//! Parameters that may vary over a surface are [`crate::texture::Texture`]s,
+//! evaluated at the shading point's uv. Wrappers of other BSDFs (Mitsuba's
+//! `twosided`, later `mask` and `bumpmap`) are fields of [`Material`], not
+//! variants of [`Bsdf`]: the enum stays flat, so its dispatch inlines into
+//! the integrators (a recursive enum would leave a call per evaluation).
+//!
+//! Adding a model: a file with its struct implementing [`BsdfModel`], a
+//! variant of [`Bsdf`], and its arm in `each_bsdf!`.
+
+mod diffuse;
+mod material;
+mod phong;
+
+use std::fmt;
+
+use glam::{Vec2, Vec3};
+use sampling::pdf::{Pdf, SolidAngle};
+
+pub use diffuse::Diffuse;
+pub use material::{Material, Sides};
+pub use phong::Phong;
+
+use crate::scene::Rgb;
+
+/// The kinds of lobe a BSDF has, as a set: how it scatters (diffuse,
+/// glossy, or a delta that only its own sampling can produce) and where
+/// (reflection, transmission). Integrators read these rather than the model:
+/// a delta lobe is skipped by light sampling and weighted 1 in MIS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct BsdfFlags(u8);
+
+impl BsdfFlags {
+    /// A diffuse reflection lobe.
+    pub const DIFFUSE_REFLECTION: Self = Self(1);
+    /// A glossy reflection lobe.
+    pub const GLOSSY_REFLECTION: Self = Self(1 << 1);
+    /// A delta reflection lobe (a mirror).
+    pub const DELTA_REFLECTION: Self = Self(1 << 2);
+    /// A diffuse transmission lobe.
+    pub const DIFFUSE_TRANSMISSION: Self = Self(1 << 3);
+    /// A glossy transmission lobe.
+    pub const GLOSSY_TRANSMISSION: Self = Self(1 << 4);
+    /// A delta transmission lobe (smooth glass).
+    pub const DELTA_TRANSMISSION: Self = Self(1 << 5);
+    /// No lobe (black).
+    pub const NONE: Self = Self(0);
+
+    const DELTA: u8 = Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0;
+    const TRANSMISSION: u8 =
+        Self::DIFFUSE_TRANSMISSION.0 | Self::GLOSSY_TRANSMISSION.0 | Self::DELTA_TRANSMISSION.0;
+
+    /// Both sets.
+    #[inline]
+    pub const fn union(self, other: Self) -> Self {
+        Self(self.0 | other.0)
+    }
+
+    /// Whether every lobe of `other` is in the set.
+    #[inline]
+    pub const fn contains(self, other: Self) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// Whether some lobe is a delta.
+    #[inline]
+    pub const fn has_delta(self) -> bool {
+        self.0 & Self::DELTA != 0
+    }
+
+    /// Whether every lobe is a delta (light sampling can add nothing).
+    #[inline]
+    pub const fn is_delta_only(self) -> bool {
+        self.0 != 0 && self.0 & !Self::DELTA == 0
+    }
+
+    /// Whether some lobe transmits.
+    #[inline]
+    pub const fn has_transmission(self) -> bool {
+        self.0 & Self::TRANSMISSION != 0
+    }
+}
+
+/// A BSDF sample: direction, its pdf and the weight f·|cos θi| / pdf.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    /// Incident direction, local frame.
+    pub wi: Vec3,
+    /// Density of `wi` (the mixture pdf over all lobes).
+    pub pdf: Pdf<SolidAngle>,
+    /// f(wo, wi) |cos θi| / pdf — what the estimator multiplies by.
+    pub weight: Rgb,
+}
+
+/// What every BSDF model provides, each in its own file, for front-facing
+/// directions (both `z > 0`: [`Material`] mirrors a back-side configuration
+/// to the front) at the texture coordinates `uv` of the shading point.
+pub trait BsdfModel: fmt::Display {
+    /// The model's name in scene files (Mitsuba's plugin name).
+    const NAME: &'static str;
+
+    /// fr(wo, wi), without the cosine.
+    fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb;
+
+    /// The density with which [`BsdfModel::sample`] returns `wi` given `wo`.
+    fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle>;
+
+    /// A direction `wi` from `u`, with the lobe picked by the number `lobe`
+    /// returns, drawn only where there is a choice (a model with one lobe
+    /// needs no number for it). Its density is [`BsdfModel::pdf`].
+    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3;
+
+    /// The lobes.
+    fn flags(&self) -> BsdfFlags;
+
+    /// The reflectance an `albedo` debug view shows.
+    fn albedo(&self, uv: Vec2) -> Rgb;
+
+    /// The model's constraints on its parameters (ranges, energy
+    /// conservation), with what is wrong.
+    fn check(&self) -> Result<(), String>;
+
+    /// Whether fr, the pdf or the sampling read the directions' azimuths
+    /// (x and y): a model that reads cos θ alone lets its callers leave x and
+    /// y zero (and skip computing them).
+    fn depends_on_azimuth(&self) -> bool {
+        true
+    }
+}
+
+/// `$body` for the model `$bsdf` holds, bound to `$model`: the one place
+/// that lists the models.
+macro_rules! each_bsdf {
+    ($bsdf:expr, $model:ident => $body:expr) => {
+        match $bsdf {
+            Bsdf::Diffuse($model) => $body,
+            Bsdf::Phong($model) => $body,
+        }
+    };
+}
+
+/// The closed set of BSDF models ([`BsdfModel`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bsdf {
+    /// Lambertian (Mitsuba's `diffuse`).
+    Diffuse(Diffuse),
+    /// Normalised Blinn-Phong (mcrender's `phong`).
+    Phong(Phong),
+}
+
+impl fmt::Display for Bsdf {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        each_bsdf!(self, model => model.fmt(f))
+    }
+}
+
+impl Bsdf {
+    /// fr(wo, wi), without the cosine. Always inlined: `#[inline]` left it a
+    /// call in the path tracer's bounce.
+    #[inline(always)]
+    pub fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
+        each_bsdf!(self, model => model.eval(wo, wi, uv))
+    }
+
+    /// The density with which [`Bsdf::sample`] returns `wi` given `wo`.
+    #[inline(always)]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
+        each_bsdf!(self, model => model.pdf(wo, wi, uv))
+    }
+
+    /// A direction `wi` ([`BsdfModel::sample`]).
+    #[inline(always)]
+    pub fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
+        each_bsdf!(self, model => model.sample(wo, lobe, u, uv))
+    }
+
+    /// The lobes.
+    #[inline]
+    pub fn flags(&self) -> BsdfFlags {
+        each_bsdf!(self, model => model.flags())
+    }
+
+    /// [`BsdfModel::depends_on_azimuth`].
+    #[inline]
+    pub fn depends_on_azimuth(&self) -> bool {
+        each_bsdf!(self, model => model.depends_on_azimuth())
+    }
+
+    /// The reflectance an `albedo` debug view shows: the diffuse
+    /// reflectance, plus the specular one of a glossy lobe.
+    pub fn albedo(&self, uv: Vec2) -> Rgb {
+        each_bsdf!(self, model => model.albedo(uv))
+    }
+
+    /// The model's own constraints on its parameters (ranges, energy
+    /// conservation), with what is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        each_bsdf!(self, model => model.check())
+    }
+
+    /// The model's name in scene files.
+    pub fn name(&self) -> &'static str {
+        fn name<M: BsdfModel>(_: &M) -> &'static str {
+            M::NAME
+        }
+        each_bsdf!(self, model => name(model))
+    }
+}
