@@ -17,7 +17,8 @@ use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
 use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
+    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, RisSettings,
+    RisSource, Strategy,
 };
 use render::light::LightSampling;
 use render::limits::MAX_TECHNIQUE_SAMPLES;
@@ -97,6 +98,8 @@ pub struct RenderArgs {
     direct: DirectArgs,
     #[command(flatten)]
     path: PathArgs,
+    #[command(flatten)]
+    ris: RisArgs,
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -122,12 +125,14 @@ struct DirectArgs {
     /// Distribution that picks lights with `--light-allocation total`.
     #[arg(long, value_enum)]
     light_pick: Option<PickName>,
-    /// MIS heuristic.
+    /// MIS heuristic (default: power, β = 2).
     #[arg(long, value_enum)]
     mis_heuristic: Option<HeuristicName>,
-    /// Exponent β of the power heuristic.
-    #[arg(long, default_value_t = 2.0)]
-    mis_beta: f32,
+    /// Exponent β > 0 of the power heuristic (default 2). Given alone it
+    /// selects the power heuristic; with `--mis-heuristic balance` (which has
+    /// no exponent) it is refused.
+    #[arg(long, value_name = "B")]
+    mis_beta: Option<f32>,
 }
 
 /// The teaching knobs of the path tracer (`--integrator path`).
@@ -191,11 +196,54 @@ enum NeeSamplingName {
     SolidAngle,
     /// Solid angle for spheres and for polygons that look large, area otherwise.
     Auto,
+    /// Resampled from `--ris-candidates` candidates (each drawn as `auto`
+    /// draws; `--ris-source`).
+    Ris,
+}
+
+/// The candidates of resampled importance sampling (`--strategy ris`,
+/// `--nee-sampling ris`).
+#[derive(Args, Debug)]
+struct RisArgs {
+    /// Candidates per resampled sample (default 4).
+    #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    ris_candidates: Option<u32>,
+    /// Where the candidates come from: light sampling (default), or mis,
+    /// light and BSDF sampling in turn.
+    #[arg(long, value_parser = RisSource::parse)]
+    ris_source: Option<RisSource>,
+}
+
+impl RisArgs {
+    /// `settings` with the command line's candidates and source applied.
+    fn apply(&self, mut settings: RisSettings) -> RisSettings {
+        if let Some(m) = self.ris_candidates {
+            settings.candidates = m;
+        }
+        if let Some(source) = self.ris_source {
+            settings.source = source;
+        }
+        settings
+    }
+
+    /// Whether any was given.
+    fn any(&self) -> bool {
+        self.ris_candidates.is_some() || self.ris_source.is_some()
+    }
 }
 
 impl PathArgs {
-    /// Apply the command-line knobs (and `--light-pick`) to the path settings.
-    fn apply(&self, settings: &mut PathSettings, pick: Option<LightPick>) {
+    /// Apply the command-line knobs (and `--light-pick`, and the candidates
+    /// of `--nee-sampling ris`) to the path settings.
+    fn apply(
+        &self,
+        settings: &mut PathSettings,
+        pick: Option<LightPick>,
+        ris: &RisArgs,
+    ) -> Result<()> {
+        if ris.any() && !matches!(self.nee_sampling, Some(NeeSamplingName::Ris)) {
+            bail!("--ris-candidates and --ris-source apply to --nee-sampling ris");
+        }
         if let Some(nee) = self.nee {
             settings.nee = nee == Switch::On;
         }
@@ -210,12 +258,15 @@ impl PathArgs {
             settings.light_sampling = match sampling {
                 NeeSamplingName::Area => LightSampling::Area,
                 NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
-                NeeSamplingName::Auto => LightSampling::Auto,
+                NeeSamplingName::Auto | NeeSamplingName::Ris => LightSampling::Auto,
             };
+            settings.nee_ris = (matches!(sampling, NeeSamplingName::Ris))
+                .then(|| ris.apply(RisSettings::default()));
         }
         if let Some(pick) = pick {
             settings.light_pick = pick;
         }
+        Ok(())
     }
 
     /// Whether any path-tracing knob was given.
@@ -225,7 +276,7 @@ impl PathArgs {
 }
 
 /// `--light-allocation` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 enum AllocationName {
     /// N samples of every light.
     PerLight,
@@ -247,17 +298,28 @@ enum PickName {
 /// `--mis-heuristic` values.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum HeuristicName {
-    /// (n p)^β / Σ (n p)^β, β from `--mis-beta`.
+    /// (n p)^β / Σ (n p)^β, β from `--mis-beta` (default 2).
     Power,
     /// n p / Σ n p.
     Balance,
 }
 
 impl DirectArgs {
-    /// Apply the command-line knobs to the scene's direct settings.
-    fn apply(&self, settings: &mut DirectSettings) -> Result<()> {
+    /// Apply the command-line knobs (and the candidates of `ris`) to the
+    /// scene's direct settings.
+    fn apply(&self, settings: &mut DirectSettings, ris: &RisArgs) -> Result<()> {
         if let Some(strategy) = self.strategy {
             settings.strategy = strategy;
+        }
+        if settings.strategy == Strategy::Ris {
+            settings.ris = ris.apply(settings.ris);
+            if self.light_allocation == Some(AllocationName::PerLight) {
+                bail!(
+                    "ris draws its candidates from every light: --light-allocation per-light does not apply to it"
+                );
+            }
+        } else if ris.any() {
+            bail!("--ris-candidates and --ris-source apply to --strategy ris");
         }
         if let Some(n) = self.light_samples {
             settings.light_samples = n;
@@ -274,13 +336,18 @@ impl DirectArgs {
         if let Some(pick) = self.pick() {
             settings.pick = pick;
         }
-        if let Some(heuristic) = self.mis_heuristic {
-            settings.heuristic = match heuristic {
-                HeuristicName::Balance => Heuristic::BALANCE,
-                HeuristicName::Power => Heuristic::power(self.mis_beta)
-                    .map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?,
-            };
-        }
+        settings.heuristic = match (self.mis_heuristic, self.mis_beta) {
+            (Some(HeuristicName::Balance), Some(_)) => bail!(
+                "--mis-beta is the exponent of the power heuristic: \
+                 it does not apply to --mis-heuristic balance"
+            ),
+            (Some(HeuristicName::Balance), None) => Heuristic::BALANCE,
+            (_, Some(beta)) => {
+                Heuristic::power(beta).map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?
+            }
+            (Some(HeuristicName::Power), None) => Heuristic::POWER,
+            (None, None) => settings.heuristic,
+        };
         Ok(())
     }
 
@@ -300,6 +367,7 @@ impl DirectArgs {
             || self.bsdf_samples.is_some()
             || self.light_allocation.is_some()
             || self.mis_heuristic.is_some()
+            || self.mis_beta.is_some()
     }
 }
 
@@ -394,9 +462,14 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             if args.path.any() {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
-            args.direct.apply(settings)?;
+            args.direct.apply(settings, &args.ris)?;
             check_sample_counts(settings, world.lights().len(), &args.direct, &scene.source)?;
-            warn_about_unseen_lights(settings.strategy, &world);
+            if let Some(warning) = settings
+                .applicability(&world)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
+            {
+                eprintln!("mcrender: warning: {warning}");
+            }
         }
         Integrator::Path(settings) => {
             if args.direct.any() {
@@ -404,9 +477,9 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                     "--strategy and the other direct-lighting options apply to --integrator direct"
                 );
             }
-            args.path.apply(settings, args.direct.pick());
+            args.path.apply(settings, args.direct.pick(), &args.ris)?;
         }
-        _ if args.direct.any() || args.path.any() => {
+        _ if args.direct.any() || args.path.any() || args.ris.any() => {
             bail!("the sampling options apply to --integrator direct or path")
         }
         _ => {}
@@ -632,11 +705,11 @@ fn check_sample_counts(
             None => format!("{source}: emitter_samples"),
         };
         let each = match settings.allocation {
-            LightAllocation::PerLight => format!(
+            LightAllocation::PerLight if settings.strategy != Strategy::Ris => format!(
                 " ({} for each of {lights} lights with --light-allocation per-light)",
                 settings.light_samples
             ),
-            LightAllocation::Total => String::new(),
+            _ => String::new(),
         };
         bail!(
             "{what}: {per_point} light samples per shading point{each}, more than the {limit} allowed"
@@ -676,19 +749,6 @@ fn checkpoint_interval(seconds: Option<f64>) -> Result<Duration> {
     match seconds.unwrap_or(60.0) {
         s if s.is_finite() && (0.0..1e9).contains(&s) => Ok(Duration::from_secs_f64(s)),
         s => bail!("--checkpoint-every must be a number of seconds from 0 to 1e9, got {s}"),
-    }
-}
-
-/// Direction-sampling strategies cannot hit delta lights: say so, rather
-/// than leave their light silently missing.
-fn warn_about_unseen_lights(strategy: Strategy, world: &World) {
-    let delta = world.lights().iter().filter(|l| l.is_delta()).count();
-    if delta > 0 && !strategy.samples_lights() {
-        eprintln!(
-            "mcrender: warning: strategy {} cannot see the scene's {delta} point light(s): \
-             their light is missing from this image (use light-area, light-solid-angle or mis)",
-            strategy.name()
-        );
     }
 }
 

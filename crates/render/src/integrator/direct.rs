@@ -30,6 +30,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::VisibilityQueue;
+use super::ris::{Resampler, RisSettings};
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -52,11 +53,14 @@ pub enum Strategy {
     LightSolidAngle,
     /// Light (solid angle) and BSDF sampling combined by MIS.
     Mis,
+    /// Resampled importance sampling of `Le · fr · |cos θ|` from light or
+    /// light-and-BSDF candidates ([`super::ris`]).
+    Ris,
 }
 
 impl Strategy {
     /// Every strategy, in the order of the lecture.
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::UniformHemisphere,
         Self::ThetaPhi,
         Self::Cosine,
@@ -64,6 +68,7 @@ impl Strategy {
         Self::LightArea,
         Self::LightSolidAngle,
         Self::Mis,
+        Self::Ris,
     ];
 
     /// The command-line name.
@@ -76,6 +81,7 @@ impl Strategy {
             Self::LightArea => "light-area",
             Self::LightSolidAngle => "light-solid-angle",
             Self::Mis => "mis",
+            Self::Ris => "ris",
         }
     }
 
@@ -91,13 +97,16 @@ impl Strategy {
             Self::ThetaPhi => Some(DirectionSampler::ThetaPhi),
             Self::Cosine => Some(DirectionSampler::Cosine),
             Self::Bsdf => Some(DirectionSampler::Bsdf),
-            Self::LightArea | Self::LightSolidAngle | Self::Mis => None,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris => None,
         }
     }
 
     /// Whether the strategy samples lights, and so can see delta lights.
     pub fn samples_lights(self) -> bool {
-        matches!(self, Self::LightArea | Self::LightSolidAngle | Self::Mis)
+        matches!(
+            self,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris
+        )
     }
 }
 
@@ -127,21 +136,9 @@ pub struct DirectSettings {
     pub heuristic: Heuristic,
     /// Whether emitters seen directly by the camera are hidden.
     pub hide_emitters: bool,
-}
-
-impl DirectSettings {
-    /// The light samples one shading point takes among `lights` lights: N
-    /// of each with `PerLight`, N with `Total` (at most `u32::MAX`). The
-    /// scene loaders and the command line keep it within
-    /// [`crate::limits::MAX_TECHNIQUE_SAMPLES`].
-    pub fn light_samples_per_point(&self, lights: usize) -> u32 {
-        match self.allocation {
-            LightAllocation::PerLight => u32::try_from(lights)
-                .unwrap_or(u32::MAX)
-                .saturating_mul(self.light_samples),
-            LightAllocation::Total => self.light_samples,
-        }
-    }
+    /// The candidates of `ris` (its `light_samples` resampled samples each
+    /// draw `candidates`).
+    pub ris: RisSettings,
 }
 
 impl Default for DirectSettings {
@@ -156,6 +153,7 @@ impl Default for DirectSettings {
             pick: LightPick::Power,
             heuristic: Heuristic::POWER,
             hide_emitters: false,
+            ris: RisSettings::default(),
         }
     }
 }
@@ -171,6 +169,49 @@ pub struct Queues {
     /// Per pixel, the sums of its light and of its direction samples.
     light_sums: Vec<Rgb>,
     direction_sums: Vec<Rgb>,
+}
+
+impl DirectSettings {
+    /// The light samples one shading point takes among `lights` lights: N
+    /// of each with `PerLight`, N with `Total` or `ris` (whose resampling
+    /// spans every light: the allocation does not apply), at most
+    /// `u32::MAX`. The scene loaders and the command line keep it within
+    /// [`crate::limits::MAX_TECHNIQUE_SAMPLES`].
+    pub fn light_samples_per_point(&self, lights: usize) -> u32 {
+        match self.allocation {
+            LightAllocation::PerLight if self.strategy != Strategy::Ris => u32::try_from(lights)
+                .unwrap_or(u32::MAX)
+                .saturating_mul(self.light_samples),
+            _ => self.light_samples,
+        }
+    }
+
+    /// Whether the strategy can estimate `world`'s direct light: an error
+    /// where it cannot at all (`light-area` samples lights by area, and a
+    /// light at infinity has none: its measure is the solid angle, which
+    /// `light-solid-angle` samples), a warning where it misses lights (no
+    /// direction sample can hit a point light).
+    pub fn applicability(&self, world: &World) -> Result<Option<String>, String> {
+        let lights = world.lights();
+        if self.strategy == Strategy::LightArea
+            && let Some(infinite) = lights.iter().find(|l| l.is_infinite())
+        {
+            return Err(format!(
+                "strategy light-area samples lights by their area, and the scene's {} light \
+                 at infinity has none (its measure is the solid angle): use light-solid-angle \
+                 or mis",
+                infinite.kind_name()
+            ));
+        }
+        let delta = lights.iter().filter(|l| l.is_delta()).count();
+        Ok((delta > 0 && !self.strategy.samples_lights()).then(|| {
+            format!(
+                "strategy {} cannot see the scene's {delta} point light(s): their light is \
+                 missing from its estimate (light-area, light-solid-angle and mis see them)",
+                self.strategy.name()
+            )
+        }))
+    }
 }
 
 /// The direct-lighting estimates of a batch of camera rays (traced by the
@@ -202,10 +243,13 @@ pub fn estimate_batch(
     emitter_rays.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
-        Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
+        Strategy::LightSolidAngle | Strategy::Mis | Strategy::Ris => {
+            Some(LightSampling::SolidAngle)
+        }
         _ => None,
     };
-    let mis = settings.strategy == Strategy::Mis;
+    // `ris` is MIS-combined with its BSDF samples as `mis` is.
+    let mis = matches!(settings.strategy, Strategy::Mis | Strategy::Ris);
     let direction_sampler = if mis {
         Some(DirectionSampler::Bsdf)
     } else {
@@ -271,7 +315,9 @@ pub fn estimate_batch(
             mis,
             pixel,
         };
-        if let Some(sampling) = light_sampling {
+        if settings.strategy == Strategy::Ris {
+            vertex.queue_resampled(sample, shadows, &mut estimate.rays);
+        } else if let Some(sampling) = light_sampling {
             vertex.queue_light_samples(
                 sampling,
                 light_per_pixel,
@@ -450,6 +496,55 @@ impl Vertex<'_> {
                 world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
+            );
+        }
+    }
+
+    /// `ris`: N resampled samples (over every light: the allocation does
+    /// not apply), each queued as a shadow ray with its contribution.
+    fn queue_resampled(
+        &self,
+        sample: &mut PixelSample,
+        shadows: &mut VisibilityQueue,
+        rays: &mut u32,
+    ) {
+        let &Self {
+            settings,
+            world,
+            hit,
+            ref shading,
+            pixel,
+            ..
+        } = self;
+        let resampler = Resampler {
+            world,
+            hit,
+            shading,
+            pick: settings.pick,
+            sampling: LightSampling::SolidAngle,
+        };
+        let m = settings.ris.candidates;
+        for k in 0..settings.light_samples {
+            let block = |i| dimensions::direct_candidate(k, m, i);
+            let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
+                continue;
+            };
+            // Weighted against the BSDF samples by the power heuristic of its
+            // light-sampling density, as theirs are against it (a point
+            // light: 1): a deterministic partition of unity (`super::ris`).
+            let weight = kept.light_pdf.map_or(1.0, |light_pdf| {
+                let (_, wi_local) = shading.eval(kept.wi);
+                let bsdf_pdf = shading.material.pdf(shading.wo, wi_local, shading.uv);
+                settings.heuristic.weight(
+                    Technique::new(settings.light_samples as f32, light_pdf),
+                    &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
+                )
+            });
+            *rays += 1;
+            shadows.push(
+                world.shadow_ray(&mut hit.spawn_origins(), kept.wi, kept.distance),
+                pixel,
+                kept.value * weight,
             );
         }
     }
