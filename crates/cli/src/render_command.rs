@@ -21,6 +21,7 @@ use render::integrator::{
     RisSource, Strategy,
 };
 use render::light::LightSampling;
+use render::limits::MAX_TECHNIQUE_SAMPLES;
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
@@ -30,9 +31,9 @@ use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 use sampling::{Sampler, SamplerKind};
 
-use crate::output::{check_output, write_film_images};
+use crate::output::{check_distinct, check_output, write_film_images};
 use crate::scene_args::SceneArgs;
-use crate::state_file::{read_state, write_state};
+use crate::state_file::{StateLock, read_state, write_state};
 use crate::workers::{cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
@@ -110,11 +111,13 @@ struct DirectArgs {
     /// Direct-lighting estimator (implies `--integrator direct`).
     #[arg(long, value_parser = Strategy::parse)]
     strategy: Option<Strategy>,
-    /// Light samples per shading point (per light with `--light-allocation per-light`).
-    #[arg(long, value_name = "N")]
+    /// Light samples per shading point (per light with `--light-allocation
+    /// per-light`), at most 65536 in all.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     light_samples: Option<u32>,
-    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ; the BSDF half of `mis`).
-    #[arg(long, value_name = "N")]
+    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ;
+    /// the BSDF half of `mis`), at most 65536.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     bsdf_samples: Option<u32>,
     /// Spread light samples over every light, or draw N lights in total.
     #[arg(long, value_enum)]
@@ -406,7 +409,13 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let loaded = args.scene.load()?;
+    let (loaded, inputs) = render::input::recording(|| args.scene.load());
+    let loaded = loaded?;
+    check_outputs_distinct(args, &output, checkpoint, &inputs)?;
+    // Held until the render ends: no second process saves to this state.
+    let _lock = checkpoint
+        .map(|path| StateLock::acquire(path))
+        .transpose()?;
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;
@@ -458,6 +467,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
                 bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
             }
             args.direct.apply(settings, &args.ris)?;
+            check_sample_counts(settings, world.lights().len(), &args.direct, &scene.source)?;
             if let Some(warning) = settings
                 .applicability(&world)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
@@ -620,6 +630,32 @@ pub fn warn_about_rejected(film: &Film) {
     }
 }
 
+/// Refuses outputs that are one file (`-o`, `--variance`, `--stats`, the
+/// checkpoint) or that would overwrite an input: the files the scene load
+/// read (`inputs`), and `--resume`'s state, which only the checkpoint may
+/// replace.
+fn check_outputs_distinct(
+    args: &RenderArgs,
+    output: &Path,
+    checkpoint: Option<&PathBuf>,
+    inputs: &[PathBuf],
+) -> Result<()> {
+    let mut outputs = vec![("-o", output)];
+    outputs.extend(args.variance.as_deref().map(|p| ("--variance", p)));
+    outputs.extend(args.stats.as_deref().map(|p| ("--stats", p)));
+    check_distinct(&outputs, &[inputs, args.resume.as_slice()].concat())?;
+    if let Some(path) = checkpoint {
+        let flag = if args.checkpoint.is_some() {
+            "--checkpoint"
+        } else {
+            "--resume"
+        };
+        outputs.push((flag, path));
+        check_distinct(&outputs, inputs)?;
+    }
+    Ok(())
+}
+
 /// The film saved in `path` and the next sample to render, after checking
 /// that it is a render of `identity` holding the start of `requested`.
 fn resume(path: &Path, identity: &RenderIdentity, requested: &Range<u32>) -> Result<(Film, u32)> {
@@ -643,6 +679,57 @@ fn resume(path: &Path, identity: &RenderIdentity, requested: &Range<u32>) -> Res
         ),
     };
     Ok((state.film, next))
+}
+
+/// A sample count of one technique: 0 to [`MAX_TECHNIQUE_SAMPLES`].
+fn technique_samples(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n <= u64::from(MAX_TECHNIQUE_SAMPLES) => Ok(n as u32),
+        Ok(n) => Err(format!(
+            "{n} is more than the {MAX_TECHNIQUE_SAMPLES} samples per shading point allowed"
+        )),
+        Err(_) => Err(format!("expected a number of samples, got `{text}`")),
+    }
+}
+
+/// Refuses direct-lighting sample counts (from the command line or, named
+/// by `source`, from the scene) over [`MAX_TECHNIQUE_SAMPLES`] per shading
+/// point — with `per-light`, N for each of the `lights` lights.
+fn check_sample_counts(
+    settings: &DirectSettings,
+    lights: usize,
+    args: &DirectArgs,
+    source: &str,
+) -> Result<()> {
+    let limit = MAX_TECHNIQUE_SAMPLES;
+    let per_point = settings.light_samples_per_point(lights);
+    if per_point > limit {
+        let what = match args.light_samples {
+            Some(_) => "--light-samples".to_owned(),
+            None => format!("{source}: emitter_samples"),
+        };
+        let each = match settings.allocation {
+            LightAllocation::PerLight if settings.strategy != Strategy::Ris => format!(
+                " ({} for each of {lights} lights with --light-allocation per-light)",
+                settings.light_samples
+            ),
+            _ => String::new(),
+        };
+        bail!(
+            "{what}: {per_point} light samples per shading point{each}, more than the {limit} allowed"
+        );
+    }
+    if settings.bsdf_samples > limit {
+        let what = match args.bsdf_samples {
+            Some(_) => "--bsdf-samples".to_owned(),
+            None => format!("{source}: bsdf_samples"),
+        };
+        bail!(
+            "{what}: {} direction samples per shading point, more than the {limit} allowed",
+            settings.bsdf_samples
+        );
+    }
+    Ok(())
 }
 
 /// `A..B` with A < B: samples A to B − 1.
