@@ -1874,3 +1874,46 @@ fn shadow_rays_to_a_sphere_light_are_not_blocked_by_the_light_itself() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------
+// Resampling: the variance falls as the candidates grow
+
+/// On a shiny receiver (m = 150) under a rectangle light near the mirror
+/// direction, light sampling spends most samples outside the lobe; `ris`
+/// with M light candidates keeps the one nearest the product, so the
+/// per-sample variance falls with M until the one shadow ray and the
+/// candidates' own spread dominate (no BSDF sample beside: the resampling
+/// alone). Printed for docs/comparisons.md.
+#[test]
+fn ris_variance_falls_as_the_candidates_grow() {
+    let case = &glossy_cases()[4];
+    let world = World::build(&case.scene).expect("the scene builds");
+    let light = (LightAllocation::Total, LightPick::Power);
+    let variance = |m: u32| {
+        let c = with_ris(
+            config(Strategy::Ris, Heuristic::POWER, light.0, light.1),
+            m,
+            RisSource::Light,
+        );
+        let c = with_counts(c, 1, 0);
+        let film = render_film(&world, &c.integrator(), SamplerKind::Independent, (0, 64), 5);
+        let s = pooled(&film);
+        s.variance_of_mean().y * s.count as f64
+    };
+    let ms = [1, 2, 4, 8, 16, 32, 64];
+    let variances: Vec<f64> = ms.iter().map(|&m| variance(m)).collect();
+    for (m, v) in ms.iter().zip(&variances) {
+        println!("ris {m:>2} light candidates: per-sample variance (green) {v:.4e}");
+    }
+    for k in 1..5 {
+        assert!(
+            variances[k] < 0.8 * variances[k - 1],
+            "M = {} → {}: {:.4e} → {:.4e}",
+            ms[k - 1],
+            ms[k],
+            variances[k - 1],
+            variances[k]
+        );
+    }
+    assert!(variances[4] * 5.0 < variances[0], "{variances:?}");
+}
