@@ -1896,7 +1896,13 @@ fn ris_variance_falls_as_the_candidates_grow() {
             RisSource::Light,
         );
         let c = with_counts(c, 1, 0);
-        let film = render_film(&world, &c.integrator(), SamplerKind::Independent, (0, 64), 5);
+        let film = render_film(
+            &world,
+            &c.integrator(),
+            SamplerKind::Independent,
+            (0, 64),
+            5,
+        );
         let s = pooled(&film);
         s.variance_of_mean().y * s.count as f64
     };

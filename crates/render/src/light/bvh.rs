@@ -445,10 +445,21 @@ fn split(lights: &mut [(u32, LightBounds)], bounds: &Bounds3, depth: usize) -> u
             (Some(a), Some(b)) => Some(a.union(b)),
             (a, b) => a.or(*b),
         };
+        // The unions of the buckets above each cut, by one sweep from the top;
+        // those below it accumulate in the sweep over the cuts.
+        let mut above = [None; BUCKETS];
+        for cut in (1..BUCKETS).rev() {
+            let next = if cut + 1 < BUCKETS {
+                above[cut + 1]
+            } else {
+                None
+            };
+            above[cut] = merge(next, &buckets[cut]);
+        }
+        let mut below = None;
         for cut in 1..BUCKETS {
-            let below = buckets[..cut].iter().fold(None, merge);
-            let above = buckets[cut..].iter().fold(None, merge);
-            let (Some(below), Some(above)) = (below, above) else {
+            below = merge(below, &buckets[cut - 1]);
+            let (Some(below), Some(above)) = (below, above[cut]) else {
                 continue;
             };
             let cost = below.cost(bounds, axis) + above.cost(bounds, axis);
