@@ -15,7 +15,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
-use render::integrator::{Integrator, LightAllocation, Strategy};
+use render::integrator::{Integrator, Strategy};
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
@@ -24,11 +24,11 @@ use render::scene::FilterDescription;
 use render::world::World;
 use sampling::Sampler;
 
-use crate::output::{check_output, write_film_images};
+use crate::output::{check_distinct, check_output, write_film_images};
 use crate::render_options::RenderOptions;
 use crate::scene_args::SceneArgs;
 use crate::significant;
-use crate::state_file::{read_state, write_state};
+use crate::state_file::{StateLock, read_state, write_state};
 use crate::workers::{UNBOUNDED_SPP, cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
@@ -135,7 +135,13 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             args.exposure
         );
     }
-    let loaded = args.scene.load()?;
+    let (loaded, inputs) = render::input::recording(|| args.scene.load());
+    let loaded = loaded?;
+    check_outputs_distinct(args, &output, checkpoint, &inputs)?;
+    // Held until the render ends: no second process saves to this state.
+    let _lock = checkpoint
+        .map(|path| StateLock::acquire(path))
+        .transpose()?;
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;
@@ -332,12 +338,7 @@ pub fn estimator_samples(integrator: &Integrator, world: &World) -> Option<u64> 
     let Integrator::Direct(s) = integrator else {
         return None;
     };
-    let lights = match s.allocation {
-        LightAllocation::PerLight if s.strategy != Strategy::Ris => {
-            world.lights().len() as u64 * u64::from(s.light_samples)
-        }
-        _ => u64::from(s.light_samples),
-    };
+    let lights = u64::from(s.light_samples_per_point(world.lights().len()));
     let candidates = if s.strategy == Strategy::Ris {
         u64::from(s.ris.candidates)
     } else {
@@ -367,6 +368,32 @@ pub fn warn_about_rejected(film: &Film) {
             render::film::MAX_SAMPLE
         );
     }
+}
+
+/// Refuses outputs that are one file (`-o`, `--variance`, `--stats`, the
+/// checkpoint) or that would overwrite an input: the files the scene load
+/// read (`inputs`), and `--resume`'s state, which only the checkpoint may
+/// replace.
+fn check_outputs_distinct(
+    args: &RenderArgs,
+    output: &Path,
+    checkpoint: Option<&PathBuf>,
+    inputs: &[PathBuf],
+) -> Result<()> {
+    let mut outputs = vec![("-o", output)];
+    outputs.extend(args.variance.as_deref().map(|p| ("--variance", p)));
+    outputs.extend(args.stats.as_deref().map(|p| ("--stats", p)));
+    check_distinct(&outputs, &[inputs, args.resume.as_slice()].concat())?;
+    if let Some(path) = checkpoint {
+        let flag = if args.checkpoint.is_some() {
+            "--checkpoint"
+        } else {
+            "--resume"
+        };
+        outputs.push((flag, path));
+        check_distinct(&outputs, inputs)?;
+    }
+    Ok(())
 }
 
 /// The film saved in `path` and the next sample to render, after checking

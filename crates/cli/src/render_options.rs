@@ -19,6 +19,7 @@ use render::integrator::{
     RisSettings, RisSource, Strategy,
 };
 use render::light::LightSampling;
+use render::limits::MAX_TECHNIQUE_SAMPLES;
 use render::scene::{IntegratorKind, SceneDescription};
 use render::world::{LightPick, World};
 use sampling::SamplerKind;
@@ -57,11 +58,13 @@ pub struct DirectOptions {
     /// Direct-lighting estimator (implies `--integrator direct`).
     #[arg(long, value_parser = Strategy::parse)]
     pub strategy: Option<Strategy>,
-    /// Light samples per shading point (per light with `--light-allocation per-light`).
-    #[arg(long, value_name = "N")]
+    /// Light samples per shading point (per light with `--light-allocation
+    /// per-light`), at most 65536 in all.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     pub light_samples: Option<u32>,
-    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ; the BSDF half of `mis`).
-    #[arg(long, value_name = "N")]
+    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ;
+    /// the BSDF half of `mis`), at most 65536.
+    #[arg(long, value_name = "N", value_parser = technique_samples)]
     pub bsdf_samples: Option<u32>,
     /// Spread light samples over every light, or draw N lights in total.
     #[arg(long, value_enum)]
@@ -206,6 +209,58 @@ pub enum AllocationName {
     Total,
 }
 
+/// A sample count of one technique: 0 to [`MAX_TECHNIQUE_SAMPLES`].
+fn technique_samples(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n <= u64::from(MAX_TECHNIQUE_SAMPLES) => Ok(n as u32),
+        Ok(n) => Err(format!(
+            "{n} is more than the {MAX_TECHNIQUE_SAMPLES} samples per shading point allowed"
+        )),
+        Err(_) => Err(format!("expected a number of samples, got `{text}`")),
+    }
+}
+
+/// Refuses light samples (`--light-samples`, or the scene's
+/// `emitter_samples` named by `source`; every light's with per-light
+/// allocation) or direction samples over [`MAX_TECHNIQUE_SAMPLES`] per
+/// shading point.
+fn check_sample_counts(
+    settings: &DirectSettings,
+    lights: usize,
+    options: &DirectOptions,
+    source: &str,
+) -> Result<()> {
+    let limit = MAX_TECHNIQUE_SAMPLES;
+    let per_point = settings.light_samples_per_point(lights);
+    if per_point > limit {
+        let what = match options.light_samples {
+            Some(_) => "--light-samples".to_owned(),
+            None => format!("{source}: emitter_samples"),
+        };
+        let each = match settings.allocation {
+            LightAllocation::PerLight if settings.strategy != Strategy::Ris => format!(
+                " ({} for each of {lights} lights with --light-allocation per-light)",
+                settings.light_samples
+            ),
+            _ => String::new(),
+        };
+        bail!(
+            "{what}: {per_point} light samples per shading point{each}, more than the {limit} allowed"
+        );
+    }
+    if settings.bsdf_samples > limit {
+        let what = match options.bsdf_samples {
+            Some(_) => "--bsdf-samples".to_owned(),
+            None => format!("{source}: bsdf_samples"),
+        };
+        bail!(
+            "{what}: {} direction samples per shading point, more than the {limit} allowed",
+            settings.bsdf_samples
+        );
+    }
+    Ok(())
+}
+
 /// `--light-pick` values.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum PickName {
@@ -288,6 +343,7 @@ impl RenderOptions {
                 }
                 self.direct.apply(settings, &self.ris)?;
                 self.direct.check_used(settings)?;
+                check_sample_counts(settings, world.lights().len(), &self.direct, &scene.source)?;
                 if let Some(warning) = settings
                     .applicability(world)
                     .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?

@@ -380,6 +380,11 @@ const ELSEWHERE: &[(&[&str], &str, &str)] = &[
         "--state",
         "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
     ),
+    (
+        &["merge"],
+        "--allow-gaps",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
 ];
 
 /// Runs every row, each in its own directory, and reports the rows that

@@ -19,7 +19,7 @@ use std::f32::consts::FRAC_1_PI;
 use super::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
-use super::queues::{VisibilityQueue, add_means};
+use super::queues::{VisibilityQueue, add_means, start_sums};
 use crate::geometry::Ray;
 use crate::scene::Rgb;
 use crate::world::{Coherence, World};
@@ -130,5 +130,6 @@ pub fn estimate_batch(
     }
     rays.trace(world, Coherence::Incoherent);
     let n = settings.samples;
+    start_sums(n, batch.estimates.len(), sums);
     add_means(rays, n, n, &mut batch.estimates, sums);
 }

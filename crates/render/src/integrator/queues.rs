@@ -60,16 +60,26 @@ impl VisibilityQueue {
     }
 }
 
+/// Zeroes the pixels' `sums` of a half that queues `per_pixel` rays per
+/// pixel, where there are sums: with more than one (see [`add_means`]).
+pub(super) fn start_sums(per_pixel: u32, pixels: usize, sums: &mut Vec<Rgb>) {
+    if per_pixel > 1 {
+        sums.clear();
+        sums.resize(pixels, Rgb::ZERO);
+    }
+}
+
 /// Add to each pixel's estimate the sum of its unblocked contributions in
-/// `queue` divided by `count`; `per_pixel`: how many each pixel queued at
-/// most. With one, a pixel's sum is its contribution itself (`0 + c = c`,
-/// and `count` is 1), added without a buffer of sums.
+/// `queue` (traced), and in the `sums` of earlier flushes (started by
+/// [`start_sums`]), divided by `count`; `per_pixel`: how many each pixel
+/// queued at most. With one, a pixel's sum is its contribution itself
+/// (`0 + c = c`, and `count` is 1), added without a buffer of sums.
 pub(super) fn add_means(
     queue: &VisibilityQueue,
     per_pixel: u32,
     count: u32,
     estimates: &mut [Estimate],
-    sums: &mut Vec<Rgb>,
+    sums: &mut [Rgb],
 ) {
     if per_pixel == 1 {
         for (pixel, contribution) in queue.unoccluded() {
@@ -77,8 +87,6 @@ pub(super) fn add_means(
         }
         return;
     }
-    sums.clear();
-    sums.resize(estimates.len(), Rgb::ZERO);
     queue.add_unoccluded(sums);
     for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
         estimate.radiance += sum / count as f32;
