@@ -44,6 +44,17 @@ enum Command {
 fn main() -> ExitCode {
     // Last line of defence: a bug must still end in one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
+        // A closed stdout (`mcrender warp … | head`) is not a bug: stop
+        // quietly with the status of a writer killed by SIGPIPE (128 + 13).
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or_default();
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
         eprintln!("mcrender: internal error (please report): {info}");
     }));
     let cli = match Cli::try_parse() {

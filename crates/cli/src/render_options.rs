@@ -173,8 +173,13 @@ pub enum NeeSamplingName {
 /// `--nee-sampling ris`).
 #[derive(Args, Clone, Debug, Default, PartialEq)]
 pub struct RisOptions {
-    /// Candidates per resampled sample (default 4).
-    #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    /// Candidates per resampled sample (default 4), at most 65536
+    /// (`render::limits::MAX_TECHNIQUE_SAMPLES`).
+    #[arg(
+        long,
+        value_name = "M",
+        value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TECHNIQUE_SAMPLES))
+    )]
     pub ris_candidates: Option<u32>,
     /// Where the candidates come from: light sampling (default), or mis,
     /// light and BSDF sampling in turn.

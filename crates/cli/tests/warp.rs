@@ -208,3 +208,20 @@ fn image_is_required_by_envmap_and_refused_elsewhere() {
     );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
+
+/// `mcrender warp … | head`: a reader that closes the pipe early ends the
+/// program with SIGPIPE's status (141), silently — not an "internal error".
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    let dir = scratch("warp-closed-stdout");
+    let mut child = common::command(&dir, &["warp", "cosine", "--n", "4096"])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run mcrender");
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("wait for mcrender");
+    assert_eq!(output.status.code(), Some(141), "{}", stderr(&output));
+    assert!(stderr(&output).is_empty(), "{}", stderr(&output));
+}
