@@ -249,13 +249,20 @@ impl World {
             };
             match &shape.geometry {
                 Geometry::Mesh(mesh) => {
+                    // A lamp exported as a quad: one parallelogram light
+                    // over both triangles, which are traced as the file has them.
+                    let quad = shape
+                        .emission
+                        .and(mesh.as_parallelogram())
+                        .map(|quad| light(Shape::Parallelogram(quad)));
                     for face in 0..mesh.indices.len() {
                         let triangle = Shape::Triangle(mesh.triangle(face));
                         let normals = mesh.vertex_normals(face).map(|n| {
                             vertex_normals.extend(n);
                             (vertex_normals.len() - 3) as u32
                         });
-                        add(triangle, normals, light(triangle));
+                        let light = quad.unwrap_or_else(|| light(triangle));
+                        add(triangle, normals, light);
                     }
                 }
                 // Traced as its two triangles, sampled as one light.

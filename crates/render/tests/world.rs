@@ -122,3 +122,25 @@ fn a_single_light_is_chosen_with_its_probability_and_no_number() {
         }
     }
 }
+
+/// A quad lamp in an OBJ (tests/data/obj/lit.obj: a 2 × 2 `f` of four
+/// vertices, which the loader splits into two triangles) is one
+/// parallelogram light of the quad's area, sampled as one rectangle.
+#[test]
+fn a_quad_lamp_of_two_triangles_is_one_rectangle_light() {
+    let world = World::build(&scene("tests/data/obj/lit.obj")).expect("the scene builds");
+    assert_eq!(world.lights().len(), 1, "one light for the quad");
+    let light = &world.lights()[0];
+    let render::light::Light::Area(area) = light else {
+        panic!("an area light, not {light}");
+    };
+    assert_eq!(area.shape().kind_name(), "rectangle");
+    assert_eq!(light.area(), Some(4.0));
+    // Both triangles are that light's surface.
+    for x in [-0.5, 0.5] {
+        let hit = world
+            .intersect(Vec3::new(x, 1.0, x * 0.8), Vec3::Y, f32::INFINITY)
+            .expect("the lamp above");
+        assert_eq!(hit.light, Some(0), "at x = {x}");
+    }
+}
