@@ -24,7 +24,7 @@ use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
 use render::renderer::{self, RenderSettings};
-use render::scene::{FilterDescription, IntegratorKind};
+use render::scene::IntegratorKind;
 use render::world::{LightPick, World};
 use sampling::mis::Heuristic;
 use sampling::{Sampler, SamplerKind};
@@ -357,13 +357,6 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         scene.integrator.max_depth = depth;
     }
     let time_limit = crate::workers::time_budget(args.time)?;
-    if matches!(scene.film.filter, FilterDescription::Gaussian { .. }) {
-        eprintln!(
-            "mcrender: warning: {}: the gaussian reconstruction filter is not supported; \
-             rendering with a box filter",
-            scene.source
-        );
-    }
     let load_seconds = load_start.elapsed().as_secs_f64();
 
     let accel = args.accel.map_or_else(AccelKind::default, AccelKind::from);
@@ -402,7 +395,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         _ => {}
     }
 
-    let (width, height) = (scene.film.width, scene.film.height);
+    let (width, height) = scene.film.image_size();
     let mut settings = RenderSettings {
         spp: 0,
         first_sample: requested.start,

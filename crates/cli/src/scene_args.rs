@@ -24,10 +24,13 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
-    /// Loads the scene (the built-in Cornell box without a file), warning
-    /// about the degenerate triangles the loader skipped.
+    /// Loads the scene (the built-in Cornell box without a file), printing
+    /// the loader's warnings and the number of degenerate triangles it skipped.
     pub fn load(&self) -> Result<LoadedScene> {
         let loaded = load_scene(self.scene.as_deref(), &self.define, self.camera.as_deref())?;
+        for warning in &loaded.scene.warnings {
+            eprintln!("mcrender: warning: {warning}");
+        }
         if loaded.degenerate_triangles > 0 {
             eprintln!(
                 "mcrender: warning: {}: skipped {} degenerate triangle{}",

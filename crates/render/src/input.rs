@@ -48,6 +48,13 @@ pub fn read_text(path: &Path, max_bytes: u64) -> io::Result<String> {
     Ok(text)
 }
 
+/// `text` without a leading UTF-8 byte-order mark (U+FEFF), which editors on
+/// Windows write and which would otherwise be read as part of the first
+/// statement.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,5 +73,11 @@ mod tests {
         assert_eq!(read_bytes(&path, 10).unwrap(), b"0123456789");
         assert!(message(read_text(&path, 9)).contains("larger than"));
         std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_dropped() {
+        assert_eq!(strip_bom("\u{feff}v 1 2 3"), "v 1 2 3");
+        assert_eq!(strip_bom("v 1 2 3"), "v 1 2 3");
     }
 }

@@ -42,6 +42,7 @@ pub fn scene_fingerprint(scene: &SceneDescription) -> u64 {
         materials,
         shapes,
         emitters,
+        warnings: _,
     } = scene;
     hash::debug_hash(&(camera, film, materials, shapes, emitters))
 }

@@ -4,8 +4,9 @@
 //! resumed or merged (see the determinism contract of [`crate::film`]).
 //!
 //! Sample `i` of pixel `(x, y)` draws its random numbers from
-//! `sampler.pixel_sample(seed, y·width + x, i)`: dimensions 0–1 jitter the
-//! film position inside the pixel (box filter), the integrator uses the rest
+//! `sampler.pixel_sample(seed, y·width + x, i)`: dimensions 0–1 place the
+//! sample on the film (inside the pixel for the box filter, around its centre
+//! for the others: `film::filter`), the integrator uses the rest
 //! (`integrator::dimensions`). Each tile keeps its pixels' sampler keys
 //! (`sampling::sampler::PixelKeys`) across passes and starts each sample
 //! from them (`Sampler::start_sample`: the same numbers).
@@ -17,7 +18,6 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::Vec2;
 use rayon::prelude::*;
 use sampling::Sampler;
 use sampling::sampler::PixelKeys;
@@ -170,6 +170,8 @@ struct TileWork {
     scratch: Scratch,
     /// [`sampling::Sampler::pixel_keys`] of each pixel, row-major.
     keys: Vec<PixelKeys>,
+    /// Each pixel's sample weight in this pass (filters with negative lobes).
+    weights: Vec<f32>,
 }
 
 impl AsRef<FilmTile> for TileWork {
@@ -189,6 +191,7 @@ impl TileWork {
             batch: Batch::new(),
             scratch: Scratch::default(),
             keys,
+            weights: Vec::new(),
         }
     }
 }
@@ -208,6 +211,8 @@ fn render_tile(
 ) -> u64 {
     let batch = &mut work.batch;
     batch.clear();
+    work.weights.clear();
+    let filter = &world.pixel_filter;
     // Row-major, the order of the film tile's pixels (and of the keys): one
     // counter for the pixels, the column and row stepped along (no nested
     // iterators).
@@ -215,7 +220,10 @@ fn render_tile(
     for keys in &work.keys {
         let (sample, jitter) =
             dimensions::film_jitter(&settings.sampler, keys, settings.seed, y * width + x, index);
-        let film_point = Vec2::new(x as f32, y as f32) + jitter;
+        let (film_point, weight) = filter.film_point(x, y, jitter);
+        if filter.weighted() {
+            work.weights.push(weight);
+        }
         let camera = world.camera.generate_ray(film_point);
         let ray = Ray {
             origin: camera.origin,
@@ -231,6 +239,12 @@ fn render_tile(
     batch.trace_camera_rays(world);
     integrator.estimate_batch(world, batch, &mut work.scratch);
     let estimates = batch.estimates();
-    work.film.add_samples(estimates.iter().map(|e| e.radiance));
+    if filter.weighted() {
+        let weighted = estimates.iter().zip(&work.weights);
+        work.film
+            .add_samples(weighted.map(|(e, &weight)| e.radiance * weight));
+    } else {
+        work.film.add_samples(estimates.iter().map(|e| e.radiance));
+    }
     estimates.iter().map(|e| u64::from(e.rays)).sum()
 }

@@ -10,6 +10,7 @@ pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
 use crate::bsdf::Material;
 use crate::camera::Camera;
+use crate::film::filter::PixelFilter;
 use crate::geometry::{self, Ray, SpawnOrigins};
 use crate::light::{AreaLight, Light, LightPoint};
 use crate::scene::{Geometry, LoadError, Rgb, SceneDescription};
@@ -176,6 +177,9 @@ pub struct World {
     environment: Option<usize>,
     /// The camera for the description's film size.
     pub camera: Camera,
+    /// Where each pixel's samples go on the film (the reconstruction filter
+    /// over the rendered window).
+    pub pixel_filter: PixelFilter,
 }
 
 impl World {
@@ -274,6 +278,7 @@ impl World {
             light_picks,
             environment,
             camera: Camera::new(&scene.camera, scene.film.width, scene.film.height),
+            pixel_filter: PixelFilter::new(&scene.film),
         })
     }
 

@@ -226,11 +226,7 @@ impl Builder {
         SceneDescription {
             source: "direct_closed_forms".into(),
             camera: self.camera,
-            film: FilmDescription {
-                width: FILM,
-                height: FILM,
-                filter: FilterDescription::Box,
-            },
+            film: FilmDescription::new(FILM, FILM, FilterDescription::Box),
             spp: 1,
             sampler: SamplerKind::Independent,
             integrator: IntegratorDescription {
@@ -246,6 +242,7 @@ impl Builder {
             ],
             shapes: self.shapes,
             emitters: self.emitters,
+            warnings: Vec::new(),
         }
     }
 }

@@ -420,13 +420,26 @@ fn every_bad_xml_input_names_its_line() {
     #[rustfmt::skip]
     let cases: Vec<(&str, String, u32, &str)> = vec![
         ("invalid XML", scene("<shape type=\"sphere\">"), 3, "invalid XML"),
-        ("old version", "<scene version=\"2.1.0\">\n</scene>".into(), 1, "version"),
+        ("future version", "<scene version=\"4.0.0\">\n</scene>".into(), 1, "version \"4.0.0\" is not supported"),
+        ("too old a version", "<scene version=\"0.3.0\">\n</scene>".into(), 1, "not supported (Mitsuba 0.4 to 3.x)"),
+        ("truncated XML", format!("<scene version=\"3.0.0\">\n{}<shape type=\"sphere\"/>\n<shape type=\"sphere\">\n<float name=\"radius\"", "<!-- -->\n".repeat(10)), 14, "the file ends"),
+        ("foreign namespace", scene("<x:shape xmlns:x=\"http://example.com\" type=\"sphere\"/>"), 2, "XML namespace"),
+        ("foreign attribute", scene("<shape xmlns:x=\"http://example.com\" x:type=\"sphere\"/>"), 2, "another XML namespace"),
+        ("twosided in twosided", scene("<bsdf type=\"twosided\">\n<bsdf type=\"twosided\"><bsdf type=\"diffuse\"/></bsdf>\n</bsdf>"), 3, "cannot hold another two-sided"),
+        ("three sides", scene("<bsdf type=\"twosided\">\n<bsdf type=\"diffuse\"/><bsdf type=\"diffuse\"/><bsdf type=\"diffuse\"/>\n</bsdf>"), 2, "one or two nested"),
+        ("texture", scene("<texture type=\"checkerboard\"/>"), 2, "unknown <texture> type \"checkerboard\""),
+        ("reference cycle", scene("<bsdf type=\"twosided\" id=\"a\"><ref id=\"b\"/></bsdf>\n<bsdf type=\"twosided\" id=\"b\"><ref id=\"a\"/></bsdf>"), 2, "makes a cycle"),
+        ("missing include", scene("<include filename=\"nowhere.xml\"/>"), 2, "cannot read"),
+        ("decreasing wavelengths", shape("<emitter type=\"area\">\n<spectrum name=\"radiance\" value=\"700:1, 400:2\"/>\n</emitter>"), 4, "wavelengths must increase"),
+        ("fov and focal length", sensor("<float name=\"fov\" value=\"30\"/>\n<string name=\"focal_length\" value=\"35mm\"/>"), 2, "not both"),
+        ("bad focal length", sensor("<string name=\"focal_length\" value=\"long\"/>"), 2, "focal_length \"long\""),
+        ("alias of nothing", scene("<alias id=\"a\" as=\"b\"/>"), 2, "no object with id \"a\""),
         ("missing version", "<scene>\n</scene>".into(), 1, "missing attribute \"version\""),
         ("wrong root", "<shape type=\"sphere\"/>".into(), 1, "root element"),
         ("unknown plugin type", scene("<shape type=\"torus\"/>"), 2, "unknown <shape> type \"torus\""),
         ("unknown bsdf type", scene("<bsdf type=\"plastic\"/>"), 2, "unknown <bsdf> type"),
         ("unknown integrator", scene("<integrator type=\"bdpt\"/>"), 2, "unknown <integrator> type"),
-        ("unknown rfilter", sensor("<film type=\"hdrfilm\"><rfilter type=\"tent\"/></film>"), 3, "unknown <rfilter>"),
+        ("unknown rfilter", sensor("<film type=\"hdrfilm\"><rfilter type=\"sinc\"/></film>"), 3, "unknown <rfilter>"),
         ("unknown parameter", shape("<float name=\"radios\" value=\"1\"/>"), 3, "takes no parameter \"radios\""),
         ("parameter of another integrator", scene("<integrator type=\"direct\">\n<integer name=\"max_depth\" value=\"3\"/>\n</integrator>"), 3, "max_depth"),
         ("unknown tag", scene("<camera/>"), 2, "unknown element <camera>"),
@@ -453,14 +466,13 @@ fn every_bad_xml_input_names_its_line() {
         ("missing filename", scene("<shape type=\"obj\"/>"), 2, "filename"),
         ("missing point component", shape("<point name=\"center\" x=\"1\" y=\"2\"/>"), 3, "missing attribute \"z\""),
         ("value mixed with x", shape("<point name=\"center\" value=\"1 2 3\" x=\"1\"/>"), 3, "cannot mix"),
-        ("unknown id", shape("<ref id=\"nope\"/>"), 3, "no bsdf with id \"nope\""),
-        ("forward reference", scene("<shape type=\"sphere\"><ref id=\"late\"/></shape>\n<bsdf type=\"diffuse\" id=\"late\"/>"), 2, "declared before"),
+        ("unknown id", shape("<ref id=\"nope\"/>"), 3, "no object with id \"nope\""),
         ("reference to a shape", scene("<shape type=\"sphere\" id=\"s\"/>\n<shape type=\"sphere\"><ref id=\"s\"/></shape>"), 3, "is a <shape>"),
         ("duplicate id", scene("<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"a\"/>"), 3, "already used"),
         ("duplicate parameter", shape("<float name=\"radius\" value=\"1\"/>\n<float name=\"radius\" value=\"2\"/>"), 4, "a second value"),
         ("two bsdfs", shape("<bsdf type=\"diffuse\"/>\n<bsdf type=\"diffuse\"/>"), 4, "a second <bsdf>"),
-        ("bsdf and ref", scene("<bsdf type=\"diffuse\" id=\"w\"/>\n<shape type=\"sphere\"><bsdf type=\"diffuse\"/>\n<ref id=\"w\"/></shape>"), 4, "a second bsdf"),
-        ("twosided without bsdf", scene("<bsdf type=\"twosided\"/>"), 2, "needs one nested"),
+        ("bsdf and ref", scene("<bsdf type=\"diffuse\" id=\"w\"/>\n<shape type=\"sphere\"><bsdf type=\"diffuse\"/>\n<ref id=\"w\"/></shape>"), 4, "a second <bsdf>"),
+        ("twosided without bsdf", scene("<bsdf type=\"twosided\"/>"), 2, "needs one or two nested"),
         ("second sensor", scene("<sensor type=\"perspective\"/>\n<sensor type=\"perspective\"/>"), 3, "a second <sensor>"),
         ("undefined parameter", sensor("<sampler type=\"independent\">\n<integer name=\"sample_count\" value=\"$nope\"/>\n</sampler>"), 4, "undefined parameter $nope"),
         ("bare dollar", sensor("<float name=\"fov\" value=\"$\"/>"), 3, "'$'"),
@@ -475,7 +487,6 @@ fn every_bad_xml_input_names_its_line() {
         ("area emitter at top level", scene("<emitter type=\"area\"/>"), 2, "nested in a <shape>"),
         ("point emitter in a shape", shape("<emitter type=\"point\"/>"), 3, "only an area emitter"),
         ("position and to_world", scene("<emitter type=\"point\">\n<point name=\"position\" value=\"0\"/>\n<transform name=\"to_world\"/>\n</emitter>"), 2, "not both"),
-        ("non-constant spectrum", shape("<emitter type=\"area\">\n<spectrum name=\"radiance\" value=\"400:1, 700:2\"/>\n</emitter>"), 4, "constant spectrum"),
         ("missing mesh file", scene("<shape type=\"obj\">\n<string name=\"filename\" value=\"meshes/missing.obj\"/>\n</shape>"), 2, "missing.obj"),
         ("too deeply nested", deep, 18, "nested more than 16"),
     ];
@@ -489,6 +500,281 @@ fn every_bad_xml_input_names_its_line() {
             "{what}: {message}"
         );
         assert!(message.contains(fragment), "{what}: {message}");
+    }
+}
+
+/// Writes `files` (name, text) into a fresh scratch folder `folder` and
+/// loads the first as a Mitsuba scene.
+fn load_files(folder: &str, files: &[(&str, &str)]) -> Result<SceneDescription, LoadError> {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("loaders")
+        .join(folder);
+    let _ = std::fs::remove_dir_all(&dir);
+    for (name, text) in files {
+        let path = dir.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+    mitsuba::load(&dir.join(files[0].0), &[])
+}
+
+/// A quad facing +z, the mesh of the include tests.
+const QUAD_OBJ: &str = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n";
+
+#[test]
+fn includes_paths_forward_references_and_aliases() {
+    // As Mitsuba's cbox-rgb.xml: the shapes (in an included file) refer to
+    // an emitter declared after them at the top level; the bsdf is an alias,
+    // the mesh is found through <path>, a nested include inherits defaults.
+    let scene = load_files(
+        "includes",
+        &[
+            (
+                "main.xml",
+                r#"<scene version="3.0.0">
+    <default name="res" value="32"/>
+    <path value="assets"/>
+    <include filename="fragments/base.xml"/>
+    <include filename="fragments/shapes.xml"/>
+    <emitter type="area" id="lamp">
+        <rgb name="radiance" value="1, 2, 3"/>
+    </emitter>
+    <emitter type="area" id="unused"/>
+</scene>"#,
+            ),
+            (
+                "fragments/base.xml",
+                r#"<scene version="3.0.0">
+    <sensor type="perspective"><float name="fov" value="30"/>
+        <film type="hdrfilm"><integer name="width" value="$res"/><integer name="height" value="$res"/></film>
+    </sensor>
+    <bsdf type="diffuse" id="grey"><rgb name="reflectance" value="0.25"/></bsdf>
+    <alias id="grey" as="other-name"/>
+</scene>"#,
+            ),
+            (
+                "fragments/shapes.xml",
+                r#"<scene version="3.0.0">
+    <shape type="obj">
+        <string name="filename" value="quad.obj"/>
+        <ref name="bsdf" id="other-name"/>
+        <ref id="lamp"/>
+    </shape>
+    <include filename="more.xml"/>
+</scene>"#,
+            ),
+            (
+                "fragments/more.xml",
+                r#"<shape type="sphere"><ref id="grey"/><float name="radius" value="0.5"/></shape>"#,
+            ),
+            ("assets/quad.obj", QUAD_OBJ),
+        ],
+    )
+    .unwrap();
+    assert_eq!((scene.film.width, scene.film.height), (32, 32));
+    assert_eq!(scene.shapes.len(), 2);
+    assert_eq!(scene.shapes[0].emission, Some(Vec3::new(1.0, 2.0, 3.0)));
+    assert_eq!(scene.shapes[1].emission, None);
+    assert_eq!(scene.shapes[0].material, scene.shapes[1].material);
+    assert_eq!(scene.materials.len(), 1);
+    assert_eq!(
+        scene.materials[0].material,
+        Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.25))))
+    );
+    // The unreferenced area emitter is ignored, with a warning naming it.
+    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
+    assert!(
+        scene.warnings[0].contains("main.xml:9") && scene.warnings[0].contains("ignored"),
+        "{:?}",
+        scene.warnings
+    );
+    // Includes that recurse stop at Mitsuba's depth, naming the include.
+    let err = load_files(
+        "recursive",
+        &[(
+            "main.xml",
+            r#"<scene version="3.0.0"><include filename="main.xml"/></scene>"#,
+        )],
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("nested more than 15 deep"),
+        "{err}"
+    );
+}
+
+#[test]
+fn old_scene_versions_are_upgraded_with_one_warning() {
+    // Mitsuba 0.5 names: camelCase, <lookAt>, ldrfilm, srgb, blackbody,
+    // diffuseReflectance, an .spd spectrum.
+    let scene = load_files(
+        "upgrade",
+        &[
+            (
+                "old.xml",
+                r##"<scene version="0.5.0">
+    <integrator type="path"><integer name="maxDepth" value="3"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="45"/><string name="fovAxis" value="y"/>
+        <float name="focusDistance" value="4"/>
+        <transform name="toWorld"><lookAt origin="0 0 5" target="0 0 0" up="0 1 0"/></transform>
+        <sampler type="ldsampler"><integer name="sampleCount" value="8"/></sampler>
+        <film type="ldrfilm">
+            <integer name="width" value="40"/><integer name="height" value="20"/>
+            <boolean name="banner" value="false"/><float name="exposure" value="1"/>
+            <string name="fileFormat" value="png"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+    <bsdf type="diffuse" id="red"><srgb name="diffuseReflectance" value="#ff8000"/></bsdf>
+    <bsdf type="diffuse" id="spd"><spectrum name="reflectance" filename="flat.spd"/></bsdf>
+    <shape type="sphere">
+        <ref id="red"/>
+        <emitter type="area"><blackbody name="radiance" temperature="6500K" scale="1e-4"/></emitter>
+    </shape>
+    <shape type="obj">
+        <string name="filename" value="quad.obj"/><boolean name="faceNormals" value="true"/>
+        <ref id="spd"/>
+    </shape>
+</scene>"##,
+            ),
+            ("flat.spd", "# a flat spectrum\n400 0.5\n700 0.5\n"),
+            ("quad.obj", QUAD_OBJ),
+        ],
+    )
+    .unwrap();
+    assert_eq!(scene.integrator.max_depth, 3);
+    assert_eq!((scene.spp, scene.sampler), (8, SamplerKind::Sobol));
+    assert_eq!((scene.film.width, scene.film.height), (40, 20));
+    assert_eq!(scene.camera.fov_axis, FovAxis::Y);
+    assert_eq!(
+        scene.camera.to_world.w_axis.truncate(),
+        Vec3::new(0.0, 0.0, 5.0)
+    );
+    let Bsdf::Diffuse(red) = scene.materials[0].material.front() else {
+        panic!()
+    };
+    // #ff8000 through the exact sRGB curve: 1, 0.2158605, 0.
+    assert_close(
+        red.reflectance.constant().unwrap(),
+        Vec3::new(1.0, 0.215_860_5, 0.0),
+        "srgb",
+    );
+    let Bsdf::Diffuse(flat) = scene.materials[1].material.front() else {
+        panic!()
+    };
+    // Mitsuba 3.9.1's colour of "400:0.5, 700:0.5" as a reflectance.
+    assert_close(
+        flat.reflectance.constant().unwrap(),
+        Vec3::new(0.497671, 0.499878, 0.497455),
+        "spd",
+    );
+    let blackbody = scene.shapes[0].emission.unwrap();
+    assert!(blackbody.min_element() > 0.0, "{blackbody}");
+    let Geometry::Mesh(quad) = &scene.shapes[1].geometry else {
+        panic!()
+    };
+    assert!(quad.normals.is_none());
+    // One warning for the version, one for the film's output options.
+    assert_eq!(scene.warnings.len(), 2, "{:?}", scene.warnings);
+    assert!(
+        scene.warnings[0].contains("version 0.5.0 upgraded"),
+        "{:?}",
+        scene.warnings
+    );
+    assert!(
+        scene.warnings[1].contains("banner") && scene.warnings[1].contains("file_format"),
+        "{:?}",
+        scene.warnings
+    );
+    // The same names in a version 3 file are unknown parameters.
+    let err = from_xml(
+        r#"<scene version="3.0.0"><integrator type="path"><integer name="maxDepth" value="3"/></integrator></scene>"#,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("takes no parameter \"maxDepth\""),
+        "{err}"
+    );
+}
+
+#[test]
+fn spectra_become_rgb_as_in_mitsuba() {
+    let emitted = |value: &str| {
+        let xml = format!(
+            r#"<scene version="3.0.0"><shape type="sphere"><emitter type="area">{value}</emitter></shape></scene>"#
+        );
+        from_xml(&xml).unwrap().shapes[0].emission.unwrap()
+    };
+    // Mitsuba 3.9.1's RGB variants: a uniform emitted spectrum is purple-ish
+    // (its colour in spectral mode), a float is grey, an rgb is as given.
+    assert_close(
+        emitted(r#"<spectrum name="radiance" value="1"/>"#),
+        Vec3::new(1.20479, 0.948291, 0.908916),
+        "uniform spectrum",
+    );
+    assert_close(
+        emitted(r#"<spectrum name="radiance" value="360:1, 830:1"/>"#),
+        Vec3::new(1.20488, 0.948228, 0.909267),
+        "flat sampled spectrum",
+    );
+    assert_eq!(
+        emitted(r#"<float name="radiance" value="2"/>"#),
+        Vec3::splat(2.0)
+    );
+    assert_eq!(
+        emitted(r#"<rgb name="radiance" value="2, 3, 4"/>"#),
+        Vec3::new(2.0, 3.0, 4.0)
+    );
+}
+
+#[test]
+fn the_default_field_of_view_is_a_50mm_lens_on_the_diagonal() {
+    let camera = |sensor: &str, width: u32, height: u32| {
+        let xml = format!(
+            r#"<scene version="3.0.0"><sensor type="perspective">{sensor}<film type="hdrfilm">
+            <integer name="width" value="{width}"/><integer name="height" value="{height}"/></film>
+            </sensor></scene>"#
+        );
+        let scene = from_xml(&xml).unwrap();
+        let tan = render::camera::tan_half_fov(
+            scene.camera.fov_degrees,
+            scene.camera.fov_axis,
+            width as f32,
+            height as f32,
+        );
+        (2.0 * tan.x.atan()).to_degrees()
+    };
+    // Mitsuba 3.9.1's horizontal fields of view (parse_fov).
+    for (sensor, width, height, expected) in [
+        ("", 100, 100, 34.022_057),
+        ("", 768, 576, 38.184_84),
+        ("", 100, 300, 15.581_788),
+        (
+            r#"<string name="focal_length" value="35mm"/>"#,
+            768,
+            576,
+            52.622_543,
+        ),
+        // fov_axis is ignored with a focal length, as in Mitsuba.
+        (
+            r#"<string name="fov_axis" value="y"/>"#,
+            100,
+            100,
+            34.022_057,
+        ),
+        (
+            r#"<float name="fov" value="40"/><string name="fov_axis" value="y"/>"#,
+            200,
+            100,
+            72.104_774,
+        ),
+    ] {
+        let x_fov = camera(sensor, width, height);
+        assert!(
+            (x_fov - expected).abs() < 2e-4,
+            "{sensor} {width}×{height}: {x_fov}° vs {expected}°"
+        );
     }
 }
 

@@ -134,17 +134,14 @@ fn scene(
     SceneDescription {
         source: "path_tracer furnace".into(),
         camera,
-        film: FilmDescription {
-            width: FURNACE_FILM,
-            height: FURNACE_FILM,
-            filter: FilterDescription::Box,
-        },
+        film: FilmDescription::new(FURNACE_FILM, FURNACE_FILM, FilterDescription::Box),
         spp: 1,
         sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription::default(),
         materials: vec![material],
         shapes: vec![sphere],
         emitters,
+        warnings: Vec::new(),
     }
 }
 

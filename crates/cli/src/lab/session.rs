@@ -170,8 +170,8 @@ impl LabScene {
             source: scene.source.to_string(),
             world,
             integrator,
-            width: scene.film.width,
-            height: scene.film.height,
+            width: scene.film.image_size().0,
+            height: scene.film.image_size().1,
             spp: scene.spp,
             pool,
         })

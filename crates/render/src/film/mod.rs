@@ -1,5 +1,8 @@
-//! The film: per-pixel sums of a box filter's samples, from which a render
-//! reports each pixel's mean and the variance of that mean.
+//! The film: per-pixel sums of each pixel's own samples, from which a render
+//! reports each pixel's mean and the variance of that mean. Reconstruction
+//! filters other than the box draw a pixel's samples around its centre by
+//! importance sampling ([`filter`]), so that each sample still belongs to one
+//! pixel and everything below holds for every filter.
 //!
 //! Each pixel holds, per channel, Σx and Σx² as exact fixed-point integers and
 //! the count n of its samples. Mean = Σx / n; variance of the mean = s² / n
@@ -24,6 +27,7 @@
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+pub mod filter;
 mod fixed_point;
 
 use fixed_point::{fixed_point, real};
@@ -314,7 +318,7 @@ fn pixel_count(width: u32, height: u32) -> usize {
     (width as usize).saturating_mul(height as usize)
 }
 
-/// A film of `width` × `height` box-filtered pixels (row 0 at the top).
+/// A film of `width` × `height` pixels (row 0 at the top).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     state: FilmState,
@@ -471,7 +475,7 @@ impl Film {
         &self.state.pixels[y as usize * self.width() as usize + x as usize]
     }
 
-    /// Each pixel's mean (box filter), zero where it has no sample.
+    /// Each pixel's mean, zero where it has no sample.
     pub fn mean_image(&self) -> Image {
         self.image_of(PixelStats::mean)
     }

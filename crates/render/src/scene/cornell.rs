@@ -76,11 +76,7 @@ pub fn cornell_box() -> SceneDescription {
             near_clip: 0.001,
             far_clip: 100.0,
         },
-        film: FilmDescription {
-            width: 256,
-            height: 256,
-            filter: FilterDescription::Box,
-        },
+        film: FilmDescription::new(256, 256, FilterDescription::Box),
         spp: 64,
         sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription {
@@ -90,5 +86,6 @@ pub fn cornell_box() -> SceneDescription {
         materials: materials.into(),
         shapes,
         emitters: Vec::new(),
+        warnings: Vec::new(),
     }
 }

@@ -37,6 +37,10 @@ pub struct SceneDescription {
     /// Emitters that are not attached to a shape: point lights and lights
     /// at infinity (area lights are [`ShapeDescription::emission`]).
     pub emitters: Vec<Light>,
+    /// What the loader accepted but had to say (an upgraded file version,
+    /// ignored options, a colour clamped into gamut, …): one line each,
+    /// naming the file and line or element. They do not change the image.
+    pub warnings: Vec<String>,
 }
 
 /// Which image axis the field of view is measured along (Mitsuba's `fov_axis`).
@@ -70,28 +74,95 @@ pub struct CameraDescription {
     pub far_clip: f32,
 }
 
-/// Pixel reconstruction filter.
+/// Pixel reconstruction filter, with Mitsuba's parameters: a pixel is the
+/// filter-weighted mean of the radiance around its centre (x in pixels).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FilterDescription {
     /// Each sample counts only in its own pixel (the pixel value is the mean).
     Box,
-    /// Mitsuba's Gaussian (σ in pixels, radius 4σ); rendered as box for now
-    /// with a warning, see docs.
+    /// max(0, 1 − |x| / radius).
+    Tent {
+        /// Radius in pixels (Mitsuba's default 1).
+        radius: f32,
+    },
+    /// exp(−x²/2σ²) − exp(−r²/2σ²), clamped at 0, with r = 4σ.
     Gaussian {
-        /// Standard deviation in pixels.
+        /// Standard deviation in pixels (Mitsuba's default 0.5).
         stddev: f32,
     },
+    /// The Mitchell–Netravali cubic of radius 2 (Catmull-Rom: B = 0, C = ½).
+    Mitchell {
+        /// Mitsuba's `B` (1/3).
+        b: f32,
+        /// Mitsuba's `C` (1/3).
+        c: f32,
+    },
+    /// sinc(x) · sinc(x / lobes) on |x| < lobes.
+    Lanczos {
+        /// Lobes on each side, the radius in pixels (Mitsuba's default 3).
+        lobes: u32,
+    },
+}
+
+/// The part of the film that is rendered (Mitsuba's `crop_*`): pixels
+/// `[x, x + width) × [y, y + height)` of the full film, which the camera
+/// still spans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CropWindow {
+    /// First column.
+    pub x: u32,
+    /// First row.
+    pub y: u32,
+    /// Columns rendered (the output image's width).
+    pub width: u32,
+    /// Rows rendered (the output image's height).
+    pub height: u32,
 }
 
 /// Film resolution and filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilmDescription {
-    /// Width in pixels, 1..=65536.
+    /// Width in pixels, 1..=65536, of the full film the camera spans.
     pub width: u32,
     /// Height in pixels, 1..=65536.
     pub height: u32,
     /// Reconstruction filter.
     pub filter: FilterDescription,
+    /// The rendered part, if not the whole film.
+    pub crop: Option<CropWindow>,
+    /// Whether samples are also taken in a border outside the rendered part
+    /// (Mitsuba's `sample_border`), so that its edge pixels are filtered like
+    /// the others; without it their filter is cut at the edge.
+    pub sample_border: bool,
+}
+
+impl FilmDescription {
+    /// A `width` × `height` film, uncropped, without a border.
+    pub fn new(width: u32, height: u32, filter: FilterDescription) -> Self {
+        Self {
+            width,
+            height,
+            filter,
+            crop: None,
+            sample_border: false,
+        }
+    }
+
+    /// The rendered part: the crop window or the whole film.
+    pub fn window(&self) -> CropWindow {
+        self.crop.unwrap_or(CropWindow {
+            x: 0,
+            y: 0,
+            width: self.width,
+            height: self.height,
+        })
+    }
+
+    /// Width and height of the image rendered (the crop window's).
+    pub fn image_size(&self) -> (u32, u32) {
+        let window = self.window();
+        (window.width, window.height)
+    }
 }
 
 /// The integrators a scene file can ask for.

@@ -148,17 +148,14 @@ pub fn load_scene(
     Ok(SceneDescription {
         source: path.display().to_string(),
         camera: camera.unwrap_or_else(|| framing_camera(min, max)),
-        film: FilmDescription {
-            width: 512,
-            height: 512,
-            filter: FilterDescription::Box,
-        },
+        film: FilmDescription::new(512, 512, FilterDescription::Box),
         spp: 64,
         sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription::default(),
         materials,
         shapes,
         emitters: Vec::new(),
+        warnings: Vec::new(),
     })
 }
 

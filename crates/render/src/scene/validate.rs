@@ -8,9 +8,7 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use super::description::{
-    CameraDescription, FilterDescription, Geometry, SceneDescription, ShapeDescription,
-};
+use super::description::{CameraDescription, Geometry, SceneDescription, ShapeDescription};
 use super::error::LoadError;
 use crate::light::Light;
 use crate::shape::TriangleMesh;
@@ -60,13 +58,20 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
 
     let film = &scene.film;
     check_film_size(film.width, film.height).map_err(|m| fail("film", m))?;
-    if let FilterDescription::Gaussian { stddev } = film.filter
-        && !(stddev.is_finite() && stddev > 0.0)
-    {
-        return Err(fail(
-            "rfilter",
-            format!("gaussian stddev {stddev} is not a positive number"),
-        ));
+    film.filter.check().map_err(|m| fail("rfilter", m))?;
+    if let Some(crop) = film.crop {
+        let fits = |offset: u32, size: u32, full: u32| {
+            size > 0 && offset.checked_add(size).is_some_and(|end| end <= full)
+        };
+        if !(fits(crop.x, crop.width, film.width) && fits(crop.y, crop.height, film.height)) {
+            return Err(fail(
+                "film",
+                format!(
+                    "the crop window {}×{} at ({}, {}) does not fit the {}×{} film",
+                    crop.width, crop.height, crop.x, crop.y, film.width, film.height
+                ),
+            ));
+        }
     }
     if scene.spp == 0 {
         return Err(fail("sampler", "sample_count must be at least 1".into()));

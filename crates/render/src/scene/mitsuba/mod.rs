@@ -1,24 +1,41 @@
-//! Mitsuba 3 XML scene files: the subset of DESIGN.md §5, with Mitsuba's
-//! defaults and its strictness.
+//! Mitsuba XML scene files (versions 0.4 to 3.x): the subset of DESIGN.md §5
+//! and the format as Mitsuba 3 reads it, with Mitsuba's defaults and its
+//! strictness (`docs/scenes.md` has the table of elements).
 //!
 //! Supported (anything else is an error naming the file, line and element):
 //!
-//! - `<scene version="3.x">`; `<default name value>` and `$name` in any
+//! - `<scene version>`: 3.x and 2.x as they are; 0.4–0.6 upgraded as Mitsuba
+//!   3 does (camelCase names to snake_case, `<lookAt>`, `ldrfilm`, `uoffset`…
+//!   to `to_uv`), with one warning. `<include filename>` (a `<scene>`'s
+//!   children spliced in, another root element nested), `<path value>` (the
+//!   search path of includes, meshes and spectra), `<alias id as>`, and
+//!   `<ref id>` (with an optional `name`) to any top-level bsdf, emitter,
+//!   sampler or film, declared before or after it.
+//! - `<default name value>` and `$name` in any
 //!   attribute value; overrides (`-D name=value`) win over defaults. As in
 //!   Mitsuba, an override need not be declared but must then be used.
 //!   Defaults are collected first, so a `$name` may precede its `<default>`.
+//! - Colours: `<rgb>`, `<srgb>` (`#rrggbb` or numbers, sRGB-decoded), `<float>`,
+//!   `<spectrum value="λ:v, …">`, `<spectrum filename>` (.spd), one-number
+//!   spectra, black bodies; spectra become RGB as Mitsuba's RGB variants
+//!   convert them (`spectrum`).
 //! - `<integrator>`: `path` (`max_depth` −1, `rr_depth` 5), `direct`
 //!   (`shading_samples` 1, `emitter_samples` and `bsdf_samples` defaulting to
 //!   it), the debug `albedo` and `normals`; all take `hide_emitters` (false)
 //!   and mcrender's `<string name="strategy">`. None given: `path`.
-//! - `<sensor type="perspective">`: `fov` (39.5978°, a 50 mm lens on 36 mm
-//!   film), `fov_axis` (x), `near_clip` (0.01), `far_clip` (10⁴), `to_world`;
+//! - `<sensor type="perspective">`: `fov` with `fov_axis` (x), or
+//!   `focal_length` (50 mm on the film diagonal, Mitsuba's default),
+//!   `focus_distance` (no effect for a pinhole), `near_clip` (0.01),
+//!   `far_clip` (10⁴), `to_world`;
 //!   a nested `<sampler>` (`sample_count`, 4) whose type maps to ours:
 //!   independent → independent, stratified and multijitter → stratified,
-//!   ldsampler → sobol (orthogonal and others are an error) and `<film type="hdrfilm">` (`width` 768,
-//!   `height` 576, `pixel_format` and `component_format` accepted and left to
-//!   the output writer, `<rfilter>` box or gaussian with `stddev` 0.5, the
-//!   default). No sensor: that camera at the origin looking down +z.
+//!   ldsampler → sobol (orthogonal and others are an error) and `<film
+//!   type="hdrfilm">` (`width` 768, `height` 576, `crop_offset_x/y`,
+//!   `crop_width/height`, `sample_border`; output options such as
+//!   `file_format`, `pixel_format` or `banner` accepted with one warning;
+//!   `<rfilter>` box, tent, gaussian — the default —, mitchell, catmullrom,
+//!   lanczos with Mitsuba's parameters, by importance sampling:
+//!   `film::filter`). No sensor: that camera at the origin looking down +z.
 //! - `<bsdf>`: `diffuse` (`reflectance` 0.5), `phong` (ours:
 //!   `diffuse_reflectance` 0.5, `specular_reflectance` 0.2, `exponent` 30),
 //!   `twosided` around one bsdf; colours as `<rgb>` (one or three numbers),
@@ -48,6 +65,7 @@
 //! [`MAX_SUBSTITUTED_BYTES`] are errors.
 
 mod plugins;
+mod spectrum;
 mod xml;
 
 use std::path::Path;
@@ -63,6 +81,8 @@ pub const MAX_FILE_BYTES: usize = 16 << 20;
 pub const MAX_XML_NODES: u32 = 1 << 20;
 /// The deepest nesting of plugins (`<scene>` is level 0).
 pub const MAX_NESTING: usize = 16;
+/// The deepest nesting of `<include>`s (Mitsuba's limit).
+pub const MAX_INCLUDE_DEPTH: usize = 15;
 /// The most bytes `$name` substitution may insert into a scene's attributes
 /// in all, so that a long `<default>` used many times cannot fill memory.
 pub const MAX_SUBSTITUTED_BYTES: usize = MAX_FILE_BYTES;
@@ -88,6 +108,6 @@ pub fn load_str(
     source_name: &str,
     overrides: &[(String, String)],
 ) -> Result<SceneDescription, LoadError> {
-    let document = xml::read(text, source_name, overrides)?;
-    plugins::build(&document, base_dir, source_name)
+    let document = xml::read(text, source_name, base_dir, overrides)?;
+    plugins::build(&document, source_name)
 }

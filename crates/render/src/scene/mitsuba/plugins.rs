@@ -4,25 +4,58 @@
 //! element; a builder takes its parameters from the [`Plugin`] by name and
 //! [`Plugin::finish`] refuses what is left.
 
-use std::collections::HashMap;
-use std::path::Path;
+use std::collections::{HashMap, HashSet};
 
 use glam::{Mat4, Vec3};
 use sampling::SamplerKind;
 
-use super::xml::{Child, Document, Ids, PROPERTY_TAGS, Plugin, Position, shorten};
+use super::xml::{Child, Document, PROPERTY_TAGS, Plugin, Position, shorten};
 use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
 use crate::light::{ConstantLight, Light, PointLight};
 use crate::scene::description::{
-    CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
+    CameraDescription, CropWindow, FilmDescription, FilterDescription, FovAxis, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
 };
 use crate::scene::error::LoadError;
 use crate::scene::{obj, ply, transform, validate};
 use crate::shape::TriangleMesh;
 
-/// Mitsuba's default field of view: its 50 mm lens on 36 mm film, 2·atan(36/100).
-const DEFAULT_FOV_DEGREES: f32 = 39.597_755;
+/// The diagonal of the 36 × 24 mm frame that Mitsuba's `focal_length` refers to.
+const FRAME_DIAGONAL_MM: f64 = 43.266_615_305_567_87;
+/// Mitsuba's default `focal_length`.
+const DEFAULT_FOCAL_LENGTH: &str = "50mm";
+
+/// The field of view along the film diagonal of a lens of `focal_length`
+/// ("50mm", or a number of mm) on 35 mm film, as Mitsuba's `parse_fov` gives
+/// it: 2·atan(√(36² + 24²) / 2f).
+fn focal_length_fov(focal_length: &str) -> Option<f32> {
+    let text = focal_length.trim();
+    let mm: f64 = text
+        .strip_suffix("mm")
+        .unwrap_or(text)
+        .trim()
+        .parse()
+        .ok()?;
+    (mm > 0.0 && mm.is_finite())
+        .then(|| (2.0 * (FRAME_DIAGONAL_MM / (2.0 * mm)).atan()).to_degrees() as f32)
+}
+
+/// Film parameters that do not change the image (the output file and its
+/// encoding, tone mapping of an LDR file, a log, a summation option):
+/// accepted, named in one warning.
+const DISPLAY_OPTIONS: [&str; 11] = [
+    "file_format",
+    "banner",
+    "compensate",
+    "attach_log",
+    "gamma",
+    "exposure",
+    "tonemap_method",
+    "key",
+    "burn",
+    "dithering",
+    "pixel_format",
+];
 
 /// A row of a table: the plugin's `type` and what builds it.
 type Row<T> = (&'static str, T);
@@ -56,12 +89,31 @@ const SAMPLERS: [Row<SamplerKind>; 4] = [
 /// Builds a reconstruction filter from its parameters.
 type FilterBuilder = fn(&mut Plugin) -> Result<FilterDescription, LoadError>;
 
-/// `<rfilter>`s.
-const FILTERS: [Row<FilterBuilder>; 2] = [
+/// `<rfilter>`s, with Mitsuba's parameters and defaults.
+const FILTERS: [Row<FilterBuilder>; 6] = [
     ("box", |_| Ok(FilterDescription::Box)),
+    ("tent", |p| {
+        Ok(FilterDescription::Tent {
+            radius: p.float("radius")?.unwrap_or(1.0),
+        })
+    }),
     ("gaussian", |p| {
         Ok(FilterDescription::Gaussian {
             stddev: p.float("stddev")?.unwrap_or(0.5),
+        })
+    }),
+    ("mitchell", |p| {
+        Ok(FilterDescription::Mitchell {
+            b: p.float("B")?.unwrap_or(1.0 / 3.0),
+            c: p.float("C")?.unwrap_or(1.0 / 3.0),
+        })
+    }),
+    ("catmullrom", |_| {
+        Ok(FilterDescription::Mitchell { b: 0.0, c: 0.5 })
+    }),
+    ("lanczos", |p| {
+        Ok(FilterDescription::Lanczos {
+            lobes: p.int("lobes")?.unwrap_or(3),
         })
     }),
 ];
@@ -86,12 +138,27 @@ const BSDFS: [Row<BsdfBuilder>; 3] = [
         ))))
     }),
     ("twosided", |b, p, name| {
-        let inner = match p.child("bsdf")? {
-            Some(Child::Inline(mut inner)) => b.bsdf(&mut inner, name)?,
-            Some(Child::Ref(id, at)) => b.scene.materials[b.resolve(&id, &at)?].material,
-            None => return Err(p.at.error("needs one nested <bsdf> or <ref>")),
-        };
-        Ok(Material::new(*inner.front(), Sides::Both))
+        let mut sides = Vec::new();
+        for child in p.children_of("bsdf") {
+            let (material, at) = match child {
+                Child::Inline(mut inner) => (b.bsdf(&mut inner, name)?, inner.at.clone()),
+                Child::Ref(id, at) => {
+                    let index = b.resolve(&id, &at)?;
+                    (b.scene.materials[index].material, at)
+                }
+            };
+            if *material.sides() != Sides::FrontOnly {
+                return Err(at.error("a twosided bsdf cannot hold another two-sided one"));
+            }
+            sides.push(*material.front());
+        }
+        match sides[..] {
+            [front] => Ok(Material::new(front, Sides::Both)),
+            [front, back] => Ok(Material::new(front, Sides::Back(back))),
+            _ => Err(p
+                .at
+                .error("needs one or two nested <bsdf>s (front, then back)")),
+        }
     }),
 ];
 
@@ -130,7 +197,7 @@ type EmitterBuilder = fn(&mut Plugin) -> Result<Light, LoadError>;
 /// Top-level `<emitter>`s (an `area` emitter belongs to a shape).
 const EMITTERS: [Row<EmitterBuilder>; 2] = [
     ("point", |p| {
-        let intensity = p.color("intensity")?.unwrap_or(Vec3::ONE);
+        let intensity = p.emission("intensity")?.unwrap_or(Vec3::ONE);
         let position = match (p.vector("position")?, p.transform("to_world")?) {
             (Some(_), Some(_)) => {
                 return Err(p
@@ -149,7 +216,7 @@ const EMITTERS: [Row<EmitterBuilder>; 2] = [
     }),
     ("constant", |p| {
         Ok(Light::Constant(ConstantLight {
-            radiance: p.color("radiance")?.unwrap_or(Vec3::ONE),
+            radiance: p.emission("radiance")?.unwrap_or(Vec3::ONE),
         }))
     }),
 ];
@@ -164,27 +231,33 @@ pub(crate) fn default_bsdf() -> MaterialDescription {
 
 /// Mitsuba's `hdrfilm` defaults: 768 × 576 with a Gaussian filter of σ 0.5.
 fn default_film() -> FilmDescription {
-    FilmDescription {
-        width: 768,
-        height: 576,
-        filter: FilterDescription::Gaussian { stddev: 0.5 },
-    }
+    FilmDescription::new(768, 576, FilterDescription::Gaussian { stddev: 0.5 })
 }
 
-/// The scene description of a read document; mesh files are relative to
-/// `base_dir`, messages name `source`.
-pub(super) fn build(
-    document: &Document,
-    base_dir: &Path,
-    source: &str,
-) -> Result<SceneDescription, LoadError> {
+/// The scene description of a read document; messages name `source`.
+pub(super) fn build(document: &Document, source: &str) -> Result<SceneDescription, LoadError> {
     let mut builder = Builder {
-        base_dir,
-        ids: Ids::default(),
+        document,
         scene: Parts::default(),
+        building: HashSet::new(),
+        attached: HashSet::new(),
     };
-    builder.scene_children(document)?;
-    Ok(builder.scene.into_description(source))
+    builder.scene_children()?;
+    builder.warn_about_unattached_emitters();
+    let warnings = document.warnings.borrow().clone();
+    Ok(builder.scene.into_description(source, warnings))
+}
+
+/// The camera of a scene without a sensor: Mitsuba's at the origin looking
+/// down +z, its 50 mm lens on the film diagonal.
+fn default_camera() -> CameraDescription {
+    CameraDescription {
+        to_world: Mat4::IDENTITY,
+        fov_degrees: focal_length_fov(DEFAULT_FOCAL_LENGTH).unwrap_or(45.0),
+        fov_axis: FovAxis::Diagonal,
+        near_clip: 0.01,
+        far_clip: 1e4,
+    }
 }
 
 /// The scene as it is being assembled.
@@ -200,15 +273,9 @@ struct Parts {
 }
 
 impl Parts {
-    fn into_description(self, source: &str) -> SceneDescription {
+    fn into_description(self, source: &str, warnings: Vec<String>) -> SceneDescription {
         let (camera, film, spp, sampler) = self.sensor.unwrap_or((
-            CameraDescription {
-                to_world: Mat4::IDENTITY,
-                fov_degrees: DEFAULT_FOV_DEGREES,
-                fov_axis: FovAxis::X,
-                near_clip: 0.01,
-                far_clip: 1e4,
-            },
+            default_camera(),
             default_film(),
             4,
             SamplerKind::Independent,
@@ -223,40 +290,39 @@ impl Parts {
             materials: self.materials,
             shapes: self.shapes,
             emitters: self.emitters,
+            warnings,
         }
     }
 }
 
-/// What builders share: where meshes are, the ids declared so far, the scene.
+/// What builders share: the document, the scene so far, and the references
+/// being followed.
 struct Builder<'s> {
-    base_dir: &'s Path,
-    ids: Ids,
+    document: &'s Document,
     scene: Parts,
+    /// The ids of the top-level bsdfs being built (a reference cycle is an error).
+    building: HashSet<String>,
+    /// The ids of top-level area emitters some shape refers to.
+    attached: HashSet<String>,
 }
 
 impl Builder<'_> {
-    /// The `<scene>` element and its children in file order.
-    fn scene_children(&mut self, document: &Document) -> Result<(), LoadError> {
-        let root = &document.root;
-        if root.tag != "scene" {
-            return Err(root.at.error("the root element must be <scene>"));
-        }
-        root.check_attributes(&["version"])?;
-        let version = root.require("version")?;
-        let mut parts = version.split('.');
-        let major = parts.next().and_then(|m| m.parse::<u32>().ok());
-        if major != Some(3) || parts.any(|p| p.parse::<u32>().is_err()) {
-            return Err(root.at.error(format!(
-                "version \"{}\" is not supported (only Mitsuba 3, \"3.x\")",
-                shorten(version)
-            )));
-        }
+    /// The `<scene>` element's children in file order. A top-level bsdf,
+    /// sampler, film or area emitter with an `id` is built where it is
+    /// referenced (before or after its declaration, as in Mitsuba).
+    fn scene_children(&mut self) -> Result<(), LoadError> {
+        let root = &self.document.root;
         for element in &root.children {
             let tag = element.tag.as_str();
+            let id = element.get("id");
             match tag {
                 "default" => element.no_children()?,
-                "integrator" | "sensor" | "bsdf" | "shape" | "emitter" => {
-                    let p = &mut Plugin::read(element, &mut self.ids)?;
+                "alias" => {}
+                "bsdf" if id.is_some_and(|id| self.scene.bsdf_ids.contains_key(id)) => {}
+                "emitter" if element.get("type") == Some("area") && id.is_some() => {}
+                "sampler" | "film" | "rfilter" if id.is_some() => {}
+                "integrator" | "sensor" | "bsdf" | "shape" | "emitter" | "texture" => {
+                    let p = &mut Plugin::read(element, self.document)?;
                     match tag {
                         "integrator" => self.integrator(p)?,
                         "sensor" => self.sensor(p)?,
@@ -265,10 +331,15 @@ impl Builder<'_> {
                             self.material(p, fallback)?;
                         }
                         "shape" => self.shape(p)?,
+                        "texture" => return Err(p.unknown_type("none yet")),
                         _ => self.emitter(p)?,
                     }
                 }
-                "sampler" | "film" => return Err(element.at.error("must be nested in a <sensor>")),
+                "sampler" | "film" => {
+                    return Err(element
+                        .at
+                        .error("must be nested in a <sensor> (or have an id and be referenced)"));
+                }
                 "rfilter" => return Err(element.at.error("must be nested in a <film>")),
                 tag if PROPERTY_TAGS.contains(&tag) => {
                     return Err(element.at.error("the scene itself takes no parameters"));
@@ -277,6 +348,46 @@ impl Builder<'_> {
             }
         }
         Ok(())
+    }
+
+    /// The plugin a nested element or a `<ref>` gives: a reference names a
+    /// top-level element of the same tag.
+    fn referenced(&self, child: Child, tag: &str) -> Result<Plugin, LoadError> {
+        match child {
+            Child::Inline(plugin) => Ok(plugin),
+            Child::Ref(id, at) => {
+                let index = self
+                    .document
+                    .ids
+                    .get(&id)
+                    .and_then(|t| t.top_level)
+                    .ok_or_else(|| {
+                        at.error(format!(
+                            "\"{id}\" is nested in another element: only top-level <{tag}>s \
+                             can be referenced here"
+                        ))
+                    })?;
+                Plugin::read(&self.document.root.children[index], self.document)
+            }
+        }
+    }
+
+    /// Warns about top-level area emitters no shape refers to (Mitsuba
+    /// ignores them).
+    fn warn_about_unattached_emitters(&self) {
+        for element in &self.document.root.children {
+            if element.tag == "emitter"
+                && element.get("type") == Some("area")
+                && let Some(id) = element.get("id")
+                && !self.attached.contains(id)
+            {
+                self.document.warnings.borrow_mut().push(
+                    element
+                        .at
+                        .warning("no shape refers to this area emitter: it is ignored"),
+                );
+            }
+        }
     }
 
     fn integrator(&mut self, p: &mut Plugin) -> Result<(), LoadError> {
@@ -323,25 +434,50 @@ impl Builder<'_> {
             ("larger", FovAxis::Larger),
             ("diagonal", FovAxis::Diagonal),
         ];
+        // Mitsuba: `fov` along `fov_axis`, or else `focal_length` (50 mm) on
+        // the film diagonal, whatever `fov_axis` says.
+        let fov = p.float("fov")?;
+        let fov_axis = p.keyword("fov_axis", &axes)?;
+        let (fov_degrees, fov_axis) = match (fov, p.string("focal_length")?) {
+            (Some(_), Some(_)) => {
+                return Err(p
+                    .at
+                    .error("give either \"fov\" or \"focal_length\", not both"));
+            }
+            (Some(fov), None) => (fov, fov_axis.unwrap_or(FovAxis::X)),
+            (None, focal_length) => {
+                let text = focal_length.as_deref().unwrap_or(DEFAULT_FOCAL_LENGTH);
+                let fov = focal_length_fov(text).ok_or_else(|| {
+                    p.at.error(format!(
+                        "focal_length \"{}\" is not a positive length in mm",
+                        shorten(text)
+                    ))
+                })?;
+                (fov, FovAxis::Diagonal)
+            }
+        };
+        // Only a thin lens focuses: for a pinhole it changes nothing (as in Mitsuba).
+        p.float("focus_distance")?;
         let camera = CameraDescription {
-            fov_degrees: p.float("fov")?.unwrap_or(DEFAULT_FOV_DEGREES),
-            fov_axis: p.keyword("fov_axis", &axes)?.unwrap_or(FovAxis::X),
+            fov_degrees,
+            fov_axis,
             near_clip: p.float("near_clip")?.unwrap_or(0.01),
             far_clip: p.float("far_clip")?.unwrap_or(1e4),
             to_world: p.transform("to_world")?.unwrap_or(Mat4::IDENTITY),
         };
-        let (spp, sampler) = match p.plugin("sampler")? {
+        let (spp, sampler) = match p.child("sampler")? {
             None => (4, SamplerKind::Independent),
-            Some(mut sampler) => {
+            Some(child) => {
+                let mut sampler = self.referenced(child, "sampler")?;
                 let kind = lookup(&SAMPLERS, &sampler)?;
                 let spp = sampler.int("sample_count")?.unwrap_or(4);
                 sampler.finish()?;
                 (spp, kind)
             }
         };
-        let film = match p.plugin("film")? {
+        let film = match p.child("film")? {
             None => default_film(),
-            Some(mut film) => self.film(&mut film)?,
+            Some(child) => self.film(&mut self.referenced(child, "film")?)?,
         };
         p.finish()?;
         self.scene.sensor = Some((camera, film, spp, sampler));
@@ -349,17 +485,52 @@ impl Builder<'_> {
     }
 
     fn film(&self, p: &mut Plugin) -> Result<FilmDescription, LoadError> {
-        if p.ty != "hdrfilm" {
-            return Err(p.unknown_type("hdrfilm"));
+        // Mitsuba 0.6's LDR film is an HDR film with tone mapping for its
+        // output file; the output here is chosen by its extension.
+        if p.ty != "hdrfilm" && p.ty != "ldrfilm" {
+            return Err(p.unknown_type("hdrfilm, ldrfilm"));
         }
         let mut film = default_film();
         film.width = p.int("width")?.unwrap_or(film.width);
         film.height = p.int("height")?.unwrap_or(film.height);
         validate::check_film_size(film.width, film.height).map_err(|m| p.at.error(m))?;
-        // The image writer chooses its own format.
-        p.string("pixel_format")?;
+        let crop = [
+            p.int("crop_offset_x")?,
+            p.int("crop_offset_y")?,
+            p.int("crop_width")?,
+            p.int("crop_height")?,
+        ];
+        if crop.iter().any(Option::is_some) {
+            let [x, y, width, height] = crop;
+            let (x, y) = (x.unwrap_or(0), y.unwrap_or(0));
+            film.crop = Some(CropWindow {
+                x,
+                y,
+                width: width.unwrap_or(film.width.saturating_sub(x)),
+                height: height.unwrap_or(film.height.saturating_sub(y)),
+            });
+        }
+        // Mitsuba 0.6's high_quality_edges is Mitsuba 3's sample_border.
+        let border = p.boolean("sample_border")?;
+        let edges = p.boolean("high_quality_edges")?;
+        film.sample_border = border.or(edges).unwrap_or(false);
         p.string("component_format")?;
-        if let Some(mut rfilter) = p.plugin("rfilter")? {
+        let ignored: Vec<&str> = DISPLAY_OPTIONS
+            .into_iter()
+            .filter(|&name| p.has(name) && !(name == "pixel_format" && p.ty == "hdrfilm"))
+            .collect();
+        for name in DISPLAY_OPTIONS {
+            p.discard(name);
+        }
+        if !ignored.is_empty() {
+            p.warn(format!(
+                "ignored {} (they change the output file, not the image; the output \
+                 format follows the file's extension)",
+                ignored.join(", ")
+            ));
+        }
+        if let Some(child) = p.child("rfilter")? {
+            let mut rfilter = self.referenced(child, "rfilter")?;
             film.filter = lookup(&FILTERS, &rfilter)?(&mut rfilter)?;
             rfilter.finish()?;
         }
@@ -390,19 +561,38 @@ impl Builder<'_> {
         Ok(index)
     }
 
-    /// The material index of `<ref id>` at `at`.
-    fn resolve(&self, id: &str, at: &Position) -> Result<usize, LoadError> {
+    /// The material index of the bsdf `<ref id>` at `at` names: built
+    /// already, or a top-level bsdf built now.
+    fn resolve(&mut self, id: &str, at: &Position) -> Result<usize, LoadError> {
         if let Some(&index) = self.scene.bsdf_ids.get(id) {
             return Ok(index);
         }
-        let message = match self.ids.tag(id) {
-            Some(tag) => format!(
-                "\"{id}\" is a <{tag}>, which cannot be referenced here \
-                 (only top-level and shape bsdfs can)"
-            ),
-            None => format!("no bsdf with id \"{id}\" is declared before this reference"),
+        let target = self.document.ids.get(id);
+        let Some(index) = target.and_then(|t| t.top_level) else {
+            let message = match target {
+                Some(t) if t.tag != "bsdf" => {
+                    format!("\"{id}\" is a <{}>, not a <bsdf>", t.tag)
+                }
+                _ => format!(
+                    "\"{id}\" is nested in another element: only top-level bsdfs and those \
+                     built before can be referenced"
+                ),
+            };
+            return Err(at.error(message));
         };
-        Err(at.error(message))
+        // An alias names the element by its own id.
+        let element = &self.document.root.children[index];
+        let id = element.get("id").unwrap_or(id);
+        if let Some(&index) = self.scene.bsdf_ids.get(id) {
+            return Ok(index);
+        }
+        if !self.building.insert(id.to_owned()) {
+            return Err(at.error(format!("the reference to \"{id}\" makes a cycle")));
+        }
+        let mut plugin = Plugin::read(element, self.document)?;
+        let material = self.material(&mut plugin, id.to_owned());
+        self.building.remove(id);
+        material
     }
 
     fn shape(&mut self, p: &mut Plugin) -> Result<(), LoadError> {
@@ -417,15 +607,19 @@ impl Builder<'_> {
             Some(Child::Ref(id, at)) => self.resolve(&id, &at)?,
             None => self.default_material(),
         };
-        let emission = match p.plugin("emitter")? {
+        let emission = match p.child("emitter")? {
             None => None,
-            Some(mut emitter) => {
+            Some(child) => {
+                if let Child::Ref(id, _) = &child {
+                    self.attached.insert(id.clone());
+                }
+                let mut emitter = self.referenced(child, "emitter")?;
                 if emitter.ty != "area" {
                     return Err(emitter
                         .at
-                        .error("only an area emitter can be nested in a shape"));
+                        .error("only an area emitter can be attached to a shape"));
                 }
-                let radiance = emitter.color("radiance")?.unwrap_or(Vec3::ONE);
+                let radiance = emitter.emission("radiance")?.unwrap_or(Vec3::ONE);
                 emitter.finish()?;
                 Some(radiance)
             }
@@ -447,7 +641,7 @@ impl Builder<'_> {
             .string("filename")?
             .ok_or_else(|| p.at.error("needs <string name=\"filename\">"))?;
         let face_normals = p.boolean("face_normals")?.unwrap_or(false);
-        let path = self.base_dir.join(&filename);
+        let path = self.document.resolve(&filename, &p.at);
         let mut mesh = if p.ty == "obj" {
             obj::load_mesh(&path)
         } else {
@@ -474,7 +668,9 @@ impl Builder<'_> {
 
     fn emitter(&mut self, p: &mut Plugin) -> Result<(), LoadError> {
         if p.ty == "area" {
-            return Err(p.at.error("an area emitter must be nested in a <shape>"));
+            return Err(p.at.error(
+                "an area emitter must be nested in a <shape> (or have an id that a shape refers to)",
+            ));
         }
         let known = format!("{} (area inside a shape)", names(&EMITTERS));
         let build = EMITTERS

@@ -1,22 +1,30 @@
 //! The mechanics of Mitsuba's XML format, independent of any plugin: the
-//! document read into a tree of owned elements (with `<default>`s and `$name`
-//! substitution applied, and each element's file, line and description kept
-//! for messages), parameter elements turned into typed values (numbers,
-//! colours, points, transforms), and plugin elements into [`Plugin`]s whose
-//! parameters a builder takes by name — what it leaves is an error.
+//! documents read into a tree of owned elements (`<include>`d files spliced
+//! in, `<path>`s added to the search path, `<default>`s and `$name`
+//! substitution applied, files of versions 0.x upgraded as Mitsuba 3 does,
+//! each element's file, line and description kept for messages), every `id`
+//! and `<alias>` indexed, parameter elements turned into typed values
+//! (numbers, colours and spectra, points, transforms), and plugin elements
+//! into [`Plugin`]s whose parameters a builder takes by name — what it leaves
+//! is an error.
 
+mod upgrade;
+
+use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
 use glam::{Mat3, Mat4, Vec3};
 use roxmltree::{Node, ParsingOptions};
 
-use super::{MAX_FILE_BYTES, MAX_NESTING, MAX_SUBSTITUTED_BYTES, MAX_XML_NODES};
+use super::spectrum::{self, Intent, Spectrum};
+use super::{MAX_FILE_BYTES, MAX_INCLUDE_DEPTH, MAX_NESTING, MAX_SUBSTITUTED_BYTES, MAX_XML_NODES};
 use crate::scene::error::LoadError;
 use crate::scene::{transform, validate};
 
 /// The elements that are plugins (they have a `type`).
-pub(super) const PLUGIN_TAGS: [&str; 8] = [
+pub(super) const PLUGIN_TAGS: [&str; 9] = [
     "integrator",
     "sensor",
     "sampler",
@@ -25,28 +33,33 @@ pub(super) const PLUGIN_TAGS: [&str; 8] = [
     "bsdf",
     "shape",
     "emitter",
+    "texture",
 ];
 
 /// The elements that are named parameters of a plugin.
-pub(super) const PROPERTY_TAGS: [&str; 9] = [
+pub(super) const PROPERTY_TAGS: [&str; 11] = [
     "float",
     "integer",
     "boolean",
     "string",
     "rgb",
+    "srgb",
     "spectrum",
+    "blackbody",
     "point",
     "vector",
     "transform",
 ];
 
-/// Where an element is written: its file and line, and the element itself
-/// (`<tag name="…" type="…" id="…">`), which every message about it names.
+/// Where an element is written: its file (and that file's folder) and line,
+/// and the element itself (`<tag name="…" type="…" id="…">`), which every
+/// message about it names.
 #[derive(Clone, Debug)]
 pub(super) struct Position {
     file: Rc<str>,
+    dir: Rc<Path>,
     line: u32,
-    /// Byte offset in the file: the order of elements on one line.
+    /// Order in the documents: the order of elements on one line, and across files.
     offset: usize,
     element: String,
 }
@@ -55,9 +68,20 @@ impl Position {
     /// An error at this element.
     pub(super) fn error(&self, message: impl Into<String>) -> LoadError {
         LoadError {
-            location: format!("{}:{}: {}", self.file, self.line, self.element),
+            location: self.to_string(),
             message: message.into(),
         }
+    }
+
+    /// A warning about this element, as one line.
+    pub(super) fn warning(&self, message: impl std::fmt::Display) -> String {
+        format!("{self}: {message}")
+    }
+}
+
+impl std::fmt::Display for Position {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}: {}", self.file, self.line, self.element)
     }
 }
 
@@ -112,50 +136,105 @@ impl Element {
     }
 }
 
-/// A scene document read into elements.
-pub(super) struct Document {
-    /// The `<scene>` element.
-    pub(super) root: Element,
+/// What an `id` (or an `<alias>` of one) names.
+#[derive(Clone, Debug)]
+pub(super) struct Target {
+    /// The tag of the element (`bsdf`, `emitter`, …).
+    pub(super) tag: String,
+    /// Its index among the root's children, if it is a top-level element.
+    pub(super) top_level: Option<usize>,
 }
 
-/// Reads `text` (named `source` in messages) with the `-D` `overrides`.
-/// `<default>`s are collected first, so that a `$name` may precede its
-/// declaration; an override must be declared or used.
+/// Every `id` of a document (and its aliases), with what it names.
+#[derive(Default)]
+pub(super) struct Ids(HashMap<String, Target>);
+
+impl Ids {
+    /// What `id` names.
+    pub(super) fn get(&self, id: &str) -> Option<&Target> {
+        self.0.get(id)
+    }
+}
+
+/// Messages that do not stop the load, shared by everything that reads a
+/// document; each is one line naming its file and line.
+pub(super) type Warnings = Rc<RefCell<Vec<String>>>;
+
+/// A scene document read into elements.
+pub(super) struct Document {
+    /// The `<scene>` element (with included files spliced in).
+    pub(super) root: Element,
+    /// Every `id` and alias.
+    pub(super) ids: Ids,
+    /// Where files named by the scene are looked for, in order: the scene
+    /// file's folder, then the `<path>`s (the last given first).
+    pub(super) search_paths: Vec<PathBuf>,
+    /// Warnings so far.
+    pub(super) warnings: Warnings,
+}
+
+impl Document {
+    /// The file `name` given at `at`: an absolute path as it is; a relative
+    /// one in the first folder of the search path that has it, else in the
+    /// folder of the file that names it, else (missing) in the scene's folder.
+    pub(super) fn resolve(&self, name: &str, at: &Position) -> PathBuf {
+        find_file(name, &self.search_paths, &at.dir)
+    }
+}
+
+/// [`Document::resolve`] over `search_paths` and `dir`.
+fn find_file(name: &str, search_paths: &[PathBuf], dir: &Path) -> PathBuf {
+    let path = Path::new(name);
+    if path.is_absolute() {
+        return path.to_owned();
+    }
+    search_paths
+        .iter()
+        .map(|d| d.join(path))
+        .chain(std::iter::once(dir.join(path)))
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| {
+            search_paths
+                .first()
+                .map_or(path.to_owned(), |d| d.join(path))
+        })
+}
+
+/// Reads `text` (named `source` in messages, its files relative to
+/// `base_dir`) with the `-D` `overrides`. `<default>`s are collected first,
+/// so that a `$name` may precede its declaration; an override must be
+/// declared or used.
 pub(super) fn read(
     text: &str,
     source: &str,
+    base_dir: &Path,
     overrides: &[(String, String)],
 ) -> Result<Document, LoadError> {
     let whole_file = |message: String| LoadError {
         location: source.into(),
         message,
     };
-    if text.len() > MAX_FILE_BYTES {
-        return Err(whole_file(super::too_large()));
-    }
-    let options = ParsingOptions {
-        nodes_limit: MAX_XML_NODES,
-        ..ParsingOptions::default()
-    };
-    let doc = roxmltree::Document::parse_with_options(text, options).map_err(|e| match e {
-        roxmltree::Error::NodesLimitReached => {
-            whole_file(format!("has more than {MAX_XML_NODES} XML nodes"))
-        }
-        e => LoadError {
-            location: format!("{source}:{}", e.pos().row),
-            message: format!("invalid XML: {e}"),
-        },
-    })?;
     let mut reader = Reader {
-        file: source.into(),
         params: overrides.iter().cloned().collect(),
         declared: HashSet::new(),
         used: HashSet::new(),
         substituted: 0,
+        nodes: 0,
+        offset: 0,
+        search_paths: vec![base_dir.to_owned()],
+        warnings: Warnings::default(),
+        upgraded: false,
     };
-    let root = doc.root_element();
-    reader.collect_defaults(root)?;
-    let root = reader.element(root, 0)?;
+    let file = FileContext {
+        file: source.into(),
+        dir: base_dir.into(),
+        upgrade: false,
+        include_depth: 0,
+    };
+    let root = reader
+        .document(text, file, None)?
+        .pop()
+        .ok_or_else(|| whole_file("has no <scene>".into()))?;
     for (name, _) in overrides {
         if !reader.declared.contains(name) && !reader.used.contains(name) {
             return Err(whole_file(format!(
@@ -163,12 +242,70 @@ pub(super) fn read(
             )));
         }
     }
-    Ok(Document { root })
+    let ids = index_ids(&root)?;
+    Ok(Document {
+        root,
+        ids,
+        search_paths: reader.search_paths,
+        warnings: reader.warnings,
+    })
 }
 
-/// The state of reading one document into elements.
-struct Reader {
+/// Every `id` below `root` and every `<alias>`, each checked once.
+fn index_ids(root: &Element) -> Result<Ids, LoadError> {
+    fn visit(element: &Element, top_level: Option<usize>, ids: &mut Ids) -> Result<(), LoadError> {
+        if element.tag == "alias" {
+            element.check_attributes(&["id", "as"])?;
+            let (id, alias) = (element.require("id")?, element.require("as")?);
+            let target = ids.get(id).cloned().ok_or_else(|| {
+                element.at.error(format!(
+                    "no object with id \"{id}\" is declared before this alias"
+                ))
+            })?;
+            if ids.0.insert(alias.to_owned(), target).is_some() {
+                return Err(element.at.error(format!("id \"{alias}\" is already used")));
+            }
+            return Ok(());
+        }
+        if PLUGIN_TAGS.contains(&element.tag.as_str())
+            && let Some(id) = element.get("id")
+        {
+            let target = Target {
+                tag: element.tag.clone(),
+                top_level,
+            };
+            if let Some(previous) = ids.0.insert(id.to_owned(), target) {
+                return Err(element.at.error(format!(
+                    "id \"{id}\" is already used by a <{}>",
+                    previous.tag
+                )));
+            }
+        }
+        for child in &element.children {
+            visit(child, None, ids)?;
+        }
+        Ok(())
+    }
+    let mut ids = Ids::default();
+    for (index, child) in root.children.iter().enumerate() {
+        visit(child, Some(index), &mut ids)?;
+    }
+    Ok(ids)
+}
+
+/// The file an element comes from, and how to read it.
+#[derive(Clone)]
+struct FileContext {
     file: Rc<str>,
+    dir: Rc<Path>,
+    /// Whether the file is of a version before 2.0 (names are upgraded).
+    upgrade: bool,
+    /// How many `<include>`s deep the file is.
+    include_depth: usize,
+}
+
+/// The state of reading a document (and the files it includes) into elements.
+struct Reader {
     /// `$name` values: overrides, then defaults not overridden.
     params: HashMap<String, String>,
     /// Names declared by `<default>`.
@@ -177,23 +314,134 @@ struct Reader {
     used: HashSet<String>,
     /// Bytes inserted by `$name` substitution so far.
     substituted: usize,
+    /// XML nodes read so far, in all files.
+    nodes: usize,
+    /// Bytes of the files read so far: orders elements across files.
+    offset: usize,
+    /// The scene's folder, then the `<path>`s.
+    search_paths: Vec<PathBuf>,
+    warnings: Warnings,
+    /// Whether a file was upgraded from version 0.x (warned once).
+    upgraded: bool,
 }
 
 impl Reader {
-    fn position(&self, node: Node) -> Position {
+    fn position(&self, node: Node, file: &FileContext) -> Position {
         Position {
-            file: self.file.clone(),
+            file: file.file.clone(),
+            dir: file.dir.clone(),
             line: node.document().text_pos_at(node.range().start).row,
-            offset: node.range().start,
+            offset: self.offset + node.range().start,
             element: describe(node),
         }
     }
 
-    /// The `<default name value>` children of the root, before anything is
-    /// substituted.
-    fn collect_defaults(&mut self, root: Node) -> Result<(), LoadError> {
+    /// The `<scene>` of `text` as one element for the main file (`depth`
+    /// `None`); for a file included at `depth`, the children of its
+    /// `<scene>`, or its root element if it is not a scene.
+    fn document(
+        &mut self,
+        text: &str,
+        file: FileContext,
+        depth: Option<usize>,
+    ) -> Result<Vec<Element>, LoadError> {
+        let main = depth.is_none();
+        let whole_file = |message: String| LoadError {
+            location: file.file.to_string(),
+            message,
+        };
+        let text = crate::input::strip_bom(text);
+        if text.len() > MAX_FILE_BYTES {
+            return Err(whole_file(super::too_large()));
+        }
+        let budget = (MAX_XML_NODES as usize).saturating_sub(self.nodes);
+        let options = ParsingOptions {
+            nodes_limit: u32::try_from(budget).unwrap_or(u32::MAX),
+            ..ParsingOptions::default()
+        };
+        let doc = roxmltree::Document::parse_with_options(text, options).map_err(|e| match e {
+            roxmltree::Error::NodesLimitReached => {
+                whole_file(format!("has more than {MAX_XML_NODES} XML nodes"))
+            }
+            // roxmltree places these at 1:1; the file ends where it stops.
+            roxmltree::Error::UnexpectedEndOfStream | roxmltree::Error::UnclosedRootNode => {
+                LoadError {
+                    location: format!("{}:{}", file.file, text.lines().count().max(1)),
+                    message: format!("invalid XML: the file ends inside an element ({e})"),
+                }
+            }
+            e => LoadError {
+                location: format!("{}:{}", file.file, e.pos().row),
+                message: format!("invalid XML: {e}"),
+            },
+        })?;
+        self.nodes += doc.descendants().count();
+        let root = doc.root_element();
+        let at = self.position(root, &file);
+        let is_scene = root.tag_name().name() == "scene" && root.tag_name().namespace().is_none();
+        if main && !is_scene {
+            return Err(at.error("the root element must be <scene>"));
+        }
+        let mut file = file;
+        if is_scene {
+            file.upgrade = self.version(root, &at)?;
+        }
+        self.collect_defaults(root, &file)?;
+        let elements = match depth {
+            None => vec![self.element(root, 0, &file)?],
+            Some(depth) if is_scene => self.children(root, depth, &file)?,
+            Some(depth) => vec![self.element(root, depth, &file)?],
+        };
+        self.offset += text.len() + 1;
+        Ok(elements)
+    }
+
+    /// Checks the `<scene>`'s attributes and its `version` (0.4 to 3.x);
+    /// returns whether the file's names need upgrading (before 2.0).
+    fn version(&mut self, root: Node, at: &Position) -> Result<bool, LoadError> {
+        if let Some(a) = root
+            .attributes()
+            .find(|a| !["version", "type", "id", "name"].contains(&a.name()))
+        {
+            return Err(at.error(format!(
+                "unexpected attribute \"{}\" (allowed: version)",
+                a.name()
+            )));
+        }
+        let version = root
+            .attribute("version")
+            .ok_or_else(|| at.error("missing attribute \"version\""))?;
+        let parts: Vec<Option<u32>> = version.split('.').map(|p| p.parse().ok()).collect();
+        let (major, minor) = match parts[..] {
+            [Some(major), Some(minor)] | [Some(major), Some(minor), Some(_)] => (major, minor),
+            _ => (u32::MAX, 0),
+        };
+        match (major, minor) {
+            (2 | 3, _) => Ok(false),
+            (0, 4..) | (1, _) => {
+                if !self.upgraded {
+                    self.upgraded = true;
+                    self.warnings.borrow_mut().push(at.warning(format!(
+                        "version {version} upgraded as Mitsuba 3 does: camelCase names to \
+                         snake_case, <lookAt>, ldrfilm, uoffset/uscale to to_uv"
+                    )));
+                }
+                Ok(true)
+            }
+            _ => Err(at.error(format!(
+                "version \"{}\" is not supported (Mitsuba 0.4 to 3.x)",
+                shorten(version)
+            ))),
+        }
+    }
+
+    /// The `<default name value>` children of `root`, before anything is
+    /// substituted; a name already given (an override, a default of an
+    /// including file) keeps its value.
+    fn collect_defaults(&mut self, root: Node, file: &FileContext) -> Result<(), LoadError> {
+        let mut in_this_file = HashSet::new();
         for node in root.children().filter(|n| n.tag_name().name() == "default") {
-            let at = self.position(node);
+            let at = self.position(node, file);
             if let Some(a) = node
                 .attributes()
                 .find(|a| !["name", "value"].contains(&a.name()))
@@ -210,9 +458,10 @@ impl Reader {
             if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
                 return Err(at.error("the name must be letters, digits and '_'"));
             }
-            if !self.declared.insert(name.to_owned()) {
+            if !in_this_file.insert(name) {
                 return Err(at.error(format!("\"{name}\" is declared twice")));
             }
+            self.declared.insert(name.to_owned());
             self.params
                 .entry(name.to_owned())
                 .or_insert_with(|| value.to_owned());
@@ -220,12 +469,125 @@ impl Reader {
         Ok(())
     }
 
+    /// The element children of `node` (at `depth`), `<include>`s replaced by
+    /// what they include and `<path>`s taken into the search path.
+    fn children(
+        &mut self,
+        node: Node,
+        depth: usize,
+        file: &FileContext,
+    ) -> Result<Vec<Element>, LoadError> {
+        let mut children = Vec::new();
+        for child in node.children().filter(Node::is_element) {
+            match child.tag_name().name() {
+                "include" if child.tag_name().namespace().is_none() => {
+                    children.extend(self.include(child, depth, file)?);
+                }
+                "path" if child.tag_name().namespace().is_none() => {
+                    let at = self.position(child, file);
+                    if depth != 1 {
+                        return Err(at.error("<path> must be a child of <scene>"));
+                    }
+                    self.path(child, &at, file)?;
+                }
+                _ => children.push(self.element(child, depth, file)?),
+            }
+        }
+        Ok(children)
+    }
+
+    /// `<path value>`: a folder put first in the search path.
+    fn path(&mut self, node: Node, at: &Position, file: &FileContext) -> Result<(), LoadError> {
+        let value = self.attributes(node, at, &["value"])?;
+        let value = value
+            .into_iter()
+            .find(|(k, _)| k == "value")
+            .map(|(_, v)| v)
+            .ok_or_else(|| at.error("missing attribute \"value\""))?;
+        let dir = file.dir.join(&value);
+        if !dir.is_dir() {
+            return Err(at.error(format!("\"{}\" is not a folder", shorten(&value))));
+        }
+        self.search_paths.insert(1, dir);
+        Ok(())
+    }
+
+    /// What `<include filename>` includes: the children of the file's
+    /// `<scene>`, or its root element if it is not a scene.
+    fn include(
+        &mut self,
+        node: Node,
+        depth: usize,
+        file: &FileContext,
+    ) -> Result<Vec<Element>, LoadError> {
+        let at = self.position(node, file);
+        let attributes = self.attributes(node, &at, &["filename", "name"])?;
+        let name = attributes
+            .into_iter()
+            .find(|(k, _)| k == "filename")
+            .map(|(_, v)| v)
+            .ok_or_else(|| at.error("missing attribute \"filename\""))?;
+        if file.include_depth >= MAX_INCLUDE_DEPTH {
+            return Err(at.error(format!(
+                "includes are nested more than {MAX_INCLUDE_DEPTH} deep"
+            )));
+        }
+        // The including file's folder first, then the search path.
+        let dirs: Vec<PathBuf> = std::iter::once(file.dir.to_path_buf())
+            .chain(self.search_paths.iter().cloned())
+            .collect();
+        let path = find_file(&name, &dirs, &file.dir);
+        let bytes = crate::input::read_bytes(&path, MAX_FILE_BYTES as u64)
+            .map_err(|e| at.error(format!("cannot read {}: {e}", path.display())))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| at.error(format!("{} is not UTF-8 text", path.display())))?;
+        let included = FileContext {
+            file: path.display().to_string().into(),
+            dir: path.parent().unwrap_or(Path::new("")).into(),
+            upgrade: false,
+            include_depth: file.include_depth + 1,
+        };
+        self.document(&text, included, Some(depth))
+    }
+
+    /// The attributes of `node`, each one of `allowed`, `$`-substituted.
+    fn attributes(
+        &mut self,
+        node: Node,
+        at: &Position,
+        allowed: &[&str],
+    ) -> Result<Vec<(String, String)>, LoadError> {
+        node.attributes()
+            .map(|a| {
+                if a.namespace().is_some() || !allowed.contains(&a.name()) {
+                    return Err(at.error(format!(
+                        "unexpected attribute \"{}\" (allowed: {})",
+                        a.name(),
+                        allowed.join(", ")
+                    )));
+                }
+                Ok((a.name().to_owned(), self.substitute(at, a.value())?))
+            })
+            .collect()
+    }
+
     /// `node`, `depth` levels below the root, and everything inside it; text
-    /// other than whitespace is an error, and so are plugins nested deeper
-    /// than [`MAX_NESTING`] (before anything deeper is read: the depth of
-    /// the recursion is bounded).
-    fn element(&mut self, node: Node, depth: usize) -> Result<Element, LoadError> {
-        let at = self.position(node);
+    /// other than whitespace is an error, and so are elements of another XML
+    /// namespace and plugins nested deeper than [`MAX_NESTING`] (before
+    /// anything deeper is read: the depth of the recursion is bounded).
+    fn element(
+        &mut self,
+        node: Node,
+        depth: usize,
+        file: &FileContext,
+    ) -> Result<Element, LoadError> {
+        let at = self.position(node, file);
+        if let Some(namespace) = node.tag_name().namespace() {
+            return Err(at.error(format!(
+                "an element of the XML namespace \"{}\" (Mitsuba's have none)",
+                shorten(namespace)
+            )));
+        }
         let tag = node.tag_name().name();
         // Below the deepest plugin: its parameters, and a transform's operations.
         if depth > MAX_NESTING && (PLUGIN_TAGS.contains(&tag) || depth > MAX_NESTING + 2) {
@@ -239,7 +601,12 @@ impl Reader {
         {
             return Err(at.error(format!("unexpected text {:?}", text.trim())));
         }
-        let tag = tag.to_owned();
+        if let Some(a) = node.attributes().find(|a| a.namespace().is_some()) {
+            return Err(at.error(format!(
+                "an attribute \"{}\" of another XML namespace",
+                a.name()
+            )));
+        }
         let attributes = if tag == "default" {
             node.attributes()
                 .map(|a| (a.name().to_owned(), a.value().to_owned()))
@@ -249,17 +616,17 @@ impl Reader {
                 .map(|a| Ok((a.name().to_owned(), self.substitute(&at, a.value())?)))
                 .collect::<Result<_, LoadError>>()?
         };
-        let children = node
-            .children()
-            .filter(Node::is_element)
-            .map(|child| self.element(child, depth + 1))
-            .collect::<Result<_, _>>()?;
-        Ok(Element {
-            tag,
+        let children = self.children(node, depth + 1, file)?;
+        let mut element = Element {
+            tag: tag.to_owned(),
             attributes,
             children,
             at,
-        })
+        };
+        if file.upgrade {
+            upgrade::element(&mut element);
+        }
+        Ok(element)
     }
 
     /// `text` with each `$name` replaced by its parameter's value.
@@ -327,8 +694,10 @@ pub(super) enum Value {
     Integer(i64),
     Boolean(bool),
     String(String),
-    /// `<rgb>` or a constant `<spectrum>`.
+    /// `<rgb>` or `<srgb>`, linear.
     Color(Vec3),
+    /// `<spectrum>` or `<blackbody>`, converted when a plugin says what it is for.
+    Spectrum(Spectrum),
     /// `<point>` or `<vector>`.
     Vector(Vec3),
     Transform(Mat4),
@@ -357,6 +726,17 @@ fn number(at: &Position, text: &str) -> Result<f32, LoadError> {
     match numbers(at, text)?[..] {
         [x] => Ok(x),
         _ => Err(at.error(format!("expected one number, found \"{}\"", shorten(text)))),
+    }
+}
+
+/// One finite number in f64 (spectra are converted in double precision).
+fn number_f64(at: &Position, text: &str) -> Result<f64, LoadError> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(at.error(format!(
+            "cannot parse \"{}\" as a finite number",
+            shorten(text)
+        ))),
     }
 }
 
@@ -395,17 +775,102 @@ fn xyz(element: &Element, default: Option<f32>) -> Result<Vec3, LoadError> {
     Ok(Vec3::from(v))
 }
 
-/// A parameter element (`<float>`, `<rgb>`, `<transform>`, …).
-fn property(element: &Element) -> Result<Prop, LoadError> {
+/// An `<srgb>` value: `#rrggbb` or 1 or 3 numbers in [0, 1], sRGB-encoded.
+fn srgb(at: &Position, text: &str) -> Result<Vec3, LoadError> {
+    let encoded = match text.trim().strip_prefix('#') {
+        Some(hex) if hex.len() == 6 && hex.is_ascii() => {
+            let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16);
+            match (byte(0), byte(2), byte(4)) {
+                (Ok(r), Ok(g), Ok(b)) => Vec3::new(r.into(), g.into(), b.into()) / 255.0,
+                _ => return Err(at.error(format!("\"{}\" is not #rrggbb", shorten(text)))),
+            }
+        }
+        Some(_) => return Err(at.error(format!("\"{}\" is not #rrggbb", shorten(text)))),
+        None => vec3(at, text, true)?,
+    };
+    Ok(spectrum::srgb_to_linear(encoded))
+}
+
+/// A `<spectrum value>`: `λ:v, …` pairs, or one number for all wavelengths.
+fn spectrum_value(at: &Position, text: &str) -> Result<Spectrum, LoadError> {
+    if !text.contains(':') {
+        return match numbers(at, text)?[..] {
+            [v] => Ok(Spectrum::Uniform(v.into())),
+            _ => Err(at.error("a spectrum is one number or \"wavelength:value\" pairs")),
+        };
+    }
+    let points = text
+        .split(',')
+        .map(|pair| match pair.split_once(':') {
+            Some((w, v)) => Ok((number_f64(at, w)?, number_f64(at, v)?)),
+            None => Err(at.error(format!(
+                "\"{}\" is not a \"wavelength:value\" pair",
+                shorten(pair.trim())
+            ))),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    spectrum::check_points(&points).map_err(|m| at.error(m))?;
+    Ok(Spectrum::Sampled(points))
+}
+
+/// A black body: Mitsuba 3's `<spectrum type="blackbody">` with a nested
+/// `temperature`, or 0.6's `<blackbody temperature="5000K" scale>`.
+fn blackbody(element: &Element) -> Result<Spectrum, LoadError> {
+    let at = &element.at;
+    let (temperature, scale) = if element.tag == "blackbody" {
+        element.check_attributes(&["name", "temperature", "scale"])?;
+        element.no_children()?;
+        let text = element.require("temperature")?;
+        let kelvin = text.trim().strip_suffix(['K', 'k']).unwrap_or(text);
+        let scale = element
+            .get("scale")
+            .map_or(Ok(1.0), |s| number_f64(at, s))?;
+        (number_f64(at, kelvin)?, scale)
+    } else {
+        element.check_attributes(&["name", "type"])?;
+        let mut temperature = None;
+        for child in &element.children {
+            child.check_attributes(&["name", "value"])?;
+            match (child.tag.as_str(), child.require("name")?) {
+                ("float", "temperature") => {
+                    temperature = Some(number_f64(&child.at, child.require("value")?)?);
+                }
+                _ => {
+                    return Err(child
+                        .at
+                        .error("a blackbody spectrum takes <float name=\"temperature\"> only"));
+                }
+            }
+        }
+        let temperature =
+            temperature.ok_or_else(|| at.error("needs <float name=\"temperature\">"))?;
+        (temperature, 1.0)
+    };
+    if temperature <= 0.0 {
+        return Err(at.error(format!("temperature {temperature} K is not positive")));
+    }
+    Ok(Spectrum::Blackbody { temperature, scale })
+}
+
+/// A parameter element (`<float>`, `<rgb>`, `<transform>`, …); files it
+/// names (a spectrum's `.spd`) are found through `document`.
+fn property(element: &Element, document: &Document) -> Result<Prop, LoadError> {
     let tag = element.tag.as_str();
     let at = &element.at;
+    let blackbody_object = tag == "spectrum" && element.get("type").is_some();
     match tag {
         "point" | "vector" => element.check_attributes(&["name", "value", "x", "y", "z"])?,
         "transform" => element.check_attributes(&["name"])?,
+        // Mitsuba 0.6's colour intent means nothing in RGB.
+        "rgb" => element.check_attributes(&["name", "value", "intent"])?,
+        "spectrum" if !blackbody_object => {
+            element.check_attributes(&["name", "value", "filename", "intent"])?;
+        }
+        "spectrum" | "blackbody" => {}
         _ => element.check_attributes(&["name", "value"])?,
     }
     let name = element.require("name")?.to_owned();
-    if tag != "transform" {
+    if !["transform", "spectrum"].contains(&tag) {
         element.no_children()?;
     }
     let value = || element.require("value");
@@ -424,12 +889,39 @@ fn property(element: &Element) -> Result<Prop, LoadError> {
         }),
         "string" => Value::String(value()?.to_owned()),
         "rgb" => Value::Color(vec3(at, value()?, true)?),
-        "spectrum" => {
-            let text = value()?;
-            if tokens(text).count() != 1 {
-                return Err(at.error("only a constant spectrum (one number) is supported"));
+        "srgb" => Value::Color(srgb(at, value()?)?),
+        "spectrum" if blackbody_object => match element.require("type")? {
+            "blackbody" => Value::Spectrum(blackbody(element)?),
+            other => {
+                return Err(at.error(format!(
+                    "spectrum type \"{}\" is not supported (blackbody)",
+                    shorten(other)
+                )));
             }
-            Value::Color(Vec3::splat(number(at, text)?))
+        },
+        "blackbody" => Value::Spectrum(blackbody(element)?),
+        "spectrum" => {
+            element.no_children()?;
+            match (element.get("value"), element.get("filename")) {
+                (Some(text), None) => Value::Spectrum(spectrum_value(at, text)?),
+                (None, Some(file)) => {
+                    let path = document.resolve(file, at);
+                    let text = crate::input::read_text(&path, crate::input::MAX_SMALL_FILE_BYTES)
+                        .map_err(|e| {
+                        at.error(format!("cannot read {}: {e}", path.display()))
+                    })?;
+                    let points = spectrum::parse_spd(crate::input::strip_bom(&text)).map_err(
+                        |(line, message)| LoadError {
+                            location: format!("{}:{line}", path.display()),
+                            message,
+                        },
+                    )?;
+                    spectrum::check_points(&points)
+                        .map_err(|m| at.error(format!("{}: {m}", path.display())))?;
+                    Value::Spectrum(Spectrum::Sampled(points))
+                }
+                _ => return Err(at.error("needs either \"value\" or \"filename\"")),
+            }
         }
         "point" | "vector" => Value::Vector(xyz(element, None)?),
         _ => Value::Transform(transform_of(element)?),
@@ -508,54 +1000,50 @@ pub(super) struct Plugin {
     pub(super) id: Option<String>,
     props: Vec<Prop>,
     nested: Vec<Plugin>,
-    /// `<ref id>` children, with their positions.
-    refs: Vec<(String, Position)>,
+    /// `<ref id>` children, with the tag of what they name.
+    refs: Vec<Ref>,
     pub(super) at: Position,
+    warnings: Warnings,
 }
 
-/// A nested plugin given inline or as a reference to a top-level one.
+/// A `<ref id>` child.
+struct Ref {
+    id: String,
+    /// The tag of the element `id` names.
+    tag: String,
+    at: Position,
+}
+
+/// A nested plugin given inline or as a reference to another one.
 pub(super) enum Child {
     Inline(Plugin),
     Ref(String, Position),
 }
 
-/// Every `id` seen so far, with the tag that declared it.
-#[derive(Default)]
-pub(super) struct Ids(HashMap<String, String>);
-
-impl Ids {
-    /// The tag of the element that declared `id`.
-    pub(super) fn tag(&self, id: &str) -> Option<&str> {
-        self.0.get(id).map(String::as_str)
-    }
-}
-
 impl Plugin {
-    /// `element` and everything inside it; its `id` (if any) is registered
-    /// in `ids`.
-    pub(super) fn read(element: &Element, ids: &mut Ids) -> Result<Self, LoadError> {
+    /// `element` and everything inside it; its references must name ids of
+    /// `document`.
+    pub(super) fn read(element: &Element, document: &Document) -> Result<Self, LoadError> {
         let at = &element.at;
         element.check_attributes(&["type", "id", "name"])?;
         let ty = element.require("type")?.to_owned();
-        let id = element.get("id").map(str::to_owned);
-        if let Some(id) = &id
-            && let Some(previous) = ids.0.insert(id.clone(), element.tag.clone())
-        {
-            return Err(at.error(format!("id \"{id}\" is already used by a <{previous}>")));
-        }
         let mut plugin = Plugin {
             tag: element.tag.clone(),
             ty,
-            id,
+            id: element.get("id").map(str::to_owned),
             props: Vec::new(),
             nested: Vec::new(),
             refs: Vec::new(),
             at: at.clone(),
+            warnings: document.warnings.clone(),
         };
         for child in &element.children {
             match child.tag.as_str() {
+                "spectrum" if child.get("type").is_some() && child.get("name").is_none() => {
+                    return Err(child.at.error("a spectrum plugin needs a \"name\""));
+                }
                 tag if PROPERTY_TAGS.contains(&tag) => {
-                    let prop = property(child)?;
+                    let prop = property(child, document)?;
                     if plugin.props.iter().any(|p| p.name == prop.name) {
                         return Err(child
                             .at
@@ -563,18 +1051,45 @@ impl Plugin {
                     }
                     plugin.props.push(prop);
                 }
-                tag if PLUGIN_TAGS.contains(&tag) => plugin.nested.push(Plugin::read(child, ids)?),
+                tag if PLUGIN_TAGS.contains(&tag) => {
+                    plugin.nested.push(Plugin::read(child, document)?);
+                }
                 "ref" => {
                     child.check_attributes(&["id", "name"])?;
                     child.no_children()?;
-                    plugin
-                        .refs
-                        .push((child.require("id")?.to_owned(), child.at.clone()));
+                    let id = child.require("id")?;
+                    let target = document.ids.get(id).ok_or_else(|| {
+                        child
+                            .at
+                            .error(format!("no object with id \"{}\" is declared", shorten(id)))
+                    })?;
+                    plugin.refs.push(Ref {
+                        id: id.to_owned(),
+                        tag: target.tag.clone(),
+                        at: child.at.clone(),
+                    });
                 }
+                "alias" => {}
                 tag => return Err(child.at.error(format!("unknown element <{tag}>"))),
             }
         }
         Ok(plugin)
+    }
+
+    /// Records a warning about this plugin.
+    pub(super) fn warn(&self, message: impl std::fmt::Display) {
+        self.warnings.borrow_mut().push(self.at.warning(message));
+    }
+
+    /// Removes the parameter `name`, of any type, if it is given: for
+    /// parameters that are accepted and have no effect.
+    pub(super) fn discard(&mut self, name: &str) {
+        self.take(name);
+    }
+
+    /// Whether the parameter `name` is given.
+    pub(super) fn has(&self, name: &str) -> bool {
+        self.props.iter().any(|p| p.name == name)
     }
 
     /// The error for a type this tag does not have, listing the `known` ones.
@@ -679,13 +1194,49 @@ impl Plugin {
         }
     }
 
-    /// A colour: `<rgb>`, `<spectrum>` or a `<float>` grey.
+    /// A reflectance-like colour: `<rgb>`, `<srgb>`, a `<float>` grey or a
+    /// `<spectrum>` (under D65, clamped to [0, 1] with a warning, as
+    /// Mitsuba's RGB variants convert it).
     pub(super) fn color(&mut self, name: &str) -> Result<Option<Vec3>, LoadError> {
-        self.typed(name, "an <rgb>, <spectrum> or <float>", |v| match v {
-            Value::Color(c) => Some(c),
-            Value::Float(x) => Some(Vec3::splat(x)),
+        self.colour_as(name, Intent::Reflectance)
+    }
+
+    /// An emitted colour (radiance, intensity, irradiance): as
+    /// [`Plugin::color`], but a spectrum is taken as it is (no illuminant),
+    /// and a uniform spectrum has the colour of a flat spectrum in sRGB.
+    pub(super) fn emission(&mut self, name: &str) -> Result<Option<Vec3>, LoadError> {
+        self.colour_as(name, Intent::Emission)
+    }
+
+    fn colour_as(&mut self, name: &str, intent: Intent) -> Result<Option<Vec3>, LoadError> {
+        let at = self
+            .props
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.at.clone());
+        let value = self.typed(name, "an <rgb>, <spectrum> or <float>", |v| match v {
+            Value::Color(c) => Some(Ok(c)),
+            Value::Float(x) => Some(Ok(Vec3::splat(x))),
+            Value::Spectrum(s) => Some(Err(s)),
             _ => None,
-        })
+        })?;
+        let (Some(value), Some(at)) = (value, at) else {
+            return Ok(None);
+        };
+        match value {
+            Ok(c) => Ok(Some(c)),
+            Err(spectrum) => match spectrum.to_rgb(intent) {
+                Some((rgb, clamped)) => {
+                    if clamped {
+                        self.warnings.borrow_mut().push(at.warning(format!(
+                            "the spectrum's colour is out of gamut: clamped to {rgb}"
+                        )));
+                    }
+                    Ok(Some(rgb))
+                }
+                None => Err(at.error(format!("\"{name}\" cannot be a black body"))),
+            },
+        }
     }
 
     /// A `<point>` or `<vector>`.
@@ -715,20 +1266,37 @@ impl Plugin {
         Ok(found.pop())
     }
 
-    /// Takes the nested `<tag>` plugin or `<ref>`; a second one is an error.
+    /// Takes the nested `<tag>` plugin or the `<ref>` to one; a second one
+    /// is an error.
     pub(super) fn child(&mut self, tag: &str) -> Result<Option<Child>, LoadError> {
         let inline = self.plugin(tag)?;
-        let refs = std::mem::take(&mut self.refs);
+        let refs: Vec<Ref> = self.refs.extract_if(.., |r| r.tag == tag).collect();
         let second = match (&inline, &refs[..]) {
-            (Some(_), [(_, at), ..]) | (None, [_, (_, at), ..]) => Some(at),
+            (Some(_), [r, ..]) | (None, [_, r, ..]) => Some(&r.at),
             _ => None,
         };
         if let Some(at) = second {
-            return Err(at.error(format!("a second {tag} (one is allowed here)")));
+            return Err(at.error(format!("a second <{tag}> (one is allowed here)")));
         }
         Ok(inline
             .map(Child::Inline)
-            .or_else(|| refs.into_iter().next().map(|(id, at)| Child::Ref(id, at))))
+            .or_else(|| refs.into_iter().next().map(|r| Child::Ref(r.id, r.at))))
+    }
+
+    /// Takes every nested `<tag>` plugin and `<ref>` to one, in file order.
+    pub(super) fn children_of(&mut self, tag: &str) -> Vec<Child> {
+        let mut found: Vec<(usize, Child)> = self
+            .nested
+            .extract_if(.., |n| n.tag == tag)
+            .map(|p| (p.at.offset, Child::Inline(p)))
+            .chain(
+                self.refs
+                    .extract_if(.., |r| r.tag == tag)
+                    .map(|r| (r.at.offset, Child::Ref(r.id, r.at))),
+            )
+            .collect();
+        found.sort_by_key(|(offset, _)| *offset);
+        found.into_iter().map(|(_, child)| child).collect()
     }
 
     /// Checks that every parameter and nested element was used.
@@ -739,13 +1307,21 @@ impl Plugin {
                 .at
                 .error(format!("{what} takes no parameter \"{}\"", prop.name)));
         }
-        let nested = self
-            .nested
-            .iter()
-            .map(|n| &n.at)
-            .chain(self.refs.iter().map(|r| &r.1));
-        if let Some(at) = nested.min_by_key(|at| at.offset) {
-            return Err(at.error(format!("cannot be nested in {what}")));
+        let nested = self.nested.iter().map(|n| {
+            (
+                n.at.offset,
+                n.at.error(format!("cannot be nested in {what}")),
+            )
+        });
+        let refs = self.refs.iter().map(|r| {
+            let message = format!(
+                "\"{}\" is a <{}>, which cannot be nested in {what}",
+                r.id, r.tag
+            );
+            (r.at.offset, r.at.error(message))
+        });
+        if let Some((_, error)) = nested.chain(refs).min_by_key(|(offset, _)| *offset) {
+            return Err(error);
         }
         Ok(())
     }
