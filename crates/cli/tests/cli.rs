@@ -387,6 +387,59 @@ fn bad_inputs() -> Vec<BadInput> {
             &["cam.txt:6", "'x'"],
         ),
         case(
+            "an orbiter scene of radius 0",
+            &[
+                ok(),
+                (
+                    "cam.txt",
+                    "c 0 0 0\np 0 0\nr 0 0\ns 0 0\nf 45 32 24\n".into(),
+                ),
+            ],
+            &["render", "ok.xml", "--camera", "cam.txt"],
+            &["cam.txt:4", "radius 0 must be positive"],
+        ),
+        case(
+            "an OBJ 'v' line of a million numbers",
+            &[(
+                "huge.obj",
+                format!("v{}\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", " 1".repeat(1_000_000)),
+            )],
+            &["render", "huge.obj"],
+            &["huge.obj:1", "'v' line with 1000000 numbers"],
+        ),
+        case(
+            "a twosided bsdf in a twosided bsdf",
+            &[(
+                "twice.xml",
+                with_light(
+                    r#"<bsdf type="twosided"><bsdf type="twosided"><bsdf type="diffuse"/></bsdf></bsdf>"#,
+                ),
+            )],
+            &["render", "twice.xml"],
+            &["twice.xml:7", "cannot hold another two-sided"],
+        ),
+        case(
+            "an element of another XML namespace",
+            &[(
+                "ns.xml",
+                with_light(r#"<x:shape xmlns:x="urn:x" type="sphere"/>"#),
+            )],
+            &["render", "ns.xml"],
+            &["ns.xml:7", "XML namespace"],
+        ),
+        case(
+            "truncated XML",
+            &[(
+                "cut.xml",
+                format!(
+                    "{}<shape type=\"sph",
+                    with_light("").trim_end_matches("</scene>\n")
+                ),
+            )],
+            &["render", "cut.xml"],
+            &["cut.xml:8", "invalid XML"],
+        ),
+        case(
             "missing orbiter camera file",
             &[ok()],
             &["info", "ok.xml", "--camera", "nocam.txt"],

@@ -2,7 +2,8 @@
 //! the same code as its fuzz target: each must end in a clean `Ok` or `Err`,
 //! quickly — no panic, hang or runaway allocation. No fuzzer is needed.
 //! Files named `limit-*` declare more than a resource limit allows
-//! (docs/robustness.md) and must be rejected.
+//! (docs/robustness.md), and files named `refused-*` are hostile inputs that
+//! were once accepted (issue 23): both must be rejected.
 
 mod fuzz_harness;
 
@@ -33,7 +34,9 @@ fn every_fuzzer_finding_loads_or_fails_cleanly() {
             let start = Instant::now();
             let accepted = run(&data);
             let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
-            if accepted && name.is_some_and(|n| n.starts_with("limit-")) {
+            if accepted
+                && name.is_some_and(|n| n.starts_with("limit-") || n.starts_with("refused-"))
+            {
                 accepted_over_limit.push(file.display().to_string());
             }
             if start.elapsed() > TIME_LIMIT {

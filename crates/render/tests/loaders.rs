@@ -192,7 +192,8 @@ fn ply_meshes_equal_obj_meshes() {
         "small-box",
     ] {
         let from_ply = ply::load(&data(&format!("cornell-box/meshes/{name}.ply"))).unwrap();
-        let from_obj = obj::load_mesh(&data(&format!("cornell-box/meshes/{name}.obj"))).unwrap();
+        let (from_obj, _) =
+            obj::load_mesh(&data(&format!("cornell-box/meshes/{name}.obj"))).unwrap();
         assert_same_triangles(&from_ply, &from_obj, name);
     }
 }
@@ -850,10 +851,11 @@ fn obj_scene_with_ke_has_an_emitter_and_phong() {
 #[test]
 fn obj_errors_name_the_file_and_line() {
     #[rustfmt::skip]
-    let cases: [(&str, &str, Option<u32>, &str); 8] = [
+    let cases: [(&str, &str, Option<u32>, &str); 9] = [
         ("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", Some(3), "NaN or infinite"),
         ("inf.obj", "v 0 0 0\nvn 0 0 1e39\nv 1 0 0\nf 1//1 2//1 3//1\n", Some(2), "NaN or infinite"),
-        ("short.obj", "v 0 0 0\nv 1 0\n", Some(2), "parse"),
+        ("short.obj", "v 0 0 0\nv 1 0\n", Some(2), "a 'v' line with 2 numbers"),
+        ("colour.obj", "v 0 0 0 1 1\n", Some(1), "a 'v' line with 5 numbers"),
         ("bad face.obj", "v 0 0 0\nf 1 x 1\n", Some(2), "face parse"),
         ("range.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\nv 1 1 0\n", Some(3), "v 7 but the file has 3"),
         ("zero.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 0 1 2\n", Some(4), "index 0"),
@@ -870,6 +872,106 @@ fn obj_errors_name_the_file_and_line() {
         assert_eq!(err.location, expected, "{name}: {err}");
         assert!(err.message.contains(fragment), "{name}: {err}");
     }
+}
+
+#[test]
+fn obj_files_as_exporters_write_them() {
+    // A BOM before the first statement of both files, Kd + Ks > 1 (Blender),
+    // glass and a mirror by illum, opacity and texture maps, a two-vertex
+    // face, an unknown usemtl, a line that is no MTL statement, and an
+    // object that collapses to degenerate triangles.
+    let mtl = "\u{feff}newmtl glossy\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 50\nKa 1 1 1\nillum 2\n\
+               newmtl glass\nKd 0.1 0.1 0.1\nNi 1.5\nTf 1 1 1\nillum 7\nd 0.5\nmap_Kd wood.png\n\
+               newmtl lamp\nKe 5 5 5\nKd 0 0 0\nthis is not mtl\nnewmtl plain\nKd 0.5 0.5 0.5\n";
+    scratch("exporters/scene.mtl", mtl.as_bytes());
+    let obj_text = "\u{feff}mtllib scene.mtl\n\
+        v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 2 0\nv 0 2 1\nv 1 2 0\n\
+        usemtl glossy\nf 1 3 2\nf 1 4 3\n\
+        usemtl glass\nf 1 2 5\n\
+        usemtl lamp\nf 5 6 7\n\
+        usemtl nosuch\nf 1 2\nf 2 3 4\n\
+        o collapsed\nusemtl plain\nf 1 1 2\n";
+    let path = scratch("exporters/scene.obj", obj_text.as_bytes());
+    let loaded = render::load::load_scene(Some(&path), &[], None).unwrap();
+    let scene = &loaded.scene;
+    let front = |name: &str| {
+        *scene
+            .materials
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+            .material
+            .front()
+    };
+    // Kd + Ks = 1.3: both scaled by 1/1.3.
+    assert_eq!(
+        front("glossy"),
+        Bsdf::Phong(Phong::new(
+            Vec3::splat(0.8 / 1.3),
+            Vec3::splat(0.5 / 1.3),
+            50.0
+        ))
+    );
+    assert_eq!(
+        front("glass"),
+        Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.1)))
+    );
+    let mtl_path = path.with_file_name("scene.mtl").display().to_string();
+    let obj_path = path.display().to_string();
+    let expected: [(&str, &[&str]); 6] = [
+        (
+            &format!("{obj_path}:17:"),
+            &["skipped 1 face of fewer than 3 vertices"],
+        ),
+        (
+            &format!("{mtl_path}:17:"),
+            &["1 line that is no MTL statement"],
+        ),
+        (
+            &format!("{obj_path}:16:"),
+            &["usemtl \"nosuch\"", "default diffuse"],
+        ),
+        (
+            &format!("{mtl_path}:1:"),
+            &["material \"glossy\"", "Kd + Ks reaches 1.3"],
+        ),
+        (
+            &format!("{mtl_path}:7:"),
+            &[
+                "material \"glass\"",
+                "illum 7 (glass, Ni 1.5, Tf 1 1 1)",
+                "d 0.5",
+                "map_Kd wood.png",
+            ],
+        ),
+        (
+            "shape \"collapsed\"",
+            &["no triangle of non-zero area", "dropped"],
+        ),
+    ];
+    assert_eq!(
+        scene.warnings.len(),
+        expected.len(),
+        "{:#?}",
+        scene.warnings
+    );
+    for (warning, (start, fragments)) in scene.warnings.iter().zip(expected) {
+        assert!(warning.contains(start), "{warning} (expected {start})");
+        for fragment in fragments {
+            assert!(
+                warning.contains(fragment),
+                "{warning} (expected {fragment})"
+            );
+        }
+    }
+    // The faces: 2 glossy, 1 glass, the lamp, 1 default (the 2-vertex face is gone).
+    assert_eq!(scene.shapes.len(), 4);
+    assert!(
+        scene
+            .shapes
+            .iter()
+            .any(|s| s.emission == Some(Vec3::splat(5.0)))
+    );
 }
 
 #[test]

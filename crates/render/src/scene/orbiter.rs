@@ -55,6 +55,7 @@ pub fn load(path: &Path) -> Result<OrbiterCamera, LoadError> {
 pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
     // Each line's numbers, with its line number.
     let mut values: [Option<(u32, Vec<f32>)>; 5] = Default::default();
+    let text = crate::input::strip_bom(text);
     for (number, line) in (1u32..).zip(text.lines()) {
         let fail = |message: String| LoadError::at_line(path, number, message);
         let mut words = line.split_whitespace();
@@ -78,7 +79,7 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
         Some((_, c)),
         Some((_, p)),
         Some((_, r)),
-        Some((_, s)),
+        Some((s_line, s)),
         Some((f_line, f)),
     ] = values
     else {
@@ -102,6 +103,13 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
 
     let center = Vec3::new(c[0], c[1], c[2]);
     let (size, radius) = (s[0], s[1]);
+    if radius <= 0.0 {
+        return Err(LoadError::at_line(
+            path,
+            s_line,
+            format!("the scene radius {radius} must be positive (s size radius)"),
+        ));
+    }
     let view = Mat4::from_translation(Vec3::new(-p[0], -p[1], -size))
         * Mat4::from_rotation_x(r[0].to_radians())
         * Mat4::from_rotation_y(r[1].to_radians())

@@ -49,9 +49,10 @@ pub struct ValidationReport {
 /// a NaN or infinite number anywhere; a camera that cannot see (singular
 /// `to_world`, fov outside (0°, 180°), clip planes not 0 < near < far); a
 /// reflectance outside [0, 1] or kd + ks > 1 in some channel; a negative
-/// emission; a material index out of range; a mesh with an index out of range,
-/// a zero normal or no proper triangle; a flat rectangle or disk; a scene with
-/// no shape or no emitter.
+/// emission; a material index out of range; a mesh with an index out of range
+/// or a zero normal; a flat rectangle or disk; a scene with no shape or no
+/// emitter. A mesh left without a proper triangle is dropped with a warning
+/// (in [`SceneDescription::warnings`]).
 pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationReport, LoadError> {
     let source = scene.source.clone();
     let fail = |element: &str, message: String| LoadError::element(&source, element, message);
@@ -104,11 +105,23 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
     }
 
     let mut report = ValidationReport::default();
-    for shape in &mut scene.shapes {
+    let mut kept = Vec::with_capacity(scene.shapes.len());
+    for mut shape in std::mem::take(&mut scene.shapes) {
         let element = format!("shape \"{}\"", shape.name);
-        report.degenerate_triangles_removed += check_shape(shape, scene.materials.len())
+        let removed = check_shape(&mut shape, scene.materials.len())
             .map_err(|m| LoadError::element(&source, &element, m))?;
+        report.degenerate_triangles_removed += removed;
+        if matches!(&shape.geometry, Geometry::Mesh(mesh) if mesh.indices.is_empty()) {
+            // Exporters leave such shapes (a collapsed object): drop, not fail.
+            scene.warnings.push(format!(
+                "{source}: {element}: no triangle of non-zero area is left \
+                 (of {removed}): the shape is dropped"
+            ));
+        } else {
+            kept.push(shape);
+        }
     }
+    scene.shapes = kept;
 
     if scene.shapes.is_empty() {
         return Err(fail("scene", "has no shapes".into()));
@@ -203,7 +216,7 @@ fn is_degenerate(p: [Vec3; 3]) -> bool {
 }
 
 /// Checks a mesh's indices and numbers, removes its degenerate triangles and
-/// returns how many there were.
+/// returns how many there were (the caller drops a mesh left empty).
 fn clean_mesh(mesh: &mut TriangleMesh) -> Result<usize, String> {
     check_finite(&mesh.positions, "vertex")?;
     if let Some(normals) = &mesh.normals {
@@ -236,8 +249,5 @@ fn clean_mesh(mesh: &mut TriangleMesh) -> Result<usize, String> {
     let positions = &mesh.positions;
     mesh.indices
         .retain(|tri| !is_degenerate(tri.map(|i| positions[i as usize])));
-    if mesh.indices.is_empty() {
-        return Err("has no triangle of non-zero area".into());
-    }
     Ok(before - mesh.indices.len())
 }

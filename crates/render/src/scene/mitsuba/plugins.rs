@@ -643,7 +643,10 @@ impl Builder<'_> {
         let face_normals = p.boolean("face_normals")?.unwrap_or(false);
         let path = self.document.resolve(&filename, &p.at);
         let mut mesh = if p.ty == "obj" {
-            obj::load_mesh(&path)
+            obj::load_mesh(&path).map(|(mesh, warnings)| {
+                self.document.warnings.borrow_mut().extend(warnings);
+                mesh
+            })
         } else {
             ply::load(&path)
         }
