@@ -8,6 +8,7 @@ pub mod mitsuba;
 pub mod obj;
 pub mod orbiter;
 pub mod ply;
+pub mod serialized;
 pub mod transform;
 pub mod validate;
 

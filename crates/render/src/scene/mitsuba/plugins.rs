@@ -17,7 +17,7 @@ use crate::scene::description::{
     IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
 };
 use crate::scene::error::LoadError;
-use crate::scene::{obj, ply, transform, validate};
+use crate::scene::{obj, ply, serialized, transform, validate};
 use crate::shape::TriangleMesh;
 
 /// The diagonal of the 36 × 24 mm frame that Mitsuba's `focal_length` refers to.
@@ -166,11 +166,14 @@ const BSDFS: [Row<BsdfBuilder>; 3] = [
 type ShapeBuilder = fn(&Builder, &mut Plugin, &Mat4) -> Result<Geometry, LoadError>;
 
 /// `<shape>`s.
-const SHAPES: [Row<ShapeBuilder>; 6] = [
+const SHAPES: [Row<ShapeBuilder>; 7] = [
     ("obj", |b, p, to_world| {
         Ok(Geometry::Mesh(b.mesh_file(p, to_world)?))
     }),
     ("ply", |b, p, to_world| {
+        Ok(Geometry::Mesh(b.mesh_file(p, to_world)?))
+    }),
+    ("serialized", |b, p, to_world| {
         Ok(Geometry::Mesh(b.mesh_file(p, to_world)?))
     }),
     ("rectangle", |_, _, to_world| {
@@ -635,20 +638,23 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// The mesh of an `obj` or `ply` shape, in world space.
+    /// The mesh of an `obj`, `ply` or `serialized` shape, in world space.
     fn mesh_file(&self, p: &mut Plugin, to_world: &Mat4) -> Result<TriangleMesh, LoadError> {
         let filename = p
             .string("filename")?
             .ok_or_else(|| p.at.error("needs <string name=\"filename\">"))?;
         let face_normals = p.boolean("face_normals")?.unwrap_or(false);
         let path = self.document.resolve(&filename, &p.at);
-        let mut mesh = if p.ty == "obj" {
-            obj::load_mesh(&path).map(|(mesh, warnings)| {
+        let mut mesh = match p.ty.as_str() {
+            "obj" => obj::load_mesh(&path).map(|(mesh, warnings)| {
                 self.document.warnings.borrow_mut().extend(warnings);
                 mesh
-            })
-        } else {
-            ply::load(&path)
+            }),
+            "serialized" => {
+                let index = p.int("shape_index")?.unwrap_or(0);
+                serialized::load(&path, index)
+            }
+            _ => ply::load(&path),
         }
         .map_err(|e| p.at.error(e.to_string()))?;
         transform::transform_mesh(&mut mesh, to_world);
