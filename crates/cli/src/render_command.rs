@@ -591,7 +591,7 @@ fn warn_about_unseen_lights(strategy: Strategy, world: &World) {
     let delta = world.lights().iter().filter(|l| l.is_delta()).count();
     if delta > 0 && !strategy.samples_lights() {
         eprintln!(
-            "mcrender: warning: strategy {} cannot see the scene's {delta} point light(s): \
+            "mcrender: warning: strategy {} cannot see the scene's {delta} delta light(s) (point, spot, directional): \
              their light is missing from this image (use light-area, light-solid-angle or mis)",
             strategy.name()
         );

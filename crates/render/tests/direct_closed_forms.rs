@@ -57,7 +57,9 @@ use render::film::{Film, PixelStats};
 use render::integrator::{
     DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, Strategy,
 };
-use render::light::{ConstantLight, Light, LightContext, LightSampling, PointLight};
+use render::light::{
+    ConstantLight, DirectionalLight, Light, LightContext, LightSampling, PointLight, SpotLight,
+};
 use render::scene::{
     CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
     IntegratorKind, MaterialDescription, Rgb, SceneDescription, ShapeDescription,
@@ -209,6 +211,11 @@ impl Builder {
             position,
             intensity,
         }));
+        self
+    }
+
+    fn light(mut self, light: Light) -> Self {
+        self.emitters.push(light);
         self
     }
 
@@ -1518,6 +1525,59 @@ fn point_light_is_seen_by_light_strategies_only() {
     };
     let title = "point light: I cos θ / d² · ρ/π (direction strategies: 0)";
     check(title, std::slice::from_ref(&case), &every_strategy());
+}
+
+#[test]
+fn spot_and_directional_lights_are_seen_by_light_strategies_only() {
+    // Mitsuba's spot: I f(θ) cos θ / d², f linear in the angle between the
+    // beam (15°) and the cutoff (20°); the receiver at 17.5° off the axis
+    // (f = ½). Mitsuba's directional: E cos θ.
+    let (p, n) = (
+        Vec3::new(0.2, 0.1, 0.0),
+        Vec3::new(0.1, 0.0, 1.0).normalize(),
+    );
+    let position = Vec3::new(0.2, 0.1, 2.0);
+    // The light is straight above p; its axis leans 17.5° away.
+    let angle = 17.5f64.to_radians();
+    let axis = DVec3::new(angle.sin(), 0.0, -angle.cos());
+    let intensity = rgb([3.0, 2.0, 1.0]);
+    let spot = SpotLight {
+        position,
+        axis: axis.as_vec3(),
+        intensity,
+        beam_width: 15f32.to_radians(),
+        cutoff_angle: 20f32.to_radians(),
+    };
+    let to_p = (d(p) - d(position)).normalize();
+    let theta = to_p.dot(axis).acos();
+    let falloff = (20f64.to_radians() - theta) / (5f64.to_radians());
+    assert!((falloff - 0.5).abs() < 1e-6, "{falloff}");
+    let direction = Vec3::new(-0.3, 0.2, -1.0).normalize();
+    let irradiance = rgb([0.5, 1.0, 2.0]);
+    let cos = f64::from(-direction.dot(n));
+    let cases = [
+        Case {
+            name: "spot light",
+            scene: Builder::receiver(p, n).light(Light::Spot(spot)).build(),
+            diffuse: true,
+            expected: reflected(point_irradiance(p, n, position) * falloff, intensity),
+            expected_direction: DVec3::ZERO,
+        },
+        Case {
+            name: "directional light",
+            scene: Builder::receiver(p, n)
+                .light(Light::Directional(DirectionalLight {
+                    direction,
+                    irradiance,
+                }))
+                .build(),
+            diffuse: true,
+            expected: reflected(cos, irradiance),
+            expected_direction: DVec3::ZERO,
+        },
+    ];
+    let title = "spot I f cos θ / d², directional E cos θ, · ρ/π (direction strategies: 0)";
+    check(title, &cases, &every_strategy());
 }
 
 // ---------------------------------------------------------------------------

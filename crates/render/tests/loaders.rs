@@ -730,6 +730,48 @@ fn spectra_become_rgb_as_in_mitsuba() {
 }
 
 #[test]
+fn spot_and_directional_emitters() {
+    let scene = from_xml(
+        r#"<scene version="3.0.0">
+        <shape type="sphere"/>
+        <emitter type="spot">
+            <rgb name="intensity" value="1, 2, 3"/>
+            <float name="cutoff_angle" value="40"/>
+            <transform name="to_world"><lookat origin="0 4 0" target="0 0 0" up="0 0 1"/></transform>
+        </emitter>
+        <emitter type="directional">
+            <vector name="direction" value="0 0 -2"/>
+            <spectrum name="irradiance" value="2"/>
+        </emitter>
+        </scene>"#,
+    )
+    .unwrap();
+    let Light::Spot(spot) = scene.emitters[0] else {
+        panic!("{:?}", scene.emitters[0])
+    };
+    assert_close(spot.position, Vec3::new(0.0, 4.0, 0.0), "spot position");
+    assert_close(spot.axis, Vec3::NEG_Y, "spot axis");
+    assert!((spot.cutoff_angle.to_degrees() - 40.0).abs() < 1e-4);
+    // Mitsuba's default beam: 3/4 of the cutoff.
+    assert!((spot.beam_width.to_degrees() - 30.0).abs() < 1e-4);
+    let Light::Directional(sun) = scene.emitters[1] else {
+        panic!("{:?}", scene.emitters[1])
+    };
+    assert_eq!(sun.direction, Vec3::NEG_Z);
+    // An emitted uniform spectrum: Mitsuba's colour of a flat spectrum.
+    assert_close(
+        sun.irradiance,
+        Vec3::new(1.20479, 0.948291, 0.908916) * 2.0,
+        "irradiance",
+    );
+    let err = from_xml(
+        r#"<scene version="3.0.0"><emitter type="directional"><vector name="direction" value="0 0 1"/><transform name="to_world"/></emitter></scene>"#,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("not both"), "{err}");
+}
+
+#[test]
 fn the_default_field_of_view_is_a_50mm_lens_on_the_diagonal() {
     let camera = |sensor: &str, width: u32, height: u32| {
         let xml = format!(

@@ -191,7 +191,7 @@ impl LabScene {
         let delta = self.world.lights().iter().filter(|l| l.is_delta()).count();
         if delta > 0 && !strategy.samples_lights() {
             eprintln!(
-                "mcrender: warning: strategy {} cannot see the scene's {delta} point light(s): \
+                "mcrender: warning: strategy {} cannot see the scene's {delta} delta light(s) (point, spot, directional): \
                  its error includes their missing light",
                 strategy.name()
             );

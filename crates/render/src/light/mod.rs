@@ -20,7 +20,9 @@
 
 mod area;
 mod constant;
+mod directional;
 mod point;
+mod spot;
 
 use std::fmt;
 
@@ -29,7 +31,9 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
+pub use directional::DirectionalLight;
 pub use point::PointLight;
+pub use spot::SpotLight;
 
 use crate::scene::Rgb;
 
@@ -150,6 +154,8 @@ macro_rules! each_light {
         match $light {
             Light::Area($kind) => $body,
             Light::Point($kind) => $body,
+            Light::Spot($kind) => $body,
+            Light::Directional($kind) => $body,
             Light::Constant($kind) => $body,
         }
     };
@@ -168,6 +174,10 @@ pub enum Light {
     Area(AreaLight),
     /// An isotropic point light (a delta light: only light sampling sees it).
     Point(PointLight),
+    /// A point light with an angular falloff (a delta light).
+    Spot(SpotLight),
+    /// Light from one direction at infinity (a delta light).
+    Directional(DirectionalLight),
     /// Radiance from every direction at infinity.
     Constant(ConstantLight),
 }
@@ -223,13 +233,14 @@ impl Light {
     }
 
     /// Total emitted power (W per channel): π · area · L for a one-sided
-    /// Lambertian emitter, 4π I for a point light, and for the environment
-    /// the power through a disk of radius 1, π · 4π L (scene-size free).
+    /// Lambertian emitter, 4π I for a point light, ∫ I f dω for a spot, and
+    /// for lights at infinity the power through a disk of radius 1 (scene-size
+    /// free): π · 4π L for the environment, π E for a directional light.
     pub fn power(&self) -> Rgb {
         each_light!(self, kind => kind.power())
     }
 
-    /// Surface area of an area light; `None` for point and environment lights.
+    /// Surface area of an area light; `None` for lights without a surface.
     pub fn area(&self) -> Option<f32> {
         each_light!(self, kind => kind.area())
     }

@@ -11,7 +11,7 @@ use sampling::SamplerKind;
 
 use super::xml::{Child, Document, PROPERTY_TAGS, Plugin, Position, shorten};
 use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
-use crate::light::{ConstantLight, Light, PointLight};
+use crate::light::{ConstantLight, DirectionalLight, Light, PointLight, SpotLight};
 use crate::scene::description::{
     CameraDescription, CropWindow, FilmDescription, FilterDescription, FovAxis, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
@@ -198,7 +198,7 @@ const SHAPES: [Row<ShapeBuilder>; 7] = [
 type EmitterBuilder = fn(&mut Plugin) -> Result<Light, LoadError>;
 
 /// Top-level `<emitter>`s (an `area` emitter belongs to a shape).
-const EMITTERS: [Row<EmitterBuilder>; 2] = [
+const EMITTERS: [Row<EmitterBuilder>; 4] = [
     ("point", |p| {
         let intensity = p.emission("intensity")?.unwrap_or(Vec3::ONE);
         let position = match (p.vector("position")?, p.transform("to_world")?) {
@@ -215,6 +215,43 @@ const EMITTERS: [Row<EmitterBuilder>; 2] = [
         Ok(Light::Point(PointLight {
             position,
             intensity,
+        }))
+    }),
+    ("spot", |p| {
+        let intensity = p.emission("intensity")?.unwrap_or(Vec3::ONE);
+        let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
+        let cutoff = p.float("cutoff_angle")?.unwrap_or(20.0);
+        let beam = p.float("beam_width")?.unwrap_or(0.75 * cutoff);
+        if let Some(Child::Inline(texture)) = p.child("texture")? {
+            return Err(texture.unknown_type("none yet: a spot's texture needs textures"));
+        }
+        Ok(Light::Spot(SpotLight {
+            position: to_world.transform_point3(Vec3::ZERO),
+            axis: to_world.transform_vector3(Vec3::Z).normalize_or_zero(),
+            intensity,
+            beam_width: beam.to_radians(),
+            cutoff_angle: cutoff.to_radians(),
+        }))
+    }),
+    ("directional", |p| {
+        let irradiance = p.emission("irradiance")?.unwrap_or(Vec3::ONE);
+        let direction = match (p.vector("direction")?, p.transform("to_world")?) {
+            (Some(_), Some(_)) => {
+                return Err(p
+                    .at
+                    .error("give either \"direction\" or \"to_world\", not both"));
+            }
+            (Some(direction), None) => direction,
+            (None, to_world) => to_world
+                .unwrap_or(Mat4::IDENTITY)
+                .transform_vector3(Vec3::Z),
+        };
+        let direction = direction
+            .try_normalize()
+            .ok_or_else(|| p.at.error("the direction is zero"))?;
+        Ok(Light::Directional(DirectionalLight {
+            direction,
+            irradiance,
         }))
     }),
     ("constant", |p| {
