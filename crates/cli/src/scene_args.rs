@@ -21,13 +21,21 @@ pub struct SceneArgs {
     /// Camera from an orbiter text file (for OBJ/PLY scenes).
     #[arg(long, value_name = "FILE")]
     pub camera: Option<PathBuf>,
+    /// Film size WIDTHxHEIGHT, replacing the scene's (and its crop window),
+    /// for every scene format.
+    #[arg(long, value_name = "WxH", value_parser = parse_resolution)]
+    pub res: Option<(u32, u32)>,
 }
 
 impl SceneArgs {
     /// Loads the scene (the built-in Cornell box without a file), printing
     /// the loader's warnings and the number of degenerate triangles it skipped.
     pub fn load(&self) -> Result<LoadedScene> {
-        let loaded = load_scene(self.scene.as_deref(), &self.define, self.camera.as_deref())?;
+        let mut loaded = load_scene(self.scene.as_deref(), &self.define, self.camera.as_deref())?;
+        if let Some((width, height)) = self.res {
+            let film = &mut loaded.scene.film;
+            (film.width, film.height, film.crop) = (width, height, None);
+        }
         for warning in &loaded.scene.warnings {
             eprintln!("mcrender: warning: {warning}");
         }
@@ -45,6 +53,17 @@ impl SceneArgs {
         }
         Ok(loaded)
     }
+}
+
+/// `WxH` (or `W×H`): a film size within the renderer's limits.
+fn parse_resolution(text: &str) -> Result<(u32, u32), String> {
+    let size = text
+        .split_once(['x', 'X', '×'])
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
+    let (width, height) =
+        size.ok_or_else(|| format!("expected WIDTHxHEIGHT (e.g. 640x480), got `{text}`"))?;
+    render::scene::validate::check_film_size(width, height)?;
+    Ok((width, height))
 }
 
 fn parse_define(text: &str) -> Result<(String, String), String> {

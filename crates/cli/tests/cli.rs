@@ -1035,6 +1035,25 @@ fn obj_scene_with_orbiter_camera() {
     assert_rendered(&read(&dir.join("out.exr")), (32, 24), 0.0, "out.exr");
 }
 
+/// `--res WxH` sets the film size of every scene format: an OBJ scene (no
+/// `<default>`s), the built-in Cornell box and a Mitsuba file.
+#[test]
+fn res_sets_the_film_of_every_format() {
+    let dir = scratch("res");
+    write_files(&dir, &[("lamp.obj", LAMP_OBJ), ("lamp.mtl", LAMP_MTL)]);
+    let cornell = cornell_xml();
+    for scene in [Some("lamp.obj"), None, Some(cornell.as_str())] {
+        let mut args = vec!["render", "--res", "20x12", "--spp", "1", "-o", "out.exr"];
+        args.extend(scene);
+        let output = run(&dir, &args);
+        assert_success(&output, &args.join(" "));
+        let image = read(&dir.join("out.exr"));
+        assert_eq!((image.width(), image.height()), (20, 12), "{scene:?}");
+    }
+    let output = run(&dir, &["render", "lamp.obj", "--res", "20 by 12"]);
+    assert!(!output.status.success(), "a malformed --res is refused");
+}
+
 /// `info` describes the Cornell box: geometry, lights with power, materials,
 /// camera, film and integrator.
 #[test]

@@ -1,15 +1,22 @@
-//! The pinhole camera, with Mitsuba 3's `perspective` conventions.
+//! Cameras with Mitsuba 3's sensor conventions: the pinhole (`perspective`,
+//! with its principal point offset), the thin lens (`thinlens`) and the
+//! orthographic projection (`orthographic`).
 //!
 //! Camera space looks down +z with +x to the image's left and +y up (the
 //! `to_world` columns of a look-at are −right, up, forward, origin). The film
 //! point (x, y), in pixels from the top-left corner, maps to the camera-space
 //! direction (−(2x/W − 1)·tan(fovₓ/2), (1 − 2y/H)·tan(fov_y/2), 1), which is the
-//! formula of `refs/README.md`. Rays start on the near plane and end on the far
+//! formula of `refs/README.md` (a principal point offset (ox, oy) adds
+//! (2ox, 2oy) to (2x/W − 1, 2y/H − 1)). Rays start on the near plane and end
+//! on the far plane. A thin lens aims from a point of its aperture disk at the
+//! pinhole ray's point at the focus distance; an orthographic camera sends
+//! rays along +z from the point (−(2x/W − 1), (1 − 2y/H)/aspect) of its near
 //! plane.
 
 use glam::{Mat4, Vec2, Vec3};
+use sampling::warp::disk::sample_concentric_disk;
 
-use crate::scene::{CameraDescription, FovAxis};
+use crate::scene::{CameraDescription, FovAxis, Projection};
 
 /// A camera ray: unit direction, origin on the near plane, extent to the far plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,8 +39,28 @@ pub struct Camera {
     film_to_ndc: Vec2,
     /// −tan of half the field of view along x and y (negating is exact).
     minus_tan_half: Vec2,
+    /// 1 − 2 · principal point offset: subtracted from the doubled film
+    /// point (exactly 1 without an offset).
+    ndc_shift: Vec2,
     near_clip: f32,
     far_clip: f32,
+    lens: Lens,
+}
+
+/// What the camera does beyond a centred pinhole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Lens {
+    Pinhole,
+    Thin {
+        aperture_radius: f32,
+        focus_distance: f32,
+    },
+    /// The near-plane rectangle's half extents (1, 1/aspect), negated, and
+    /// the unit world direction of every ray.
+    Orthographic {
+        minus_half: Vec2,
+        direction: Vec3,
+    },
 }
 
 impl Camera {
@@ -41,14 +68,42 @@ impl Camera {
     pub fn new(description: &CameraDescription, width: u32, height: u32) -> Self {
         let (w, h) = (width as f32, height as f32);
         let tan_half = tan_half_fov(description.fov_degrees, description.fov_axis, w, h);
+        let (principal_point, lens) = match description.projection {
+            Projection::Perspective { principal_point } => (principal_point, Lens::Pinhole),
+            Projection::ThinLens {
+                aperture_radius,
+                focus_distance,
+            } => (
+                Vec2::ZERO,
+                Lens::Thin {
+                    aperture_radius,
+                    focus_distance,
+                },
+            ),
+            Projection::Orthographic => (
+                Vec2::ZERO,
+                Lens::Orthographic {
+                    minus_half: -Vec2::new(1.0, h / w),
+                    direction: description.to_world.transform_vector3(Vec3::Z).normalize(),
+                },
+            ),
+        };
         Self {
             to_world: description.to_world,
             origin: description.to_world.transform_point3(Vec3::ZERO),
             film_to_ndc: Vec2::new(1.0 / w, 1.0 / h) * 2.0,
             minus_tan_half: -tan_half,
+            ndc_shift: Vec2::ONE - 2.0 * principal_point,
             near_clip: description.near_clip,
             far_clip: description.far_clip,
+            lens,
         }
+    }
+
+    /// Whether rays need a point on the lens ([`Camera::generate_ray_through`]).
+    #[inline]
+    pub fn has_aperture(&self) -> bool {
+        matches!(self.lens, Lens::Thin { .. })
     }
 
     /// The camera's position in world space.
@@ -56,10 +111,36 @@ impl Camera {
         self.origin
     }
 
-    /// The ray through film point `film` (pixels, y down from the top).
+    /// The ray through film point `film` (pixels, y down from the top); a
+    /// thin lens's from the centre of its aperture.
     #[inline]
     pub fn generate_ray(&self, film: Vec2) -> CameraRay {
-        let ndc = film * self.film_to_ndc - Vec2::ONE;
+        self.generate_ray_through(film, Vec2::splat(0.5))
+    }
+
+    /// The ray through film point `film` from the point of the aperture that
+    /// the uniform `lens` gives (concentric map; unused without a lens).
+    #[inline]
+    pub fn generate_ray_through(&self, film: Vec2, lens: Vec2) -> CameraRay {
+        let ndc = film * self.film_to_ndc - self.ndc_shift;
+        match self.lens {
+            Lens::Pinhole => {}
+            Lens::Thin {
+                aperture_radius,
+                focus_distance,
+            } => return self.thin_lens_ray(ndc, lens, aperture_radius, focus_distance),
+            Lens::Orthographic {
+                minus_half,
+                direction,
+            } => {
+                let local = (ndc * minus_half).extend(self.near_clip);
+                return CameraRay {
+                    origin: self.to_world.transform_point3(local),
+                    direction,
+                    t_max: self.far_clip - self.near_clip,
+                };
+            }
+        }
         let local = (ndc * self.minus_tan_half).extend(1.0).normalize();
         let direction = self.to_world.transform_vector3(local).normalize();
         // Distances along the ray to the planes z = near and z = far in camera space.
@@ -69,6 +150,21 @@ impl Camera {
             origin: self.origin + direction * near_t,
             direction,
             t_max: far_t - near_t,
+        }
+    }
+
+    /// Mitsuba's thin lens: from the aperture point towards the pinhole
+    /// ray's point on the plane in focus.
+    fn thin_lens_ray(&self, ndc: Vec2, lens: Vec2, radius: f32, focus: f32) -> CameraRay {
+        let aperture = sample_concentric_disk(lens) * radius;
+        let on_focus = (ndc * self.minus_tan_half).extend(1.0) * focus;
+        let local = (on_focus - aperture.extend(0.0)).normalize();
+        let direction = self.to_world.transform_vector3(local).normalize();
+        let near_t = self.near_clip / local.z;
+        CameraRay {
+            origin: self.to_world.transform_point3(aperture.extend(0.0)) + direction * near_t,
+            direction,
+            t_max: (self.far_clip - self.near_clip) / local.z,
         }
     }
 }
@@ -124,6 +220,7 @@ mod tests {
             fov_axis: FovAxis::Smaller,
             near_clip: 0.001,
             far_clip: 100.0,
+            projection: Projection::PINHOLE,
         };
         Camera::new(&description, 256, 256)
     }
@@ -161,6 +258,7 @@ mod tests {
             fov_axis: FovAxis::X,
             near_clip: 0.01,
             far_clip: 1000.0,
+            projection: Projection::PINHOLE,
         };
         let (w, h) = (64.0, 48.0);
         let camera = Camera::new(&description, 64, 48);

@@ -218,13 +218,18 @@ fn render_tile(
     // iterators).
     let (mut x, mut y) = (rect.x0, rect.y0);
     for keys in &work.keys {
-        let (sample, jitter) =
+        let (mut sample, jitter) =
             dimensions::film_jitter(&settings.sampler, keys, settings.seed, y * width + x, index);
         let (film_point, weight) = filter.film_point(x, y, jitter);
         if filter.weighted() {
             work.weights.push(weight);
         }
-        let camera = world.camera.generate_ray(film_point);
+        let camera = if world.camera.has_aperture() {
+            let lens = dimensions::aperture(&mut sample);
+            world.camera.generate_ray_through(film_point, lens)
+        } else {
+            world.camera.generate_ray(film_point)
+        };
         let ray = Ray {
             origin: camera.origin,
             direction: camera.direction,

@@ -532,6 +532,14 @@ impl World {
     pub fn primitive_count(&self) -> usize {
         self.info.len()
     }
+
+    /// The first dimension block of the integrators: 1 when the camera has
+    /// a lens (it draws its aperture from block 0), else 0
+    /// ([`crate::integrator::dimensions`]).
+    #[inline]
+    pub fn first_block(&self) -> u32 {
+        u32::from(self.camera.has_aperture())
+    }
 }
 
 /// Relative shortening of shadow rays towards a light point.

@@ -9,7 +9,11 @@
 //! ```
 //!
 //! The path tracer gives block `k` to path vertex `k` (the camera ray's hit is
-//! vertex 0). The direct integrator gives block `k` to its `k`-th light sample
+//! vertex 0). A camera with a lens takes block 0 for itself — its aperture
+//! point from the block's light-point pair ([`aperture`]) — and the
+//! integrators' blocks then start at 1 ([`crate::world::World::first_block`]);
+//! pinhole and orthographic cameras draw nothing, so that their renders are
+//! those of the layout above. The direct integrator gives block `k` to its `k`-th light sample
 //! (pick and point) and to its `k`-th direction sample (lobe and direction),
 //! so with one sample of each it draws exactly what the path tracer's first
 //! vertex draws. Every 2D request starts at an even dimension, so with the
@@ -52,6 +56,14 @@ fn at(k: u32, offset: u32) -> u32 {
     FIRST_BLOCK
         .saturating_add(k.saturating_mul(BLOCK))
         .saturating_add(offset)
+}
+
+/// The point on a thin lens's aperture (2D; block 0's light-point pair, when
+/// the camera owns block 0).
+#[inline]
+pub fn aperture(sample: &mut PixelSample) -> Vec2 {
+    sample.set_dimension(at(0, LIGHT_POINT));
+    sample.next_2d()
 }
 
 /// The light pick of block `k` (1D; drawn only where there is a choice: see

@@ -323,13 +323,16 @@ impl Vertex<'_> {
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
                 LightAllocation::Total => {
-                    match world.choose_light(settings.pick, || dimensions::light_pick(sample, k)) {
+                    let block = k + world.first_block();
+                    match world
+                        .choose_light(settings.pick, || dimensions::light_pick(sample, block))
+                    {
                         Some((light, p)) => (light, p.value()),
                         None => continue,
                     }
                 }
             };
-            let u = dimensions::light_point(sample, k);
+            let u = dimensions::light_point(sample, k + world.first_block());
             let Some(sample) = world.lights()[light].sample(&ctx, u, sampling) else {
                 continue;
             };
@@ -390,8 +393,9 @@ impl Vertex<'_> {
             ..
         } = self;
         for k in 0..settings.bsdf_samples {
-            let u = dimensions::direction(sample, k);
-            let lobe = || dimensions::lobe(sample, k);
+            let block = k + world.first_block();
+            let u = dimensions::direction(sample, block);
+            let lobe = || dimensions::lobe(sample, block);
             let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
                 continue;
             };

@@ -241,8 +241,9 @@ impl Tracer<'_> {
 
         let shading = Shading::new(world.material(hit), hit, -direction);
         let mut origins = hit.spawn_origins();
-        // Vertex `segments − 1` draws from its dimension block.
-        let vertex = path.segments - 1;
+        // Vertex `segments − 1` draws from its dimension block (after the
+        // camera's, if it has one).
+        let vertex = path.segments - 1 + world.first_block();
         if settings.nee
             && let Some((ray, value)) =
                 next_event(settings, world, hit, &shading, &mut origins, sample, vertex)

@@ -12,7 +12,7 @@ use glam::{Mat4, Vec3};
 
 use super::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, MaterialDescription, SceneDescription, ShapeDescription,
+    IntegratorDescription, MaterialDescription, Projection, SceneDescription, ShapeDescription,
 };
 use super::transform;
 use crate::bsdf::{Bsdf, Diffuse, Material};
@@ -75,6 +75,7 @@ pub fn cornell_box() -> SceneDescription {
             fov_axis: FovAxis::Smaller,
             near_clip: 0.001,
             far_clip: 100.0,
+            projection: Projection::PINHOLE,
         },
         film: FilmDescription::new(256, 256, FilterDescription::Box),
         spp: 64,

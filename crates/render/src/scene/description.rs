@@ -58,7 +58,39 @@ pub enum FovAxis {
     Diagonal,
 }
 
-/// A pinhole camera with Mitsuba 3's `perspective` conventions.
+/// How a camera maps the film to rays (Mitsuba's sensor plugins).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// A pinhole (`perspective`), the image centre shifted by
+    /// `principal_point` (Mitsuba's `principal_point_offset_x/y`, in units
+    /// of the film's width and height).
+    Perspective {
+        /// The shift of the image centre.
+        principal_point: glam::Vec2,
+    },
+    /// A thin lens (`thinlens`): rays from a disk of `aperture_radius`
+    /// through the point of the pinhole ray at `focus_distance` along the
+    /// view axis.
+    ThinLens {
+        /// The lens radius.
+        aperture_radius: f32,
+        /// Distance of the plane in focus, along the view axis.
+        focus_distance: f32,
+    },
+    /// Parallel rays along +z (`orthographic`) from the rectangle
+    /// [−1, 1] × [−1/aspect, 1/aspect] of the near plane, through
+    /// `to_world` (whose scale sets the rectangle's size).
+    Orthographic,
+}
+
+impl Projection {
+    /// A centred pinhole.
+    pub const PINHOLE: Self = Self::Perspective {
+        principal_point: glam::Vec2::ZERO,
+    };
+}
+
+/// A camera with Mitsuba 3's sensor conventions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraDescription {
     /// Camera-to-world transform; columns are (−right, up, forward, origin)
@@ -72,6 +104,8 @@ pub struct CameraDescription {
     pub near_clip: f32,
     /// Rays end at this distance along the view axis.
     pub far_clip: f32,
+    /// Pinhole, thin lens or orthographic.
+    pub projection: Projection,
 }
 
 /// Pixel reconstruction filter, with Mitsuba's parameters: a pixel is the

@@ -35,7 +35,7 @@ use glam::{Mat4, Vec3};
 
 use super::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, MaterialDescription, SceneDescription, ShapeDescription,
+    IntegratorDescription, MaterialDescription, Projection, SceneDescription, ShapeDescription,
 };
 use super::error::LoadError;
 use super::mitsuba;
@@ -213,6 +213,7 @@ pub fn framing_camera(min: Vec3, max: Vec3) -> CameraDescription {
         fov_axis: FovAxis::Smaller,
         near_clip: 0.5 * (distance - radius),
         far_clip: 2.0 * (distance + radius),
+        projection: Projection::PINHOLE,
     }
 }
 

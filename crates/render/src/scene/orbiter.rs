@@ -20,7 +20,7 @@ use std::path::Path;
 
 use glam::{Mat4, Vec3};
 
-use super::description::{CameraDescription, FovAxis};
+use super::description::{CameraDescription, FovAxis, Projection};
 use super::error::LoadError;
 use super::validate::MAX_RESOLUTION;
 
@@ -122,6 +122,7 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
             fov_axis: FovAxis::Y,
             near_clip: (d - radius).max(0.1),
             far_clip: (d + radius).max(1.0),
+            projection: Projection::PINHOLE,
         },
         width: window_side(f[1])?,
         height: window_side(f[2])?,

@@ -58,6 +58,14 @@ pub fn rotation(axis: Vec3, angle_degrees: f32) -> Option<Mat4> {
     ))
 }
 
+/// Whether `to_world`'s linear part scales (Mitsuba's `has_scale`: an entry
+/// of M Mᵀ − I beyond 10⁻³); a mirror does not.
+pub fn scales(to_world: &Mat4) -> bool {
+    let linear = Mat3::from_mat4(*to_world);
+    let gram = linear * linear.transpose() - Mat3::IDENTITY;
+    gram.to_cols_array().iter().any(|e| e.abs() > 1e-3)
+}
+
 /// Whether `to_world` mirrors (det < 0), which reverses windings.
 fn mirrors(to_world: &Mat4) -> bool {
     Mat3::from_mat4(*to_world).determinant() < 0.0

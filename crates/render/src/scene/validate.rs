@@ -8,7 +8,9 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use super::description::{CameraDescription, Geometry, SceneDescription, ShapeDescription};
+use super::description::{
+    CameraDescription, Geometry, Projection, SceneDescription, ShapeDescription,
+};
 use super::error::LoadError;
 use crate::light::Light;
 use crate::shape::TriangleMesh;
@@ -167,6 +169,23 @@ fn check_camera(camera: &CameraDescription) -> Result<(), String> {
     let fov = camera.fov_degrees;
     if !(fov > 0.0 && fov < 180.0) {
         return Err(format!("fov {fov}° is not in (0°, 180°)"));
+    }
+    match camera.projection {
+        Projection::Perspective { principal_point } if !principal_point.is_finite() => {
+            return Err(format!(
+                "principal point offset {principal_point} is not finite"
+            ));
+        }
+        Projection::ThinLens {
+            aperture_radius,
+            focus_distance,
+        } if !(aperture_radius >= 0.0 && focus_distance > 0.0 && focus_distance.is_finite()) => {
+            return Err(format!(
+                "aperture_radius {aperture_radius} must be ≥ 0 and focus_distance \
+                 {focus_distance} positive"
+            ));
+        }
+        _ => {}
     }
     let (near, far) = (camera.near_clip, camera.far_clip);
     if !(near > 0.0 && far > near && far.is_finite()) {

@@ -82,14 +82,7 @@ pub fn render_film(
         ..Default::default()
     })
     .expect("a valid integrator");
-    render_with(
-        &world,
-        &integrator,
-        (scene.film.width, scene.film.height),
-        spp,
-        0,
-        seed,
-    )
+    render_with(&world, &integrator, scene.film.image_size(), spp, 0, seed)
 }
 
 /// A reference image from `tests/data`.
@@ -340,5 +333,6 @@ pub fn camera(eye: Vec3, target: Vec3, up: Vec3, fov_degrees: f32) -> CameraDesc
         fov_axis: FovAxis::X,
         near_clip: 1e-4,
         far_clip: 1e4,
+        projection: render::scene::Projection::PINHOLE,
     }
 }

@@ -14,7 +14,8 @@ use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
 use crate::light::{ConstantLight, DirectionalLight, Light, PointLight, SpotLight};
 use crate::scene::description::{
     CameraDescription, CropWindow, FilmDescription, FilterDescription, FovAxis, Geometry,
-    IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
+    IntegratorDescription, IntegratorKind, MaterialDescription, Projection, SceneDescription,
+    ShapeDescription,
 };
 use crate::scene::error::LoadError;
 use crate::scene::{obj, ply, serialized, transform, validate};
@@ -297,6 +298,7 @@ fn default_camera() -> CameraDescription {
         fov_axis: FovAxis::Diagonal,
         near_clip: 0.01,
         far_clip: 1e4,
+        projection: Projection::PINHOLE,
     }
 }
 
@@ -464,46 +466,52 @@ impl Builder<'_> {
         if self.scene.sensor.is_some() {
             return Err(p.at.error("a second <sensor> (only one is supported)"));
         }
-        if p.ty != "perspective" {
-            return Err(p.unknown_type("perspective"));
+        if !["perspective", "thinlens", "orthographic"].contains(&p.ty.as_str()) {
+            return Err(p.unknown_type("perspective, thinlens, orthographic"));
         }
-        let axes = [
-            ("x", FovAxis::X),
-            ("y", FovAxis::Y),
-            ("smaller", FovAxis::Smaller),
-            ("larger", FovAxis::Larger),
-            ("diagonal", FovAxis::Diagonal),
-        ];
-        // Mitsuba: `fov` along `fov_axis`, or else `focal_length` (50 mm) on
-        // the film diagonal, whatever `fov_axis` says.
-        let fov = p.float("fov")?;
-        let fov_axis = p.keyword("fov_axis", &axes)?;
-        let (fov_degrees, fov_axis) = match (fov, p.string("focal_length")?) {
-            (Some(_), Some(_)) => {
-                return Err(p
-                    .at
-                    .error("give either \"fov\" or \"focal_length\", not both"));
+        let near_clip = p.float("near_clip")?.unwrap_or(0.01);
+        let far_clip = p.float("far_clip")?.unwrap_or(1e4);
+        let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
+        let (fov_degrees, fov_axis) = if p.ty == "orthographic" {
+            // No field of view: to_world's scale sets the view's size.
+            (90.0, FovAxis::X)
+        } else {
+            if transform::scales(&to_world) {
+                return Err(p.at.error(format!(
+                    "a {} camera's to_world must not scale (Mitsuba refuses it too)",
+                    p.ty
+                )));
             }
-            (Some(fov), None) => (fov, fov_axis.unwrap_or(FovAxis::X)),
-            (None, focal_length) => {
-                let text = focal_length.as_deref().unwrap_or(DEFAULT_FOCAL_LENGTH);
-                let fov = focal_length_fov(text).ok_or_else(|| {
-                    p.at.error(format!(
-                        "focal_length \"{}\" is not a positive length in mm",
-                        shorten(text)
-                    ))
-                })?;
-                (fov, FovAxis::Diagonal)
-            }
+            self.field_of_view(p)?
         };
-        // Only a thin lens focuses: for a pinhole it changes nothing (as in Mitsuba).
-        p.float("focus_distance")?;
+        let focus_distance = p.float("focus_distance")?;
+        let projection = match p.ty.as_str() {
+            "thinlens" => {
+                let radius = p.float("aperture_radius")?.ok_or_else(|| {
+                    p.at.error("a thinlens camera needs <float name=\"aperture_radius\">")
+                })?;
+                Projection::ThinLens {
+                    aperture_radius: radius,
+                    focus_distance: focus_distance.unwrap_or(far_clip),
+                }
+            }
+            "orthographic" => Projection::Orthographic,
+            // Only a thin lens focuses: for a pinhole `focus_distance`
+            // changes nothing (as in Mitsuba).
+            _ => Projection::Perspective {
+                principal_point: glam::Vec2::new(
+                    p.float("principal_point_offset_x")?.unwrap_or(0.0),
+                    p.float("principal_point_offset_y")?.unwrap_or(0.0),
+                ),
+            },
+        };
         let camera = CameraDescription {
             fov_degrees,
             fov_axis,
-            near_clip: p.float("near_clip")?.unwrap_or(0.01),
-            far_clip: p.float("far_clip")?.unwrap_or(1e4),
-            to_world: p.transform("to_world")?.unwrap_or(Mat4::IDENTITY),
+            near_clip,
+            far_clip,
+            projection,
+            to_world,
         };
         let (spp, sampler) = match p.child("sampler")? {
             None => (4, SamplerKind::Independent),
@@ -522,6 +530,36 @@ impl Builder<'_> {
         p.finish()?;
         self.scene.sensor = Some((camera, film, spp, sampler));
         Ok(())
+    }
+
+    /// Mitsuba's `parse_fov`: `fov` along `fov_axis`, or else `focal_length`
+    /// (50 mm) on the film diagonal, whatever `fov_axis` says.
+    fn field_of_view(&self, p: &mut Plugin) -> Result<(f32, FovAxis), LoadError> {
+        let axes = [
+            ("x", FovAxis::X),
+            ("y", FovAxis::Y),
+            ("smaller", FovAxis::Smaller),
+            ("larger", FovAxis::Larger),
+            ("diagonal", FovAxis::Diagonal),
+        ];
+        let fov = p.float("fov")?;
+        let fov_axis = p.keyword("fov_axis", &axes)?;
+        match (fov, p.string("focal_length")?) {
+            (Some(_), Some(_)) => Err(p
+                .at
+                .error("give either \"fov\" or \"focal_length\", not both")),
+            (Some(fov), None) => Ok((fov, fov_axis.unwrap_or(FovAxis::X))),
+            (None, focal_length) => {
+                let text = focal_length.as_deref().unwrap_or(DEFAULT_FOCAL_LENGTH);
+                let fov = focal_length_fov(text).ok_or_else(|| {
+                    p.at.error(format!(
+                        "focal_length \"{}\" is not a positive length in mm",
+                        shorten(text)
+                    ))
+                })?;
+                Ok((fov, FovAxis::Diagonal))
+            }
+        }
     }
 
     fn film(&self, p: &mut Plugin) -> Result<FilmDescription, LoadError> {
