@@ -21,6 +21,7 @@
 mod area;
 mod constant;
 mod directional;
+mod envmap;
 mod point;
 mod spot;
 
@@ -32,6 +33,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 pub use area::AreaLight;
 pub use constant::ConstantLight;
 pub use directional::DirectionalLight;
+pub use envmap::EnvironmentMap;
 pub use point::PointLight;
 pub use spot::SpotLight;
 
@@ -41,6 +43,7 @@ use crate::scene::Rgb;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightSampling {
     /// Uniform points on the surface, then dω = |cos θq| / ‖p − q‖² dq.
+    /// Lights at infinity have no surface: they sample their solid angle.
     Area,
     /// Directions uniform in the solid angle the light subtends (the cone of a
     /// sphere, spherical triangles and rectangles); area where not available.
@@ -157,6 +160,7 @@ macro_rules! each_light {
             Light::Spot($kind) => $body,
             Light::Directional($kind) => $body,
             Light::Constant($kind) => $body,
+            Light::Environment($kind) => $body,
         }
     };
 }
@@ -167,7 +171,7 @@ macro_rules! each_light {
 // `repr(u8)`: a tag byte of its own, one compare per match, where the niche
 // the compiler chose otherwise (inside the area light) took several.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 #[repr(u8)]
 pub enum Light {
     /// A one-sided area emitter of uniform radiance.
@@ -180,6 +184,8 @@ pub enum Light {
     Directional(DirectionalLight),
     /// Radiance from every direction at infinity.
     Constant(ConstantLight),
+    /// Radiance at infinity from a latitude-longitude image.
+    Environment(EnvironmentMap),
 }
 
 impl fmt::Display for Light {
@@ -262,7 +268,8 @@ impl Light {
         each_light!(self, kind => kind.check())
     }
 
-    /// The light's kind as the scene file names it (`area`, `point`, `constant`).
+    /// The light's kind as the scene file names it (`area`, `point`,
+    /// `constant`, `envmap`).
     pub fn kind_name(&self) -> &'static str {
         fn name<K: Emitter>(_: &K) -> &'static str {
             K::NAME

@@ -6,12 +6,13 @@
 
 use std::collections::{HashMap, HashSet};
 
-use glam::{Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 use sampling::SamplerKind;
 
 use super::xml::{Child, Document, PROPERTY_TAGS, Plugin, Position, shorten};
 use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
-use crate::light::{ConstantLight, DirectionalLight, Light, PointLight, SpotLight};
+use crate::image_io::read_image;
+use crate::light::{ConstantLight, DirectionalLight, EnvironmentMap, Light, PointLight, SpotLight};
 use crate::scene::description::{
     CameraDescription, CropWindow, FilmDescription, FilterDescription, FovAxis, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, Projection, SceneDescription,
@@ -196,11 +197,11 @@ const SHAPES: [Row<ShapeBuilder>; 7] = [
 ];
 
 /// Builds a top-level `<emitter>`.
-type EmitterBuilder = fn(&mut Plugin) -> Result<Light, LoadError>;
+type EmitterBuilder = fn(&Builder, &mut Plugin) -> Result<Light, LoadError>;
 
 /// Top-level `<emitter>`s (an `area` emitter belongs to a shape).
-const EMITTERS: [Row<EmitterBuilder>; 4] = [
-    ("point", |p| {
+const EMITTERS: [Row<EmitterBuilder>; 5] = [
+    ("point", |_, p| {
         let intensity = p.emission("intensity")?.unwrap_or(Vec3::ONE);
         let position = match (p.vector("position")?, p.transform("to_world")?) {
             (Some(_), Some(_)) => {
@@ -218,7 +219,7 @@ const EMITTERS: [Row<EmitterBuilder>; 4] = [
             intensity,
         }))
     }),
-    ("spot", |p| {
+    ("spot", |_, p| {
         let intensity = p.emission("intensity")?.unwrap_or(Vec3::ONE);
         let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
         let cutoff = p.float("cutoff_angle")?.unwrap_or(20.0);
@@ -234,7 +235,7 @@ const EMITTERS: [Row<EmitterBuilder>; 4] = [
             cutoff_angle: cutoff.to_radians(),
         }))
     }),
-    ("directional", |p| {
+    ("directional", |_, p| {
         let irradiance = p.emission("irradiance")?.unwrap_or(Vec3::ONE);
         let direction = match (p.vector("direction")?, p.transform("to_world")?) {
             (Some(_), Some(_)) => {
@@ -255,10 +256,23 @@ const EMITTERS: [Row<EmitterBuilder>; 4] = [
             irradiance,
         }))
     }),
-    ("constant", |p| {
+    ("constant", |_, p| {
         Ok(Light::Constant(ConstantLight {
             radiance: p.emission("radiance")?.unwrap_or(Vec3::ONE),
         }))
+    }),
+    ("envmap", |b, p| {
+        let filename = p
+            .string("filename")?
+            .ok_or_else(|| p.at.error("needs <string name=\"filename\">"))?;
+        let scale = p.float("scale")?.unwrap_or(1.0);
+        let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
+        let path = b.document.resolve(&filename, &p.at);
+        let image = read_image(&path).map_err(|e| p.at.error(e.to_string()))?;
+        let frame = Mat3::from_mat4(to_world);
+        EnvironmentMap::new(image, scale, frame, &filename)
+            .map(Light::Environment)
+            .map_err(|m| p.at.error(m))
     }),
 ];
 
@@ -762,7 +776,7 @@ impl Builder<'_> {
             .find(|(name, _)| *name == p.ty)
             .map(|&(_, build)| build)
             .ok_or_else(|| p.unknown_type(&known))?;
-        let emitter = build(p)?;
+        let emitter = build(self, p)?;
         p.finish()?;
         self.scene.emitters.push(emitter);
         Ok(())
