@@ -24,7 +24,7 @@ pub fn run(args: &SceneArgs) -> Result<ExitCode> {
 fn describe(scene: &SceneDescription, world: &World) -> String {
     use std::fmt::Write;
     let mut out = String::new();
-    let (mut triangles, mut spheres, mut disks, mut rectangles) = (0, 0, 0, 0);
+    let (mut triangles, mut spheres, mut disks, mut rectangles, mut cylinders) = (0, 0, 0, 0, 0);
     let mut bounds = Bounds3::EMPTY;
     for shape in &scene.shapes {
         match &shape.geometry {
@@ -40,6 +40,7 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
                     Shape::Parallelogram(_) => &mut rectangles,
                     Shape::Sphere(_) => &mut spheres,
                     Shape::Disk(_) => &mut disks,
+                    Shape::Cylinder(_) => &mut cylinders,
                 } += 1;
                 bounds = bounds.union(shape.bounds());
             }
@@ -49,7 +50,7 @@ fn describe(scene: &SceneDescription, world: &World) -> String {
     let _ = writeln!(out, "scene       {}", scene.source);
     let _ = writeln!(
         out,
-        "geometry    {} shapes: {triangles} triangles, {rectangles} rectangles, {spheres} spheres, {disks} disks ({} primitives in the BVH)",
+        "geometry    {} shapes: {triangles} triangles, {rectangles} rectangles, {spheres} spheres, {disks} disks, {cylinders} cylinders ({} primitives in the BVH)",
         scene.shapes.len(),
         world.primitive_count()
     );

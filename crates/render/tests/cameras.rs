@@ -1,8 +1,9 @@
-//! Cameras, crop windows and reconstruction filters against Mitsuba 3.9.1
-//! pixel for pixel: the Cornell box (direct lighting, 64 × 64) seen through
-//! a thin lens, an orthographic camera, a shifted principal point and the
-//! default 50 mm lens, cropped with a Gaussian filter, and filtered by tent,
-//! Mitchell and Lanczos, each read from the same XML as Mitsuba's reference
+//! Cameras, crop windows, reconstruction filters and shapes against Mitsuba
+//! 3.9.1 pixel for pixel: the Cornell box (direct lighting, 64 × 64) seen
+//! through a thin lens, an orthographic camera, a shifted principal point and
+//! the default 50 mm lens, cropped with a Gaussian filter, filtered by tent,
+//! Mitchell and Lanczos, and with cylinders added (a diffuse open tube, an
+//! emitting one), each read from the same XML as Mitsuba's reference
 //! (`bench/camera_refs.py`, 16384 spp, tests/data/cameras). Per pixel
 //! channel a Z-test with our variance and the reference's RMSE,
 //! Šidák-corrected α = 0.01, ≥ 99.75 % passing; the image mean by
@@ -23,14 +24,26 @@ const LOOKAT: &str = r#"<transform name="to_world"><lookat origin="0, 0, 3.9" ta
 const PINHOLE: &str =
     r#"<string name="fov_axis" value="smaller"/><float name="fov" value="39.3077"/>"#;
 const CLIP: &str = r#"<float name="near_clip" value="0.001"/><float name="far_clip" value="100"/>"#;
+/// `bench/camera_refs.py`'s CYLINDERS: a diffuse tube standing open on the
+/// floor (its one-sided inside black) and an emitting one across the box,
+/// placed by `p0`/`p1` under a turned and scaled `to_world`.
+const CYLINDERS: &str = concat!(
+    r#"<shape type="cylinder"><point name="p0" x="-0.45" y="-1" z="-0.3"/><point name="p1" x="-0.45" y="-0.35" z="-0.3"/>"#,
+    r#"<float name="radius" value="0.25"/><bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.3"/></bsdf></shape>"#,
+    r#"<shape type="cylinder"><point name="p0" x="0" y="0" z="0"/><point name="p1" x="1.2" y="0" z="0"/>"#,
+    r#"<float name="radius" value="0.12"/><transform name="to_world"><rotate z="1" angle="-20"/><scale value="0.8"/>"#,
+    r#"<translate x="-0.1" y="0.3" z="0.2"/></transform>"#,
+    r#"<emitter type="area"><rgb name="radiance" value="3, 4, 5"/></emitter></shape>"#
+);
 /// The image-mean test's |z| threshold (α = 10⁻⁴ per channel).
 const MEAN_Z: f64 = 3.9;
 /// Samples per pixel of our renders.
 const SPP: u32 = 2048;
 
 /// The Cornell box file with `sensor` (its type and parameters), `film`
-/// parameters and `rfilter`: the text `bench/camera_refs.py` gives Mitsuba.
-fn scene_text(ty: &str, sensor: &str, film: &str, rfilter: &str) -> String {
+/// parameters, `rfilter` and `shapes` added: the text `bench/camera_refs.py`
+/// gives Mitsuba.
+fn scene_text(ty: &str, sensor: &str, film: &str, rfilter: &str, shapes: &str) -> String {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cornell-box");
     let text = std::fs::read_to_string(dir.join("scene.xml")).unwrap();
     let (start, end) = (
@@ -40,7 +53,7 @@ fn scene_text(ty: &str, sensor: &str, film: &str, rfilter: &str) -> String {
     format!(
         r#"{}<sensor type="{ty}">{sensor}<sampler type="independent"><integer name="sample_count" value="$spp"/></sampler><film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="64"/><string name="component_format" value="float32"/>{film}<rfilter type="{rfilter}"/></film></sensor>{}"#,
         &text[..start],
-        &text[end..]
+        text[end..].replace("</scene>", &format!("{shapes}</scene>"))
     )
 }
 
@@ -55,7 +68,20 @@ fn reference_rmse(name: &str) -> f64 {
 /// Renders case `name` and checks it; the image-mean test must see a
 /// relative bias of `budget`.
 fn check(name: &str, ty: &str, sensor: &str, film: &str, rfilter: &str, budget: f64) {
-    let text = scene_text(ty, sensor, film, rfilter);
+    check_with_shapes(name, ty, sensor, film, rfilter, "", budget);
+}
+
+/// [`check`] with `shapes` added to the box.
+fn check_with_shapes(
+    name: &str,
+    ty: &str,
+    sensor: &str,
+    film: &str,
+    rfilter: &str,
+    shapes: &str,
+    budget: f64,
+) {
+    let text = scene_text(ty, sensor, film, rfilter, shapes);
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cornell-box");
     let scene = mitsuba::load_str(&text, &dir, name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
     let film = render_film(&scene, IntegratorKind::Path, 2, SPP, 3);
@@ -170,4 +196,17 @@ fn filters_tent_mitchell_lanczos() {
             budget,
         );
     }
+}
+
+#[test]
+fn cylinders_lit_and_lighting() {
+    check_with_shapes(
+        "cylinders",
+        "perspective",
+        &format!("{PINHOLE}{CLIP}{LOOKAT}"),
+        "",
+        "box",
+        CYLINDERS,
+        0.015,
+    );
 }

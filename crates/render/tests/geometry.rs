@@ -1,12 +1,12 @@
 //! Tests of the geometry module and the acceleration structure: watertight
-//! triangles, analytic distances to spheres and disks, faces, the BVH against
+//! triangles, analytic distances to spheres, disks and cylinders, faces, the BVH against
 //! brute force, near hits, and self-intersection avoidance at large and small
 //! coordinates.
 
 use glam::Vec3;
 use render::accel::{Accel, AccelKind, Coherence};
 use render::geometry::{Hit, Ray, SpawnOrigins, offset_ray_origin, spawn_ray, spawn_ray_to};
-use render::shape::{Disk, Shape, Sphere, Triangle};
+use render::shape::{Cylinder, Disk, Shape, Sphere, Triangle};
 use sampling::SampleStream;
 
 /// The build's default backend (Embree with `--features embree`) over `primitives`.
@@ -351,6 +351,76 @@ fn disks_are_hit_at_the_analytic_distance() {
             }
         }
     }
+}
+
+#[test]
+fn cylinders_are_hit_at_the_analytic_distance_and_left_cleanly() {
+    let mut rng = Rng::new(11);
+    let mut hits = 0;
+    for k in 0..2000 {
+        // Far from the origin and near it, as the two-scale scene.
+        let (centre, scale) = if k % 2 == 0 {
+            (Vec3::new(1.0e4, -7.0e3, 3.0e3), 5.0)
+        } else {
+            (Vec3::new(2e-3, -1e-3, 5e-4), 1e-3)
+        };
+        let axis_direction = rng.direction();
+        let radial_x = axis_direction.any_orthonormal_vector();
+        let cylinder = Cylinder {
+            base: centre + rng.direction() * scale,
+            axis: axis_direction * scale * rng.range(0.5, 4.0),
+            radial_x,
+            radial_y: axis_direction.cross(radial_x),
+            radius: scale * rng.range(0.2, 1.0),
+        };
+        let shape = Shape::Cylinder(cylinder);
+        let (b1, b2) = (rng.uniform(), rng.range(0.02, 0.98));
+        let p = shape.surface_point(b1, b2);
+        // From outside, on the normal's side: the point is the first hit.
+        let mut w = rng.direction();
+        if w.dot(p.normal) < 0.2 {
+            w = (w + p.normal * 1.2).normalize();
+        }
+        let origin = p.position + w * scale * rng.range(2.0, 6.0);
+        let ray = Ray::new(origin, p.position - origin);
+        let Some(hit) = shape.intersect(&ray) else {
+            panic!("{cylinder:?} missed at {b1}, {b2}")
+        };
+        hits += 1;
+        assert!((hit.t - 1.0).abs() < 1e-3, "{hit:?}");
+        let s = surface_point(&shape, &ray, &Hit::new(0, hit));
+        // The target itself is rounded to the ulps of its coordinates.
+        let tolerance = 1e-4 * scale + 8.0 * f32::EPSILON * centre.length();
+        assert!(
+            (s.position - p.position).length() < tolerance,
+            "{hit:?}: {b1}, {b2}"
+        );
+        assert!(s.front_face);
+        // Away from the outside, along the normal or grazing: never the tube
+        // again (it is convex from outside).
+        let tangent = s.normal.cross(axis_direction).normalize();
+        let cos = [1.0, rng.range(0.0, 1.0), rng.range(1e-3, 2e-2)][k % 3];
+        let out = (s.normal * cos + tangent * (1.0 - cos * cos).sqrt()).normalize();
+        let again = shape.intersect(&spawn_ray(s.position, s.normal, out));
+        assert!(
+            again.is_none(),
+            "{cylinder:?} hit again leaving {b1}, {b2}: {again:?}"
+        );
+        // From inside, out through the wall at a grazing angle: it passes.
+        let grazing = rng.range(1e-3, 5e-2);
+        let through = (s.normal * grazing + tangent * (1.0 - grazing * grazing).sqrt()).normalize();
+        let inner = spawn_ray(s.position, -s.normal, -through);
+        let inner_hit = shape.intersect(&inner).map(|h| {
+            let q = shape.surface_point(h.b1, h.b2);
+            (q.position - s.position).length()
+        });
+        // A hit, if any, is the opposite wall, not the point left.
+        assert!(
+            inner_hit.is_none_or(|d| d > 1e-3 * scale),
+            "{cylinder:?}: {inner_hit:?}"
+        );
+    }
+    assert_eq!(hits, 2000);
 }
 
 #[test]
@@ -739,6 +809,10 @@ fn point_on(rng: &mut Rng, primitive: &Shape) -> (Vec3, Vec3) {
             p.corner + rng.uniform() * p.edge_u + rng.uniform() * p.edge_v,
             p.normal(),
         ),
+        Shape::Cylinder(c) => {
+            let p = Shape::Cylinder(c).surface_point(rng.uniform(), rng.range(0.01, 0.99));
+            (p.position, p.normal)
+        }
     }
 }
 

@@ -772,6 +772,58 @@ fn spot_and_directional_emitters() {
 }
 
 #[test]
+fn cylinders_and_the_default_bsdf_of_emitters() {
+    let scene = from_xml(
+        r#"<scene version="3.0.0">
+        <shape type="cylinder">
+            <point name="p0" x="1" y="0" z="0"/><point name="p1" x="1" y="0" z="2"/>
+            <float name="radius" value="0.5"/>
+            <transform name="to_world"><scale value="2"/><translate y="1"/></transform>
+            <emitter type="area"><rgb name="radiance" value="1"/></emitter>
+        </shape>
+        <shape type="cylinder"/>
+        </scene>"#,
+    )
+    .unwrap();
+    let Geometry::Shape(Shape::Cylinder(c)) = scene.shapes[0].geometry else {
+        panic!("{:?}", scene.shapes[0].geometry)
+    };
+    // p0, p1 and the radius in object space, through to_world (scale, then translate).
+    assert_close(c.base, Vec3::new(2.0, 1.0, 0.0), "base");
+    assert_close(c.axis, Vec3::new(0.0, 0.0, 4.0), "axis");
+    assert!((c.radius - 1.0).abs() < 1e-6);
+    let Geometry::Shape(Shape::Cylinder(unit)) = scene.shapes[1].geometry else {
+        panic!()
+    };
+    assert_eq!(
+        (unit.base, unit.axis, unit.radius),
+        (Vec3::ZERO, Vec3::Z, 1.0)
+    );
+    // As Mitsuba's Shape: an emitter without a bsdf reflects nothing, any
+    // other shape gets diffuse 0.5.
+    let black = Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::ZERO)));
+    let grey = Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::splat(0.5))));
+    assert_eq!(scene.materials[scene.shapes[0].material].material, black);
+    assert_eq!(scene.materials[scene.shapes[1].material].material, grey);
+    // What cannot be a circular cylinder stops the load at its line.
+    for (shape, message) in [
+        (r#"<float name="radius" value="-1"/>"#, "radius -1"),
+        (r#"<point name="p1" x="0" y="0" z="0"/>"#, "no length"),
+        (
+            r#"<transform name="to_world"><scale x="1" y="2" z="1"/></transform>"#,
+            "may only rotate, translate and scale",
+        ),
+    ] {
+        let err = from_xml(&format!(
+            "<scene version=\"3.0.0\">\n<shape type=\"cylinder\">{shape}</shape></scene>"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains(":2:") && err.contains(message), "{err}");
+    }
+}
+
+#[test]
 fn the_default_field_of_view_is_a_50mm_lens_on_the_diagonal() {
     let camera = |sensor: &str, width: u32, height: u32| {
         let xml = format!(

@@ -80,7 +80,7 @@ impl AreaLight {
         match technique {
             LightSampling::Auto => match self.shape() {
                 Shape::Sphere(_) => LightSampling::SolidAngle,
-                Shape::Disk(_) => LightSampling::Area,
+                Shape::Disk(_) | Shape::Cylinder(_) => LightSampling::Area,
                 _ if self.approximate_solid_angle(p) > SOLID_ANGLE_THRESHOLD => {
                     LightSampling::SolidAngle
                 }

@@ -1,5 +1,5 @@
 //! Shapes through a `to_world` matrix, as Mitsuba 3 places them: `lookat`,
-//! `rotate`, Mitsuba's rectangle, disk, cube and sphere, and meshes.
+//! `rotate`, Mitsuba's rectangle, disk, cube, sphere and cylinder, and meshes.
 //!
 //! Points go through M, normals through the inverse transpose of M's linear
 //! part. Mitsuba leaves a mesh's index order alone under a mirroring transform
@@ -8,12 +8,15 @@
 //! the winding is reversed instead: the side that was the front in object
 //! space stays the front in world space, and the winding agrees with the
 //! normals — Mitsuba's shading side, which its BSDFs and area emitters use.
-//! Rectangles and disks swap their two edges for the same reason.
+//! Rectangles and disks swap their two edges for the same reason, and a
+//! cylinder keeps its outside as its front.
 
 use glam::{Mat3, Mat4, Vec3};
 
 use super::description::Geometry;
-use crate::shape::{Disk, Parallelogram, Shape, Sphere, TriangleMesh};
+use sampling::Frame;
+
+use crate::shape::{Cylinder, Disk, Parallelogram, Shape, Sphere, TriangleMesh};
 
 /// Mitsuba's `lookat`: camera-to-world with columns (left, up, forward,
 /// origin). A zero `up` is replaced by a vector perpendicular to the view
@@ -116,6 +119,47 @@ pub fn sphere(center: Vec3, radius: f32, to_world: &Mat4) -> Result<Geometry, St
     Ok(Geometry::Shape(Shape::Sphere(Sphere {
         center: to_world.transform_point3(center),
         radius: radius * scale_sq.sqrt(),
+    })))
+}
+
+/// Mitsuba's `cylinder` from `p0` to `p1` of `radius` through `to_world`
+/// (M · translate(p0) · to_frame(p1 − p0) · scale(r, r, |p1 − p0|), its
+/// frame the Duff et al. basis Mitsuba uses); the error says why that cannot
+/// carry a circular cylinder (a shear, or a scale that differs across the
+/// axis, which Mitsuba renders only with a warning). Under a mirror the
+/// outside stays the front, and `φ` turns the other way.
+pub fn cylinder(p0: Vec3, p1: Vec3, radius: f32, to_world: &Mat4) -> Result<Geometry, String> {
+    let Some(direction) = (p1 - p0).try_normalize() else {
+        return Err("p0 and p1 are the same point: the cylinder has no length".into());
+    };
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(format!("radius {radius} is not a positive number"));
+    }
+    let frame = Frame::from_z(direction);
+    let linear = Mat3::from_mat4(*to_world);
+    let (x, y) = (linear * frame.s * radius, linear * frame.t * radius);
+    let axis = linear * (p1 - p0);
+    let radius = x.length();
+    let scale = radius.max(axis.length());
+    let tolerance = 1e-4 * scale * scale;
+    let circular = x.dot(y).abs() <= tolerance
+        && x.dot(axis).abs() <= tolerance
+        && y.dot(axis).abs() <= tolerance
+        && (x.length_squared() - y.length_squared()).abs() <= tolerance;
+    let flat = radius.is_nan() || radius <= 0.0 || axis.length_squared() <= 0.0;
+    if !circular || flat {
+        return Err(
+            "a cylinder's to_world may only rotate, translate and scale (equally across its axis)"
+                .into(),
+        );
+    }
+    let radial_x = x / radius;
+    Ok(Geometry::Shape(Shape::Cylinder(Cylinder {
+        base: to_world.transform_point3(p0),
+        axis,
+        radial_x,
+        radial_y: axis.normalize().cross(radial_x),
+        radius,
     })))
 }
 
@@ -270,6 +314,40 @@ mod tests {
             })))
         );
         assert!(sphere(Vec3::ZERO, 1.0, &Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0))).is_err());
+    }
+
+    #[test]
+    fn cylinder_as_mitsuba_places_it() {
+        // Mitsuba's defaults under a turn and a translation: p0 = 0, p1 = z.
+        let m = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0))
+            * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
+            * Mat4::from_scale(Vec3::new(0.5, 0.5, 2.0));
+        let Ok(Geometry::Shape(Shape::Cylinder(c))) = cylinder(Vec3::ZERO, Vec3::Z, 1.0, &m) else {
+            panic!()
+        };
+        assert!((c.base - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
+        assert!((c.axis - Vec3::new(0.0, -2.0, 0.0)).length() < 1e-5);
+        assert!((c.radius - 0.5).abs() < 1e-6);
+        assert!(c.radial_x.cross(c.radial_y).dot(c.axis) > 0.0);
+        // p0, p1 and radius in object space; a mirror keeps a right-handed frame.
+        let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+        let Ok(Geometry::Shape(Shape::Cylinder(c))) =
+            cylinder(Vec3::X, Vec3::new(1.0, 3.0, 0.0), 0.25, &mirror)
+        else {
+            panic!()
+        };
+        assert!((c.base + Vec3::X).length() < 1e-6 && (c.axis - 3.0 * Vec3::Y).length() < 1e-6);
+        assert!((c.radius - 0.25).abs() < 1e-6);
+        assert!(c.radial_x.cross(c.radial_y).dot(c.axis) > 0.0);
+        // A scale that differs across the axis, a shear, a zero length: errors.
+        let squash = Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0));
+        assert!(cylinder(Vec3::ZERO, Vec3::Z, 1.0, &squash).is_err());
+        let shear = Mat4::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]);
+        assert!(cylinder(Vec3::ZERO, Vec3::Z, 1.0, &shear).is_err());
+        assert!(cylinder(Vec3::Z, Vec3::Z, 1.0, &Mat4::IDENTITY).is_err());
+        assert!(cylinder(Vec3::ZERO, Vec3::Z, 0.0, &Mat4::IDENTITY).is_err());
     }
 
     #[test]

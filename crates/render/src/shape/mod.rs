@@ -1,6 +1,6 @@
 //! Shapes: the one closed set of surfaces that scene descriptions, the
 //! acceleration structure and area lights all speak of — triangles (of
-//! meshes), parallelograms, spheres and disks. Each kind lives in its own
+//! meshes), parallelograms, spheres, disks and cylinders. Each kind lives in its own
 //! file and owns its bounds, ray intersection, surface point (position,
 //! geometric normal, uv, ∂p/∂u), uniform area sampling and solid-angle
 //! sampling with their densities; this module dispatches over the kinds.
@@ -13,7 +13,7 @@
 //! rounding of `origin + t·direction`: barycentric weights of `p1` and `p2`
 //! for a triangle, `(u, v)` along the edges for a parallelogram, `(φ/2π,
 //! θ/π)` in the world axes for a sphere, ellipse coordinates `(x, y)` for a
-//! disk.
+//! disk, `(φ/2π, z/L)` around and along the axis for a cylinder.
 //!
 //! A triangle mesh is a list of triangles with per-vertex data ([`mesh`]);
 //! a parallelogram is traced as its two triangles ([`Parallelogram::triangles`])
@@ -22,6 +22,7 @@
 //! Adding a kind: a file with its struct implementing [`ShapeKind`], a
 //! variant of [`Shape`], and its arm in `each_shape!`.
 
+mod cylinder;
 mod disk;
 pub mod mesh;
 mod parallelogram;
@@ -31,6 +32,7 @@ mod triangle;
 use glam::{Vec2, Vec3};
 use sampling::pdf::{Area, Pdf, SolidAngle};
 
+pub use cylinder::Cylinder;
 pub use disk::Disk;
 pub use mesh::TriangleMesh;
 pub use parallelogram::Parallelogram;
@@ -51,6 +53,8 @@ pub enum Shape {
     Sphere(Sphere),
     /// An ellipse (Mitsuba's `disk`).
     Disk(Disk),
+    /// An open tube (Mitsuba's `cylinder`).
+    Cylinder(Cylinder),
 }
 
 /// A point on a shape's surface, rebuilt from the surface parameters of a hit.
@@ -181,6 +185,7 @@ macro_rules! each_shape {
             Shape::Parallelogram($kind) => $body,
             Shape::Sphere($kind) => $body,
             Shape::Disk($kind) => $body,
+            Shape::Cylinder($kind) => $body,
         }
     };
 }

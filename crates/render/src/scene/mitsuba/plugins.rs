@@ -168,7 +168,7 @@ const BSDFS: [Row<BsdfBuilder>; 3] = [
 type ShapeBuilder = fn(&Builder, &mut Plugin, &Mat4) -> Result<Geometry, LoadError>;
 
 /// `<shape>`s.
-const SHAPES: [Row<ShapeBuilder>; 7] = [
+const SHAPES: [Row<ShapeBuilder>; 8] = [
     ("obj", |b, p, to_world| {
         Ok(Geometry::Mesh(b.mesh_file(p, to_world)?))
     }),
@@ -194,6 +194,12 @@ const SHAPES: [Row<ShapeBuilder>; 7] = [
         transform::sphere(center, radius, to_world).map_err(|m| p.at.error(m))
     }),
     ("disk", |_, _, to_world| Ok(transform::disk(to_world))),
+    ("cylinder", |_, p, to_world| {
+        let p0 = p.vector("p0")?.unwrap_or(Vec3::ZERO);
+        let p1 = p.vector("p1")?.unwrap_or(Vec3::Z);
+        let radius = p.float("radius")?.unwrap_or(1.0);
+        transform::cylinder(p0, p1, radius, to_world).map_err(|m| p.at.error(m))
+    }),
 ];
 
 /// Builds a top-level `<emitter>`.
@@ -284,6 +290,15 @@ pub(crate) fn default_bsdf() -> MaterialDescription {
     }
 }
 
+/// Mitsuba's bsdf for an emitting shape without one: black diffuse (its
+/// `Shape` constructor), so that a light reflects nothing.
+fn default_emitter_bsdf() -> MaterialDescription {
+    MaterialDescription {
+        name: "default (emitter)".into(),
+        material: Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::ZERO))),
+    }
+}
+
 /// Mitsuba's `hdrfilm` defaults: 768 × 576 with a Gaussian filter of σ 0.5.
 fn default_film() -> FilmDescription {
     FilmDescription::new(768, 576, FilterDescription::Gaussian { stddev: 0.5 })
@@ -324,6 +339,7 @@ struct Parts {
     materials: Vec<MaterialDescription>,
     bsdf_ids: HashMap<String, usize>,
     default_material: Option<usize>,
+    default_emitter_material: Option<usize>,
     shapes: Vec<ShapeDescription>,
     emitters: Vec<Light>,
 }
@@ -694,11 +710,7 @@ impl Builder<'_> {
         let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
         let flip_normals = p.boolean("flip_normals")?.unwrap_or(false);
         let geometry = lookup(&SHAPES, p)?(self, p, &to_world)?;
-        let material = match p.child("bsdf")? {
-            Some(Child::Inline(mut bsdf)) => self.material(&mut bsdf, format!("{name}.bsdf"))?,
-            Some(Child::Ref(id, at)) => self.resolve(&id, &at)?,
-            None => self.default_material(),
-        };
+        let bsdf = p.child("bsdf")?;
         let emission = match p.child("emitter")? {
             None => None,
             Some(child) => {
@@ -715,6 +727,11 @@ impl Builder<'_> {
                 emitter.finish()?;
                 Some(radiance)
             }
+        };
+        let material = match bsdf {
+            Some(Child::Inline(mut bsdf)) => self.material(&mut bsdf, format!("{name}.bsdf"))?,
+            Some(Child::Ref(id, at)) => self.resolve(&id, &at)?,
+            None => self.default_material(emission.is_some()),
         };
         p.finish()?;
         self.scene.shapes.push(ShapeDescription {
@@ -755,11 +772,20 @@ impl Builder<'_> {
         Ok(mesh)
     }
 
-    /// The index of [`default_bsdf`], added on first use.
-    fn default_material(&mut self) -> usize {
+    /// The index of [`default_bsdf`] (of [`default_emitter_bsdf`] for an
+    /// `emitting` shape), added on first use.
+    fn default_material(&mut self, emitting: bool) -> usize {
         let materials = &mut self.scene.materials;
-        *self.scene.default_material.get_or_insert_with(|| {
-            materials.push(default_bsdf());
+        let (slot, make): (_, fn() -> MaterialDescription) = if emitting {
+            (
+                &mut self.scene.default_emitter_material,
+                default_emitter_bsdf,
+            )
+        } else {
+            (&mut self.scene.default_material, default_bsdf)
+        };
+        *slot.get_or_insert_with(|| {
+            materials.push(make());
             materials.len() - 1
         })
     }
