@@ -194,6 +194,12 @@ const ROWS: &[Row] = &[
         run: lab_camera,
     },
     Row {
+        commands: &["compare", "convergence"],
+        flag: "--res",
+        checks: "an OBJ scene (no film of its own) renders at --res 10x6, over the orbiter file's 12×8",
+        run: lab_res,
+    },
+    Row {
         commands: &["merge"],
         flag: "--exposure",
         checks: "the merged PNG is the sRGB code of the merged EXR × 2^EV, byte for byte",
@@ -235,6 +241,11 @@ const ELSEWHERE: &[(&[&str], &str, &str)] = &[
         "checkpoint.rs::a_render_killed_mid_way_resumes_to_the_uninterrupted_render_bit_for_bit",
     ),
     (&["render"], "--time", "cli.rs::time_limit_stops_early"),
+    (
+        &["render"],
+        "--res",
+        "cli.rs::res_sets_the_film_of_every_format",
+    ),
     (
         &["render"],
         "--seed",
@@ -1272,6 +1283,38 @@ fn lab_seed(dir: &Path) {
     assert!(
         rendered == three.2,
         "compare --seed 3 is not render --seed 3"
+    );
+}
+
+fn lab_res(dir: &Path) {
+    let obj = Path::new(env!("CARGO_MANIFEST_DIR")).join("../render/tests/data/obj/lit.obj");
+    let obj = obj.to_str().expect("a UTF-8 path");
+    write(
+        dir,
+        "cam.txt",
+        "c 0 0 0\np 0 0\nr -60 0\ns 5 3\nf 45 12 8\n",
+    );
+    let common = [obj, "--camera", "cam.txt", "--res", "10x6"];
+    let compare = [
+        &["compare"][..],
+        &common,
+        &["--strategies", "mis", "--spp", "2", "--out", "c"],
+    ]
+    .concat();
+    assert_success(&run(dir, &compare), "compare --res");
+    let table = read_json(&dir.join("c/table.json"));
+    assert_eq!((&table["width"], &table["height"]), (&10.into(), &6.into()));
+    let convergence = [
+        &["convergence"][..],
+        &common,
+        &["--strategy", "mis", "--max-spp", "2", "--out", "v"],
+    ]
+    .concat();
+    assert_success(&run(dir, &convergence), "convergence --res");
+    let document = read_json(&dir.join("v/convergence.json"));
+    assert_eq!(
+        (&document["width"], &document["height"]),
+        (&10.into(), &6.into())
     );
 }
 
