@@ -365,13 +365,10 @@ fn cylinders_are_hit_at_the_analytic_distance_and_left_cleanly() {
             (Vec3::new(2e-3, -1e-3, 5e-4), 1e-3)
         };
         let axis_direction = rng.direction();
-        let radial_x = axis_direction.any_orthonormal_vector();
         let cylinder = Cylinder {
             base: centre + rng.direction() * scale,
             axis: axis_direction * scale * rng.range(0.5, 4.0),
-            radial_x,
-            radial_y: axis_direction.cross(radial_x),
-            radius: scale * rng.range(0.2, 1.0),
+            radial: axis_direction.any_orthonormal_vector() * scale * rng.range(0.2, 1.0),
         };
         let shape = Shape::Cylinder(cylinder);
         let (b1, b2) = (rng.uniform(), rng.range(0.02, 0.98));

@@ -791,12 +791,12 @@ fn cylinders_and_the_default_bsdf_of_emitters() {
     // p0, p1 and the radius in object space, through to_world (scale, then translate).
     assert_close(c.base, Vec3::new(2.0, 1.0, 0.0), "base");
     assert_close(c.axis, Vec3::new(0.0, 0.0, 4.0), "axis");
-    assert!((c.radius - 1.0).abs() < 1e-6);
+    assert!((c.radius() - 1.0).abs() < 1e-6);
     let Geometry::Shape(Shape::Cylinder(unit)) = scene.shapes[1].geometry else {
         panic!()
     };
     assert_eq!(
-        (unit.base, unit.axis, unit.radius),
+        (unit.base, unit.axis, unit.radius()),
         (Vec3::ZERO, Vec3::Z, 1.0)
     );
     // As Mitsuba's Shape: an emitter without a bsdf reflects nothing, any

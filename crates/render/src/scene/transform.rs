@@ -153,13 +153,10 @@ pub fn cylinder(p0: Vec3, p1: Vec3, radius: f32, to_world: &Mat4) -> Result<Geom
                 .into(),
         );
     }
-    let radial_x = x / radius;
     Ok(Geometry::Shape(Shape::Cylinder(Cylinder {
         base: to_world.transform_point3(p0),
         axis,
-        radial_x,
-        radial_y: axis.normalize().cross(radial_x),
-        radius,
+        radial: x,
     })))
 }
 
@@ -327,8 +324,8 @@ mod tests {
         };
         assert!((c.base - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
         assert!((c.axis - Vec3::new(0.0, -2.0, 0.0)).length() < 1e-5);
-        assert!((c.radius - 0.5).abs() < 1e-6);
-        assert!(c.radial_x.cross(c.radial_y).dot(c.axis) > 0.0);
+        assert!((c.radius() - 0.5).abs() < 1e-6);
+        assert!(c.radial.dot(c.axis).abs() < 1e-6);
         // p0, p1 and radius in object space; a mirror keeps a right-handed frame.
         let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
         let Ok(Geometry::Shape(Shape::Cylinder(c))) =
@@ -337,8 +334,8 @@ mod tests {
             panic!()
         };
         assert!((c.base + Vec3::X).length() < 1e-6 && (c.axis - 3.0 * Vec3::Y).length() < 1e-6);
-        assert!((c.radius - 0.25).abs() < 1e-6);
-        assert!(c.radial_x.cross(c.radial_y).dot(c.axis) > 0.0);
+        assert!((c.radius() - 0.25).abs() < 1e-6);
+        assert!(c.radial.dot(c.axis).abs() < 1e-6);
         // A scale that differs across the axis, a shear, a zero length: errors.
         let squash = Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0));
         assert!(cylinder(Vec3::ZERO, Vec3::Z, 1.0, &squash).is_err());

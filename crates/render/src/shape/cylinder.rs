@@ -3,9 +3,9 @@
 //! of the ray's projection onto the plane across the axis, solved as the
 //! sphere's is (no catastrophic cancellation); sampled by area.
 //!
-//! Surface parameters `(b1, b2) = (φ/2π, z/L)`: `φ` the angle from `radial_x`
-//! towards `radial_y`, `z` the distance along the axis from `base`, `L` the
-//! length — which is also Mitsuba's uv. The front face is the outside.
+//! Surface parameters `(b1, b2) = (φ/2π, z/L)`: `φ` the angle from `radial`
+//! towards `axis × radial`, `z` the distance along the axis from `base`, `L`
+//! the length — which is also Mitsuba's uv. The front face is the outside.
 
 use std::f32::consts::TAU;
 
@@ -16,38 +16,44 @@ use crate::geometry::rounding::gamma;
 use crate::geometry::{Bounds3, PreparedRay, PrimitiveHit};
 use crate::scene::validate::check_finite;
 
-/// The tube `base + z·axis/L + r (cos φ · radial_x + sin φ · radial_y)` for
-/// `0 ≤ z ≤ L = |axis|`; `(radial_x, radial_y, axis/L)` is a right-handed
-/// orthonormal frame. Its front face is the outside.
+/// The tube `base + z·axis/L + cos φ · radial + sin φ · (axis/L × radial)`
+/// for `0 ≤ z ≤ L = |axis|`; `radial` is across the axis and as long as the
+/// radius. Nine numbers, so that a [`super::Shape`] stays as small as a
+/// triangle's. Its front face is the outside.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cylinder {
     /// The centre of the end circle at `z = 0` (Mitsuba's `p0`).
     pub base: Vec3,
     /// From `base` to the centre of the other end circle (`p1 − p0`).
     pub axis: Vec3,
-    /// The unit direction of `φ = 0`, across the axis.
-    pub radial_x: Vec3,
-    /// The unit direction of `φ = π/2`: `axis/L × radial_x`.
-    pub radial_y: Vec3,
-    /// Radius.
-    pub radius: f32,
+    /// From the axis to the point of `φ = 0`: across the axis, of length
+    /// the radius.
+    pub radial: Vec3,
 }
 
 impl Cylinder {
-    /// The unit direction of the axis.
+    /// Radius.
     #[inline]
-    fn axis_direction(&self) -> Vec3 {
-        self.axis.normalize_or_zero()
+    pub fn radius(&self) -> f32 {
+        self.radial.length()
     }
 
-    /// The outward unit normal at angle `φ = 2π·b1`.
+    /// The right-handed orthonormal frame `(x, y, z)`: `x` along `radial`,
+    /// `z` along the axis.
     #[inline]
-    fn radial(&self, b1: f32) -> (Vec3, Vec3) {
+    fn frame(&self) -> (Vec3, Vec3, Vec3) {
+        let z = self.axis.normalize_or_zero();
+        let x = self.radial.normalize_or_zero();
+        (x, z.cross(x), z)
+    }
+
+    /// The outward unit normal and the unit tangent of growing `φ` at
+    /// `φ = 2π·b1`.
+    #[inline]
+    fn radial_at(&self, b1: f32) -> (Vec3, Vec3) {
+        let (x, y, _) = self.frame();
         let (sin_phi, cos_phi) = (TAU * b1).sin_cos();
-        (
-            cos_phi * self.radial_x + sin_phi * self.radial_y,
-            -sin_phi * self.radial_x + cos_phi * self.radial_y,
-        )
+        (cos_phi * x + sin_phi * y, -sin_phi * x + cos_phi * y)
     }
 }
 
@@ -58,8 +64,8 @@ impl ShapeKind for Cylinder {
     /// unit axis `a` reaches `r √(1 − a_i²)` along world axis `i`.
     #[inline]
     fn bounds(&self) -> Bounds3 {
-        let a = self.axis_direction();
-        let extent = (Vec3::ONE - a * a).max(Vec3::ZERO).sqrt() * self.radius;
+        let a = self.axis.normalize_or_zero();
+        let extent = (Vec3::ONE - a * a).max(Vec3::ZERO).sqrt() * self.radius();
         Bounds3::around(self.base, extent).union(Bounds3::around(self.base + self.axis, extent))
     }
 
@@ -72,20 +78,21 @@ impl ShapeKind for Cylinder {
     /// rounding of the hit distance.
     #[inline]
     fn surface_point(&self, b1: f32, b2: f32) -> SurfacePoint {
-        let (normal, tangent) = self.radial(b1);
+        let (normal, tangent) = self.radial_at(b1);
+        let radius = self.radius();
         SurfacePoint {
-            position: self.base + b2 * self.axis + self.radius * normal,
+            position: self.base + b2 * self.axis + radius * normal,
             normal,
             uv: Vec2::new(b1, b2),
             // ∂p/∂u = 2π ∂p/∂φ.
-            dpdu: tangent * (TAU * self.radius),
+            dpdu: tangent * (TAU * radius),
         }
     }
 
     /// 2π r L.
     #[inline]
     fn area(&self) -> f32 {
-        TAU * self.radius * self.axis.length()
+        TAU * self.radius() * self.axis.length()
     }
 
     #[inline]
@@ -94,16 +101,16 @@ impl ShapeKind for Cylinder {
     }
 
     fn check(&self) -> Result<(), String> {
-        check_finite(
-            &[self.base, self.axis, self.radial_x, self.radial_y],
-            "point",
-        )?;
-        let radius = self.radius;
+        check_finite(&[self.base, self.axis, self.radial], "point")?;
+        let radius = self.radius();
         if !(radius.is_finite() && radius > 0.0) {
             return Err(format!("radius {radius} is not a positive number"));
         }
         if self.axis.length_squared() <= 0.0 {
             return Err("the cylinder has no length: p0 = p1".into());
+        }
+        if self.axis.dot(self.radial).abs() > 1e-4 * self.axis.length() * radius {
+            return Err("the radial vector is not across the axis".into());
         }
         Ok(())
     }
@@ -112,23 +119,23 @@ impl ShapeKind for Cylinder {
     /// the tube unrolls to a rectangle.
     #[inline(always)]
     fn sample_area(&self, u: Vec2, _prepared: &Prepared) -> (Vec3, Vec3) {
-        let (normal, _) = self.radial(u.y);
-        (self.base + u.x * self.axis + self.radius * normal, normal)
+        let (normal, _) = self.radial_at(u.y);
+        (self.base + u.x * self.axis + self.radius() * normal, normal)
     }
 }
 
 /// The nearest hit of `ray` on the tube in `0 < t < t_max`.
 #[inline]
 fn intersect(cylinder: &Cylinder, ray: &PreparedRay, t_max: f32) -> Option<PrimitiveHit> {
-    let axis_direction = cylinder.axis_direction();
+    let (radial_x, radial_y, axis_direction) = cylinder.frame();
     let length = cylinder.axis.length();
-    let radius = cylinder.radius;
+    let radius = cylinder.radius();
     // The ray in the cylinder's frame: |(fx, fy) + t·(dx, dy)|² = r², a
     // quadratic a·t² + 2b·t + c = 0 in the plane across the axis.
     let f = ray.origin - cylinder.base;
     let d = ray.direction;
-    let (fx, fy) = (f.dot(cylinder.radial_x), f.dot(cylinder.radial_y));
-    let (dx, dy) = (d.dot(cylinder.radial_x), d.dot(cylinder.radial_y));
+    let (fx, fy) = (f.dot(radial_x), f.dot(radial_y));
+    let (dx, dy) = (d.dot(radial_x), d.dot(radial_y));
     let a = dx * dx + dy * dy;
     if a.is_nan() || a <= 0.0 {
         // Along the axis: the ray runs inside the tube or outside it.
@@ -184,9 +191,7 @@ mod tests {
         Cylinder {
             base: Vec3::new(1.0, 2.0, 3.0),
             axis: Vec3::new(0.0, 0.0, 2.0),
-            radial_x: Vec3::X,
-            radial_y: Vec3::Y,
-            radius: 0.5,
+            radial: Vec3::new(0.5, 0.0, 0.0),
         }
     }
 
@@ -240,12 +245,9 @@ mod tests {
         let c = Cylinder {
             base: Vec3::new(0.5, -1.0, 2.0),
             axis: Vec3::new(1.0, 2.0, 2.0),
-            radial_x: Vec3::new(2.0, -1.0, 0.0).normalize(),
-            radial_y: Vec3::new(1.0, 2.0, 2.0)
-                .normalize()
-                .cross(Vec3::new(2.0, -1.0, 0.0).normalize()),
-            radius: 0.7,
+            radial: Vec3::new(2.0, -1.0, 0.0).normalize() * 0.7,
         };
+        assert!(c.check().is_ok());
         assert!((c.area() - TAU * 0.7 * 3.0).abs() < 1e-5);
         let bounds = c.bounds();
         let prepared = c.prepare();

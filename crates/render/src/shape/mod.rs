@@ -57,6 +57,10 @@ pub enum Shape {
     Cylinder(Cylinder),
 }
 
+// Every kind fits in nine numbers: the BVH's primitive list holds 2 M of them
+// at the 2 M-triangle scale (docs/performance.md).
+const _: () = assert!(std::mem::size_of::<Shape>() == 40);
+
 /// A point on a shape's surface, rebuilt from the surface parameters of a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfacePoint {
