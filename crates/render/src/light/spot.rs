@@ -163,9 +163,7 @@ mod tests {
     #[test]
     fn radiance_is_intensity_times_falloff_over_distance_squared() {
         let s = spot();
-        let ctx = LightContext {
-            position: Vec3::new(2.0 * 17.5f32.to_radians().tan(), 0.0, 0.0),
-        };
+        let ctx = LightContext::at(Vec3::new(2.0 * 17.5f32.to_radians().tan(), 0.0, 0.0));
         let sample = s.sample(&ctx, Vec2::ZERO, LightSampling::Area).unwrap();
         let d2 = (s.position - ctx.position).length_squared();
         assert!(
@@ -175,9 +173,7 @@ mod tests {
                 < 1e-4
         );
         assert_eq!(sample.pdf, Density::Delta);
-        let outside = LightContext {
-            position: Vec3::new(2.0, 0.0, 0.0),
-        };
+        let outside = LightContext::at(Vec3::new(2.0, 0.0, 0.0));
         assert!(
             s.sample(&outside, Vec2::ZERO, LightSampling::Area)
                 .is_none()
