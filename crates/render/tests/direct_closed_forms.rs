@@ -1655,6 +1655,27 @@ fn spot_and_directional_lights_are_seen_by_light_strategies_only() {
     ];
     let title = "spot I f cos θ / d², directional E cos θ, · ρ/π (direction strategies: 0)";
     check(title, &cases, &every_strategy());
+    // Both at once under every allocation and pick: the light BVH holds the
+    // spot by its cone and keeps the directional light beside the tree.
+    let both = Case {
+        name: "spot and directional lights",
+        scene: Builder::receiver(p, n)
+            .light(Light::Spot(spot))
+            .light(Light::Directional(DirectionalLight {
+                direction,
+                irradiance,
+            }))
+            .build(),
+        diffuse: true,
+        expected: reflected(point_irradiance(p, n, position) * falloff, intensity)
+            + reflected(cos, irradiance),
+        expected_direction: DVec3::ZERO,
+    };
+    check(
+        "spot + directional, every pick",
+        &[both],
+        &every_allocation(),
+    );
 }
 
 // ---------------------------------------------------------------------------

@@ -12,7 +12,7 @@ use std::fmt;
 use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle};
 
-use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
+use super::{Emitter, LightBounds, LightContext, LightPoint, LightSample, LightSampling, rgb};
 use crate::scene::Rgb;
 use crate::scene::validate::{check_emission, check_finite};
 
@@ -130,6 +130,22 @@ impl Emitter for SpotLight {
             ));
         }
         Ok(())
+    }
+
+    /// A point whose one "normal" is the axis, emitting within the cutoff
+    /// angle of it: the light BVH gives it no importance outside its cone,
+    /// where its falloff is zero.
+    fn bounds(&self) -> Option<LightBounds> {
+        Some(LightBounds {
+            bounds: crate::geometry::Bounds3 {
+                min: self.position,
+                max: self.position,
+            },
+            power: self.power().element_sum() / 3.0,
+            axis: self.axis,
+            cos_normals: 1.0,
+            cos_emission: self.cutoff_angle.cos(),
+        })
     }
 
     fn is_delta(&self) -> bool {
