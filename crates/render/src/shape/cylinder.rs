@@ -240,6 +240,38 @@ mod tests {
         }
     }
 
+    /// χ² of the area sampler (through [`crate::shape::ShapeSampler`], as
+    /// lights use it): mapped back to `(φ/2π, z/L)`, where the area density
+    /// `1/A` is the uniform density on the unit square (dA = r dφ dz), on a
+    /// tilted tube so that the frame is exercised too.
+    #[test]
+    fn area_samples_are_uniform_by_area() {
+        use crate::shape::{Shape, ShapeSampler};
+        use sampling::gof::{ChiSquareConfig, RectGrid, chi_square_rect};
+        let c = Cylinder {
+            base: Vec3::new(0.5, -1.0, 2.0),
+            axis: Vec3::new(1.0, 2.0, 2.0),
+            radial: Vec3::new(2.0, -1.0, 0.0).normalize() * 0.7,
+        };
+        let sampler = ShapeSampler::new(Shape::Cylinder(c));
+        assert!((sampler.area_pdf().value() * c.area() - 1.0).abs() < 1e-6);
+        let (x, y, z) = c.frame();
+        let outcome = chi_square_rect(
+            |u| {
+                let q = sampler.sample_area(u).position - c.base;
+                let phi = q.dot(y).atan2(q.dot(x)).rem_euclid(TAU);
+                Vec2::new(phi / TAU, q.dot(z) / c.axis.length())
+            },
+            |_| 1.0,
+            &RectGrid::unit(16, 16),
+            &ChiSquareConfig {
+                samples: 200_000,
+                seed: 3,
+            },
+        );
+        assert!(outcome.passes(0.01), "{outcome:?}");
+    }
+
     #[test]
     fn area_samples_lie_on_the_tube_and_bounds_hold_them() {
         let c = Cylinder {
