@@ -818,19 +818,21 @@ struct CollapsePlan {
 impl CollapsePlan {
     fn new(bvh2: &Bvh2) -> Self {
         let n = bvh2.nodes.len();
-        let mut counts = vec![0u32; n];
-        // cost[x][j − 1]: least cost of x's subtree spread over at most j slots.
-        let mut cost = vec![[f32::INFINITY; ARITY]; n];
         let mut leaf = vec![false; n];
         let mut spread = vec![[(1u8, 0u8); ARITY]; n];
         let mut node_split = vec![0u8; n];
-        // Post-order without recursion: a node is costed once its children are.
+        // Post-order without recursion: a node is costed once its children
+        // are. A subtree's primitive count and costs (cost[j − 1]: the least
+        // cost of the subtree spread over at most j slots) are needed only
+        // by its parent, so they live on a stack as deep as the tree — the
+        // right subtree is finished first, then the left, so the left's
+        // values are on top — not in 36 bytes per binary node.
+        let mut values: Vec<(u32, [f32; ARITY])> = Vec::new();
         let mut pending = vec![(0usize, false)];
         while let Some((x, children_done)) = pending.pop() {
             let node = &bvh2.nodes[x];
             let area = node.aabb().half_area();
             if node.is_leaf() {
-                counts[x] = node.prim_count;
                 leaf[x] = node.prim_count as usize <= WIDTH;
                 let blocks = (node.prim_count as usize).div_ceil(WIDTH) as f32;
                 let own = if leaf[x] {
@@ -838,7 +840,7 @@ impl CollapsePlan {
                 } else {
                     area * (NODE_COST + LEAF_COST * blocks)
                 };
-                cost[x] = [own; ARITY];
+                values.push((node.prim_count, [own; ARITY]));
                 continue;
             }
             let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
@@ -846,9 +848,10 @@ impl CollapsePlan {
                 pending.extend([(x, true), (l, false), (r, false)]);
                 continue;
             }
-            counts[x] = counts[l] + counts[r];
+            let (count_l, cost_l) = values.pop().expect("the left subtree's values");
+            let (count_r, cost_r) = values.pop().expect("the right subtree's values");
+            let count = count_l + count_r;
             // The best split of j slots between the children.
-            let (cost_l, cost_r) = (cost[l], cost[r]);
             let split = |j: usize| {
                 (1..j)
                     .map(|i| (cost_l[i - 1] + cost_r[j - i - 1], i as u8))
@@ -858,19 +861,21 @@ impl CollapsePlan {
             let (children_cost, left) = split(ARITY);
             node_split[x] = left;
             let as_node = area * NODE_COST + children_cost;
-            let as_leaf = area * leaf_cost(counts[x] as usize);
+            let as_leaf = area * leaf_cost(count as usize);
             leaf[x] = as_leaf <= as_node;
-            cost[x][0] = as_leaf.min(as_node);
+            let mut cost = [f32::INFINITY; ARITY];
+            cost[0] = as_leaf.min(as_node);
             for j in 2..=ARITY {
                 let (c, i) = split(j);
-                if c < cost[x][j - 2] {
-                    cost[x][j - 1] = c;
+                if c < cost[j - 2] {
+                    cost[j - 1] = c;
                     spread[x][j - 1] = (j as u8, i);
                 } else {
-                    cost[x][j - 1] = cost[x][j - 2];
+                    cost[j - 1] = cost[j - 2];
                     spread[x][j - 1] = spread[x][j - 2];
                 }
             }
+            values.push((count, cost));
         }
         Self {
             leaf,
