@@ -29,7 +29,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
-use super::queues::VisibilityQueue;
+use super::queues::{VisibilityQueue, add_means, start_sums};
 use super::ris::{Resampler, RisSettings};
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
@@ -362,15 +362,6 @@ pub fn estimate_batch(
 /// is bounded whatever the sample counts ask.
 const QUEUE_LIMIT: usize = 1 << 14;
 
-/// Zeroes the pixels' `sums` of a half that queues `per_pixel` rays per
-/// pixel, where there are sums: with more than one (see [`add_means`]).
-fn start_sums(per_pixel: u32, pixels: usize, sums: &mut Vec<Rgb>) {
-    if per_pixel > 1 {
-        sums.clear();
-        sums.resize(pixels, Rgb::ZERO);
-    }
-}
-
 /// Traces the rays of `queue`, of a half that queues `per_pixel` rays per
 /// pixel, adds their unblocked contributions to the pixels' `sums` and
 /// empties it — each pixel's sum still adds its contributions in the order
@@ -388,30 +379,6 @@ fn flush(
         queue.trace(world, coherence);
         queue.add_unoccluded(sums);
         queue.clear();
-    }
-}
-
-/// Add to each pixel's estimate the sum of its unblocked contributions in
-/// `queue` (traced), and in the `sums` of earlier flushes, divided by
-/// `count`; `per_pixel`: how many each pixel queued at most. With one, a
-/// pixel's sum is its contribution itself (`0 + c = c`, and `count` is 1),
-/// added without a buffer of sums.
-fn add_means(
-    queue: &VisibilityQueue,
-    per_pixel: u32,
-    count: u32,
-    estimates: &mut [super::Estimate],
-    sums: &mut [Rgb],
-) {
-    if per_pixel == 1 {
-        for (pixel, contribution) in queue.unoccluded() {
-            estimates[pixel].radiance += contribution;
-        }
-        return;
-    }
-    queue.add_unoccluded(sums);
-    for (estimate, &sum) in estimates.iter_mut().zip(&*sums) {
-        estimate.radiance += sum / count as f32;
     }
 }
 
