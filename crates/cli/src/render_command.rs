@@ -20,7 +20,6 @@ use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
 use render::renderer::{self, RenderSettings};
-use render::scene::FilterDescription;
 use render::world::World;
 use sampling::Sampler;
 
@@ -157,13 +156,6 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     };
     args.options.configure(&mut scene)?;
     let time_limit = crate::workers::time_budget(args.time)?;
-    if matches!(scene.film.filter, FilterDescription::Gaussian { .. }) {
-        eprintln!(
-            "mcrender: warning: {}: the gaussian reconstruction filter is not supported; \
-             rendering with a box filter",
-            scene.source
-        );
-    }
     let load_seconds = load_start.elapsed().as_secs_f64();
 
     let accel = args.accel.map_or_else(AccelKind::default, AccelKind::from);
@@ -180,7 +172,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let build_seconds = build_start.elapsed().as_secs_f64();
     let integrator = args.options.integrator(&scene, &world)?;
 
-    let (width, height) = (scene.film.width, scene.film.height);
+    let (width, height) = scene.film.image_size();
     let mut settings = RenderSettings {
         spp: 0,
         first_sample: requested.start,

@@ -75,11 +75,7 @@ fn scene(covered: bool) -> SceneDescription {
     SceneDescription {
         source: "ambient_occlusion".into(),
         camera: common::camera(Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 10.0),
-        film: FilmDescription {
-            width: FILM,
-            height: FILM,
-            filter: FilterDescription::Box,
-        },
+        film: FilmDescription::new(FILM, FILM, FilterDescription::Box),
         spp: 1,
         sampler: SamplerKind::Sobol,
         integrator: IntegratorDescription {
@@ -92,6 +88,7 @@ fn scene(covered: bool) -> SceneDescription {
         }],
         shapes,
         emitters: vec![Light::Constant(ConstantLight { radiance: Rgb::ONE })],
+        warnings: Vec::new(),
     }
 }
 

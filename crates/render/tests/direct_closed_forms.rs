@@ -60,7 +60,8 @@ use render::integrator::{
     RisSource, Strategy,
 };
 use render::light::{
-    ConstantLight, EnvironmentMap, Light, LightContext, LightSampling, PointLight,
+    ConstantLight, DirectionalLight, EnvironmentMap, Light, LightContext, LightSampling,
+    PointLight, SpotLight,
 };
 use render::scene::{
     CameraDescription, FilmDescription, FilterDescription, Geometry, IntegratorDescription,
@@ -216,6 +217,11 @@ impl Builder {
         self
     }
 
+    fn light(mut self, light: Light) -> Self {
+        self.emitters.push(light);
+        self
+    }
+
     fn environment(mut self, radiance: Rgb) -> Self {
         self.emitters
             .push(Light::Constant(ConstantLight { radiance }));
@@ -230,11 +236,7 @@ impl Builder {
         SceneDescription {
             source: "direct_closed_forms".into(),
             camera: self.camera,
-            film: FilmDescription {
-                width: FILM,
-                height: FILM,
-                filter: FilterDescription::Box,
-            },
+            film: FilmDescription::new(FILM, FILM, FilterDescription::Box),
             spp: 1,
             sampler: SamplerKind::Independent,
             integrator: IntegratorDescription {
@@ -250,6 +252,7 @@ impl Builder {
             ],
             shapes: self.shapes,
             emitters: self.emitters,
+            warnings: Vec::new(),
         }
     }
 }
@@ -1599,6 +1602,80 @@ fn point_light_is_seen_by_light_strategies_only() {
     };
     let title = "point light: I cos θ / d² · ρ/π (direction strategies: 0)";
     check(title, std::slice::from_ref(&case), &every_strategy());
+}
+
+#[test]
+fn spot_and_directional_lights_are_seen_by_light_strategies_only() {
+    // Mitsuba's spot: I f(θ) cos θ / d², f linear in the angle between the
+    // beam (15°) and the cutoff (20°); the receiver at 17.5° off the axis
+    // (f = ½). Mitsuba's directional: E cos θ.
+    let (p, n) = (
+        Vec3::new(0.2, 0.1, 0.0),
+        Vec3::new(0.1, 0.0, 1.0).normalize(),
+    );
+    let position = Vec3::new(0.2, 0.1, 2.0);
+    // The light is straight above p; its axis leans 17.5° away.
+    let angle = 17.5f64.to_radians();
+    let axis = DVec3::new(angle.sin(), 0.0, -angle.cos());
+    let intensity = rgb([3.0, 2.0, 1.0]);
+    let spot = SpotLight {
+        position,
+        axis: axis.as_vec3(),
+        intensity,
+        beam_width: 15f32.to_radians(),
+        cutoff_angle: 20f32.to_radians(),
+    };
+    let to_p = (d(p) - d(position)).normalize();
+    let theta = to_p.dot(axis).acos();
+    let falloff = (20f64.to_radians() - theta) / (5f64.to_radians());
+    assert!((falloff - 0.5).abs() < 1e-6, "{falloff}");
+    let direction = Vec3::new(-0.3, 0.2, -1.0).normalize();
+    let irradiance = rgb([0.5, 1.0, 2.0]);
+    let cos = f64::from(-direction.dot(n));
+    let cases = [
+        Case {
+            name: "spot light",
+            scene: Builder::receiver(p, n).light(Light::Spot(spot)).build(),
+            diffuse: true,
+            expected: reflected(point_irradiance(p, n, position) * falloff, intensity),
+            expected_direction: DVec3::ZERO,
+        },
+        Case {
+            name: "directional light",
+            scene: Builder::receiver(p, n)
+                .light(Light::Directional(DirectionalLight {
+                    direction,
+                    irradiance,
+                }))
+                .build(),
+            diffuse: true,
+            expected: reflected(cos, irradiance),
+            expected_direction: DVec3::ZERO,
+        },
+    ];
+    let title = "spot I f cos θ / d², directional E cos θ, · ρ/π (direction strategies: 0)";
+    check(title, &cases, &every_strategy());
+    // Both at once under every allocation and pick: the light BVH holds the
+    // spot by its cone and keeps the directional light beside the tree.
+    let both = Case {
+        name: "spot and directional lights",
+        scene: Builder::receiver(p, n)
+            .light(Light::Spot(spot))
+            .light(Light::Directional(DirectionalLight {
+                direction,
+                irradiance,
+            }))
+            .build(),
+        diffuse: true,
+        expected: reflected(point_irradiance(p, n, position) * falloff, intensity)
+            + reflected(cos, irradiance),
+        expected_direction: DVec3::ZERO,
+    };
+    check(
+        "spot + directional, every pick",
+        &[both],
+        &every_allocation(),
+    );
 }
 
 // ---------------------------------------------------------------------------

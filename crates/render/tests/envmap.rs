@@ -165,11 +165,7 @@ fn light_sampling_beats_cosine_sampling_under_a_small_sun() {
             Vec3::Z,
             10.0,
         ),
-        film: FilmDescription {
-            width: 16,
-            height: 16,
-            filter: FilterDescription::Box,
-        },
+        film: FilmDescription::new(16, 16, FilterDescription::Box),
         spp: 1,
         sampler: sampling::SamplerKind::Independent,
         integrator: IntegratorDescription {
@@ -182,6 +178,7 @@ fn light_sampling_beats_cosine_sampling_under_a_small_sun() {
         }],
         shapes: vec![floor],
         emitters: vec![environment(structured(64, 32), 1.0)],
+        warnings: Vec::new(),
     };
     let world = World::build(&scene).expect("the scene builds");
     let variance = |strategy| {

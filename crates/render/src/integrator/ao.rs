@@ -112,7 +112,8 @@ pub fn estimate_batch(
         let Some(hit) = first else { continue };
         let shading = Shading::new(world.material(hit), hit, -camera_ray.direction);
         for k in 0..settings.samples {
-            let u = dimensions::direction(sample, k);
+            // Blocks after a lens's (`World::first_block`), as every integrator's.
+            let u = dimensions::direction(sample, k + world.first_block());
             // Hemisphere warps have no lobes to choose.
             let Some((wi_local, pdf)) = settings.sampler.sample(&shading, || 0.0, u) else {
                 continue;

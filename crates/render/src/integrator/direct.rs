@@ -206,8 +206,9 @@ impl DirectSettings {
         let delta = lights.iter().filter(|l| l.is_delta()).count();
         Ok((delta > 0 && !self.strategy.samples_lights()).then(|| {
             format!(
-                "strategy {} cannot see the scene's {delta} point light(s): their light is \
-                 missing from its estimate (light-area, light-solid-angle and mis see them)",
+                "strategy {} cannot see the scene's {delta} delta light(s) (point, spot, \
+                 directional): their light is missing from its estimate (light-area, \
+                 light-solid-angle and mis see them)",
                 self.strategy.name()
             )
         }))
@@ -419,15 +420,16 @@ impl Vertex<'_> {
             let (light, pick) = match settings.allocation {
                 LightAllocation::PerLight => ((k / n) as usize, 1.0),
                 LightAllocation::Total => {
-                    match world
-                        .choose_light(settings.pick, &ctx, || dimensions::light_pick(sample, k))
-                    {
+                    let block = k + world.first_block();
+                    match world.choose_light(settings.pick, &ctx, || {
+                        dimensions::light_pick(sample, block)
+                    }) {
                         Some((light, p)) => (light, p.value()),
                         None => continue,
                     }
                 }
             };
-            let u = dimensions::light_point(sample, k);
+            let u = dimensions::light_point(sample, k + world.first_block());
             let Some(sample) = world.lights()[light].sample(&ctx, u, sampling) else {
                 continue;
             };
@@ -492,7 +494,7 @@ impl Vertex<'_> {
         };
         let m = settings.ris.candidates;
         for k in 0..settings.light_samples {
-            let block = |i| dimensions::direct_candidate(k, m, i);
+            let block = |i| dimensions::direct_candidate(k, m, i) + world.first_block();
             let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
                 continue;
             };
@@ -537,8 +539,9 @@ impl Vertex<'_> {
             ..
         } = self;
         for k in 0..settings.bsdf_samples {
-            let u = dimensions::direction(sample, k);
-            let lobe = || dimensions::lobe(sample, k);
+            let block = k + world.first_block();
+            let u = dimensions::direction(sample, block);
+            let lobe = || dimensions::lobe(sample, block);
             let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
                 continue;
             };

@@ -25,7 +25,7 @@ use std::path::Path;
 
 use glam::{Affine3A, Mat4, Vec3};
 
-use super::description::{CameraDescription, FovAxis};
+use super::description::{CameraDescription, FovAxis, Projection};
 use super::error::LoadError;
 use super::validate::MAX_RESOLUTION;
 
@@ -63,6 +63,7 @@ pub fn load(path: &Path) -> Result<OrbiterCamera, LoadError> {
 pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
     // Each line's numbers, with its line number.
     let mut values: [Option<(u32, Vec<f32>)>; 5] = Default::default();
+    let text = crate::input::strip_bom(text);
     for (number, line) in (1u32..).zip(text.lines()) {
         let fail = |message: String| LoadError::at_line(path, number, message);
         let mut words = line.split_whitespace();
@@ -88,7 +89,14 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
             return Err(fail(format!("a second '{tag}' line")));
         }
     }
-    let [Some((_, c)), Some((_, p)), Some((_, r)), Some((_, s)), f] = values else {
+    let [
+        Some((_, c)),
+        Some((_, p)),
+        Some((_, r)),
+        Some((s_line, s)),
+        f,
+    ] = values
+    else {
         let missing = values[..4]
             .iter()
             .position(Option::is_none)
@@ -110,6 +118,13 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
     let center = Vec3::new(c[0], c[1], c[2]);
     // An older file's `s size`: the radius was the size.
     let (size, radius) = (s[0], *s.get(1).unwrap_or(&s[0]));
+    if radius <= 0.0 {
+        return Err(LoadError::at_line(
+            path,
+            s_line,
+            format!("the scene radius {radius} must be positive (s size radius)"),
+        ));
+    }
     let view = Affine3A::from_translation(Vec3::new(-p[0], -p[1], -size))
         * Affine3A::from_rotation_x(r[0].to_radians())
         * Affine3A::from_rotation_y(r[1].to_radians())
@@ -129,6 +144,7 @@ pub fn parse(text: &str, path: &Path) -> Result<OrbiterCamera, LoadError> {
             fov_axis: FovAxis::Y,
             near_clip: (d - radius).max(0.1),
             far_clip: (d + radius).max(1.0),
+            projection: Projection::PINHOLE,
         },
         window,
     })
