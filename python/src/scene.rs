@@ -60,6 +60,8 @@ pub fn load(
         scene: path.clone(),
         define: define.clone(),
         camera,
+        // The scene's film; `params` sets it where the scene has a `res` default.
+        res: None,
     };
     let loaded = args.load().py()?;
     Ok(Scene {
