@@ -6,9 +6,9 @@ use std::f32::consts::PI;
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Density, Pdf, SolidAngle};
+use sampling::pdf::Density;
 
-use super::{Emitter, LightContext, LightPoint, LightSample, LightSampling, rgb};
+use super::{Emitter, LightContext, LightSample, LightSampling, rgb};
 use crate::scene::Rgb;
 use crate::scene::validate::{check_emission, check_finite};
 
@@ -45,18 +45,6 @@ impl Emitter for DirectionalLight {
             radiance: self.irradiance,
             pdf: Density::Delta,
         })
-    }
-
-    /// No direction sample can hit it.
-    #[inline]
-    fn pdf(
-        &self,
-        _: &LightContext,
-        _: Vec3,
-        _: Option<&LightPoint>,
-        _: LightSampling,
-    ) -> Pdf<SolidAngle> {
-        Pdf::ZERO
     }
 
     /// The power through a disk of radius 1 facing it, π E (scene-size free,

@@ -122,14 +122,23 @@ pub trait Emitter {
 
     /// The density with which [`Emitter::sample`] returns the unit
     /// direction `wi`, which meets the light at `point` (`None` for lights
-    /// without a surface). Zero for delta lights.
+    /// without a surface). By default zero, as for delta lights, which no
+    /// direction sample can hit (and only they may keep the default).
+    #[inline]
     fn pdf(
         &self,
-        ctx: &LightContext,
-        wi: Vec3,
-        point: Option<&LightPoint>,
-        technique: LightSampling,
-    ) -> Pdf<SolidAngle>;
+        _ctx: &LightContext,
+        _wi: Vec3,
+        _point: Option<&LightPoint>,
+        _technique: LightSampling,
+    ) -> Pdf<SolidAngle> {
+        debug_assert!(
+            self.is_delta(),
+            "{}: a light with a density keeps no default pdf",
+            Self::NAME
+        );
+        Pdf::ZERO
+    }
 
     /// Total emitted power (W per channel), what `--light-pick power` weighs.
     fn power(&self) -> Rgb;

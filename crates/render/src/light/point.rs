@@ -5,9 +5,9 @@ use std::f32::consts::PI;
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Density, Pdf, SolidAngle};
+use sampling::pdf::Density;
 
-use super::{Emitter, LightBounds, LightContext, LightPoint, LightSample, LightSampling, rgb};
+use super::{Emitter, LightBounds, LightContext, LightSample, LightSampling, rgb};
 use crate::scene::Rgb;
 use crate::scene::validate::{check_emission, check_finite};
 
@@ -50,18 +50,6 @@ impl Emitter for PointLight {
             radiance: self.intensity / d2,
             pdf: Density::Delta,
         })
-    }
-
-    /// No direction sample can hit it.
-    #[inline]
-    fn pdf(
-        &self,
-        _: &LightContext,
-        _: Vec3,
-        _: Option<&LightPoint>,
-        _: LightSampling,
-    ) -> Pdf<SolidAngle> {
-        Pdf::ZERO
     }
 
     /// 4π I.
