@@ -188,7 +188,7 @@ impl World {
 
     /// [`World::build`] with the `accel` backend.
     pub fn build_with(scene: &SceneDescription, accel: AccelKind) -> Result<Self, LoadError> {
-        let materials: Vec<Material> = scene.materials.iter().map(|m| m.material).collect();
+        let materials: Vec<Material> = scene.materials.iter().map(|m| m.material.clone()).collect();
         let mut primitives = Vec::new();
         let mut info = Vec::new();
         let mut vertex_normals = Vec::new();

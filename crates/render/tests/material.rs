@@ -169,13 +169,13 @@ fn mirror(wo: Vec3) -> Vec3 {
     Vec3::new(-wo.x, -wo.y, wo.z)
 }
 
-fn material(model: Bsdf, two_sided: bool) -> Material {
+fn material(model: &Bsdf, two_sided: bool) -> Material {
     let sides = if two_sided {
         Sides::Both
     } else {
         Sides::FrontOnly
     };
-    Material::new(model, sides)
+    Material::new(model.clone(), sides)
 }
 
 fn mean(c: Rgb) -> f64 {
@@ -187,7 +187,7 @@ fn rgb64(c: Rgb) -> [f64; 3] {
 }
 
 /// The exponent of a model, `None` for diffuse.
-fn exponent(model: Bsdf) -> Option<f64> {
+fn exponent(model: &Bsdf) -> Option<f64> {
     match model {
         Bsdf::Diffuse(_) => None,
         Bsdf::Phong(phong) => Some(f64::from(phong.exponent)),
@@ -195,11 +195,11 @@ fn exponent(model: Bsdf) -> Option<f64> {
 }
 
 /// `(kd, ks)` of a model (`ks = 0` for diffuse).
-fn lobes(model: Bsdf) -> (Rgb, Rgb) {
-    let constant = |t: Texture<Rgb>| t.constant().expect("constant textures");
+fn lobes(model: &Bsdf) -> (Rgb, Rgb) {
+    let constant = |t: &Texture<Rgb>| t.constant().expect("constant textures");
     match model {
-        Bsdf::Diffuse(diffuse) => (constant(diffuse.reflectance), Vec3::ZERO),
-        Bsdf::Phong(phong) => (constant(phong.diffuse), constant(phong.specular)),
+        Bsdf::Diffuse(diffuse) => (constant(&diffuse.reflectance), Vec3::ZERO),
+        Bsdf::Phong(phong) => (constant(&phong.diffuse), constant(&phong.specular)),
     }
 }
 
@@ -285,7 +285,7 @@ fn cases() -> &'static [Case] {
     CASES.get_or_init(|| {
         let mut specs = Vec::new();
         for two_sided in [false, true] {
-            for &(name, model) in &MATERIALS {
+            for (name, model) in &MATERIALS {
                 for (k, wo) in outgoing().into_iter().enumerate() {
                     // From the back: another azimuth, below the surface.
                     let wo = if two_sided {
@@ -299,7 +299,7 @@ fn cases() -> &'static [Case] {
                         "front"
                     };
                     let label = format!("{name}, θo = {}°, {side}", OUTGOING_DEGREES[k]);
-                    specs.push((label, model, material(model, two_sided), wo));
+                    specs.push((label, model.clone(), material(model, two_sided), wo));
                 }
             }
         }
@@ -319,7 +319,7 @@ fn cases() -> &'static [Case] {
 }
 
 fn quadrature((label, model, material, wo): &(String, Bsdf, Material, Vec3)) -> Case {
-    let (material, wo) = (*material, *wo);
+    let (material, wo) = (material.clone(), *wo);
     let side = wo.z.signum();
     let [pdf_integral, r, g, b] = hemisphere_integral(side, |wi| {
         let f = rgb64(material.eval(wo, wi, UV));
@@ -335,7 +335,7 @@ fn quadrature((label, model, material, wo): &(String, Bsdf, Material, Vec3)) -> 
         hemisphere_integral(-side, |wi| [f64::from(material.pdf(wo, wi, UV).value())]);
     Case {
         label: label.clone(),
-        model: *model,
+        model: model.clone(),
         material,
         wo,
         pdf_integral,
@@ -370,7 +370,7 @@ impl Tally {
             self.failures += 1;
             return;
         };
-        let (material, wo) = (case.material, case.wo);
+        let (material, wo) = (&case.material, case.wo);
         if (s.wi.length() - 1.0).abs() > 1e-5 || s.wi.z * wo.z <= 0.0 {
             self.bad_directions += 1;
         }
@@ -417,7 +417,7 @@ fn seed(k: usize) -> u64 {
 fn chi_square_case(k: usize, case: &Case) -> (ChiSquareOutcome, Tally, SphereGrid) {
     let side = case.side();
     let failure_probability = (1.0 - case.pdf_integral).max(0.0);
-    let grid = match exponent(case.model) {
+    let grid = match exponent(&case.model) {
         // A sharp lobe would sit in a few rows of a grid of the whole
         // sphere: zoom on the cap of 0.5 rad around the mirror direction.
         Some(m) if m >= 100.0 => SphereGrid::cap(mirror(case.wo), 0.5f64.cos(), 16, 16),
@@ -580,8 +580,8 @@ fn pdf_integrates_to_at_most_one_and_to_one_for_diffuse() {
                 case.label, case.pdf_integral_other_side
             ));
         }
-        let (kd, ks) = lobes(case.model);
-        let closed = match exponent(case.model) {
+        let (kd, ks) = lobes(&case.model);
+        let closed = match exponent(&case.model) {
             None => Some(1.0),
             Some(m) if case.wo.z.abs() == 1.0 => {
                 let p = mean(kd) / (mean(kd) + mean(ks));
@@ -610,15 +610,15 @@ fn pdf_integrates_to_at_most_one_and_to_one_for_diffuse() {
 fn energy_albedo_is_kd_for_diffuse_and_bounded_for_phong() {
     let mut failed = Vec::new();
     for case in cases() {
-        let (kd, ks) = lobes(case.model);
+        let (kd, ks) = lobes(&case.model);
         let (kd, ks) = (rgb64(kd), rgb64(ks));
         let normal = case.wo.z.abs() == 1.0;
-        let glossy_max = exponent(case.model).map_or(0.0, glossy_albedo_at_normal);
+        let glossy_max = exponent(&case.model).map_or(0.0, glossy_albedo_at_normal);
         println!("{:40} albedo = {:.6?}", case.label, case.albedo);
         for c in 0..3 {
             let albedo = case.albedo[c];
             let bound = kd[c] + ks[c] * glossy_max;
-            let exact = normal || exponent(case.model).is_none();
+            let exact = normal || exponent(&case.model).is_none();
             let ok = if exact {
                 (albedo - bound).abs() <= 1e-6
             } else {
@@ -668,7 +668,7 @@ const PAIRS: usize = 20_000;
 #[test]
 fn eval_is_reciprocal() {
     let mut rng = Rng::new(11);
-    for &(name, model) in &MATERIALS {
+    for (name, model) in &MATERIALS {
         for (two_sided, side) in [(false, 1.0), (true, 1.0), (true, -1.0)] {
             let m = material(model, two_sided);
             for _ in 0..PAIRS {
@@ -692,7 +692,7 @@ fn eval_is_reciprocal() {
 #[test]
 fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
     let mut rng = Rng::new(12);
-    for &(name, model) in &MATERIALS {
+    for (name, model) in &MATERIALS {
         let (one, two) = (material(model, false), material(model, true));
         assert!(!one.is_two_sided() && two.is_two_sided(), "{name}");
         for _ in 0..PAIRS {
@@ -704,7 +704,7 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
             assert_eq!(one.pdf(back_o, back_i, UV).value(), 0.0, "{name}");
             assert_eq!(one.sample(back_o, u_lobe, u, UV), None, "{name}");
             // Opposite sides, either way round, either kind.
-            for m in [one, two] {
+            for m in [&one, &two] {
                 for (wo, wi) in [(front_o, back_i), (back_o, front_i)] {
                     assert_eq!(m.eval(wo, wi, UV), Vec3::ZERO, "{name}: {wo} → {wi}");
                     assert_eq!(m.pdf(wo, wi, UV).value(), 0.0, "{name}: {wo} → {wi}");
@@ -755,7 +755,7 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
 fn fused_calls_equal_the_separate_ones_bit_for_bit() {
     let bits = |v: Vec3| v.to_array().map(f32::to_bits);
     let mut rng = Rng::new(13);
-    for &(name, model) in &MATERIALS {
+    for (name, model) in &MATERIALS {
         for m in [material(model, false), material(model, true)] {
             for _ in 0..PAIRS {
                 let (side_o, side_i) = (rng.next_f32() < 0.5, rng.next_f32() < 0.3);
@@ -791,7 +791,7 @@ fn fused_calls_equal_the_separate_ones_bit_for_bit() {
 /// true directional albedo) and `kd + ks` for Phong.
 #[test]
 fn albedo_is_the_sum_of_the_reflectances() {
-    for &(name, model) in &MATERIALS {
+    for (name, model) in &MATERIALS {
         let (kd, ks) = lobes(model);
         assert_eq!(material(model, false).albedo(UV), kd + ks, "{name}");
     }

@@ -13,7 +13,7 @@ use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
 
 /// A Lambertian reflector.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Diffuse {
     /// The reflectance ρ per channel, in [0, 1] (Mitsuba's default 0.5).
     pub reflectance: Texture<Rgb>,

@@ -14,7 +14,7 @@ use super::{Bsdf, BsdfFlags, BsdfSample};
 use crate::scene::Rgb;
 
 /// What scatters on the back side.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Sides {
     /// Nothing: the back is black (one-sided).
     FrontOnly,
@@ -25,7 +25,7 @@ pub enum Sides {
 }
 
 /// The BSDF of a surface, what the integrators shade with.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     front: Bsdf,
     sides: Sides,

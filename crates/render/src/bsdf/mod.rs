@@ -147,7 +147,7 @@ macro_rules! each_bsdf {
 }
 
 /// The closed set of BSDF models ([`BsdfModel`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Bsdf {
     /// Lambertian (Mitsuba's `diffuse`).
     Diffuse(Diffuse),

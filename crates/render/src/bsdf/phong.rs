@@ -18,7 +18,7 @@ use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
 
 /// A normalised Blinn-Phong reflector: a diffuse and a glossy lobe.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Phong {
     /// Diffuse reflectance kd (default 0.5).
     pub diffuse: Texture<Rgb>,

@@ -201,7 +201,7 @@ mod tests {
         let mut rng = SampleStream::new(21, 0, 0);
         for model in models {
             for sides in [Sides::FrontOnly, Sides::Both] {
-                let material = Material::new(model, sides);
+                let material = Material::new(model.clone(), sides);
                 for _ in 0..4000 {
                     let frame = Frame::from_z(unit(rng.next_2d()));
                     let (wo_world, wi_world) = (unit(rng.next_2d()), unit(rng.next_2d()));

@@ -88,10 +88,10 @@ const BSDFS: [Row<BsdfBuilder>; 3] = [
     ("twosided", |b, p, name| {
         let inner = match p.child("bsdf")? {
             Some(Child::Inline(mut inner)) => b.bsdf(&mut inner, name)?,
-            Some(Child::Ref(id, at)) => b.scene.materials[b.resolve(&id, &at)?].material,
+            Some(Child::Ref(id, at)) => b.scene.materials[b.resolve(&id, &at)?].material.clone(),
             None => return Err(p.at.error("needs one nested <bsdf> or <ref>")),
         };
-        Ok(Material::new(*inner.front(), Sides::Both))
+        Ok(Material::new(inner.front().clone(), Sides::Both))
     }),
 ];
 
