@@ -53,7 +53,7 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::sync::OnceLock;
 
-use render::bsdf::{Bsdf, BsdfSample, Diffuse, Material, Phong, Sides};
+use render::bsdf::{Bsdf, BsdfSample, Diffuse, Material, Phong, Scattered, Sides};
 use render::scene::Rgb;
 use render::texture::Texture;
 use sampling::gof::{
@@ -375,7 +375,7 @@ impl Tally {
             self.bad_directions += 1;
         }
         let pdf = f64::from(material.pdf(wo, s.wi, UV).value());
-        let claimed_pdf = f64::from(s.pdf.value());
+        let claimed_pdf = f64::from(s.pdf.continuous().map_or(f32::NAN, |p| p.value()));
         self.pdf_error = self
             .pdf_error
             .max((claimed_pdf - pdf).abs() / pdf.max(f64::MIN_POSITIVE));
@@ -747,10 +747,10 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
 }
 
 /// The fused calls the path tracer makes are the separate ones, bit for bit:
-/// `sample_eval` is `sample_direction` plus `eval` at its direction, and
-/// `eval_pdf` is `eval` and `pdf`, for every material, both kinds, `wo` on
-/// either side and `wi` on either side of it (the image check's equality
-/// rests on this).
+/// `sample_eval`'s density and value are `pdf` and `eval` at its
+/// direction, and `eval_pdf` is `eval` and `pdf`, for every material, both
+/// kinds, `wo` on either side and `wi` on either side of it (the image
+/// check's equality rests on this).
 #[test]
 fn fused_calls_equal_the_separate_ones_bit_for_bit() {
     let bits = |v: Vec3| v.to_array().map(f32::to_bits);
@@ -762,16 +762,19 @@ fn fused_calls_equal_the_separate_ones_bit_for_bit() {
                 let wo = rng.hemisphere(if side_o { 1.0 } else { -1.0 });
                 let wi = rng.hemisphere(if side_o == side_i { -1.0 } else { 1.0 });
                 let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
-                let fused = m.sample_eval(wo, || u_lobe, u, UV);
-                let separate = m
-                    .sample_direction(wo, || u_lobe, u, UV)
-                    .map(|(wi, pdf)| (wi, pdf, m.eval(wo, wi, UV)));
-                assert_eq!(
-                    fused.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
-                    separate.map(|(wi, pdf, f)| (bits(wi), pdf.value().to_bits(), bits(f))),
-                    "{name}, two-sided {}: wo {wo}",
-                    m.is_two_sided()
-                );
+                if let Some(Scattered::Continuous { wi, pdf, f }) =
+                    m.sample_eval(wo, || u_lobe, u, UV)
+                {
+                    assert_eq!(
+                        (pdf.value().to_bits(), bits(f)),
+                        (
+                            m.pdf(wo, wi, UV).value().to_bits(),
+                            bits(m.eval(wo, wi, UV))
+                        ),
+                        "{name}, two-sided {}: wo {wo}",
+                        m.is_two_sided()
+                    );
+                }
                 let (f, pdf) = m.eval_pdf(wo, wi, UV);
                 assert_eq!(
                     (bits(f), pdf.value().to_bits()),

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use super::{BsdfFlags, BsdfModel};
+use super::{BsdfFlags, BsdfModel, Sampled};
 use crate::scene::Rgb;
 use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
@@ -51,8 +51,14 @@ impl BsdfModel for Diffuse {
 
     /// A direction ∝ cos θ.
     #[inline(always)]
-    fn sample(&self, _wo: Vec3, _lobe: impl FnOnce() -> f32, u: Vec2, _uv: Vec2) -> Vec3 {
-        warp::sample_cosine_hemisphere(u)
+    fn sample(
+        &self,
+        _wo: Vec3,
+        _lobe: impl FnOnce() -> f32,
+        u: Vec2,
+        _uv: Vec2,
+    ) -> Option<Sampled> {
+        Some(Sampled::Continuous(warp::sample_cosine_hemisphere(u)))
     }
 
     fn flags(&self) -> BsdfFlags {

@@ -1,10 +1,17 @@
 //! BSDFs at render time, one file per model, in the local shading frame
 //! (z = shading normal, directions pointing away from the surface;
 //! DESIGN.md §1.4). [`Bsdf`] is the closed set of models, each with its
-//! value, sampling, density and lobe flags for front-facing directions;
-//! [`Material`] is what a surface has: a model on each side (one-sided
-//! materials are black from the back, as in Mitsuba; `twosided` mirrors the
-//! directions to the front), and it is what integrators call.
+//! value, sampling, density and lobe flags; [`Material`] is what a surface
+//! has: a model on each side (one-sided reflectors are black from the back,
+//! as in Mitsuba; `twosided` mirrors the directions to the front; models
+//! that transmit see both sides themselves), and it is what integrators call.
+//!
+//! A model's `eval` and `pdf` are those of its continuous lobes (diffuse,
+//! glossy). A delta lobe (a mirror, smooth glass) has no density and no
+//! value at any given direction: only its own sampling can produce its
+//! direction, and it returns it with its weight ([`Sampled::Delta`]), which
+//! integrators take with the marker [`sampling::pdf::Density::Delta`] —
+//! weight 1 in MIS, skipped by light sampling.
 //!
 //! Parameters that may vary over a surface are [`crate::texture::Texture`]s,
 //! evaluated at the shading point's uv. Wrappers of other BSDFs (Mitsuba's
@@ -22,10 +29,10 @@ mod phong;
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Pdf, SolidAngle};
+use sampling::pdf::{Density, Pdf, SolidAngle};
 
 pub use diffuse::Diffuse;
-pub use material::{Material, Sides};
+pub use material::{Material, Scattered, Sides};
 pub use phong::Phong;
 
 use crate::scene::Rgb;
@@ -50,12 +57,17 @@ impl BsdfFlags {
     pub const GLOSSY_TRANSMISSION: Self = Self(1 << 4);
     /// A delta transmission lobe (smooth glass).
     pub const DELTA_TRANSMISSION: Self = Self(1 << 5);
+    /// Light passing straight through (a mask's transparency, a thin
+    /// sheet's transmission; Mitsuba's `Null`): a delta transmission.
+    pub const NULL: Self = Self(1 << 6);
     /// No lobe (black).
     pub const NONE: Self = Self(0);
 
-    const DELTA: u8 = Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0;
-    const TRANSMISSION: u8 =
-        Self::DIFFUSE_TRANSMISSION.0 | Self::GLOSSY_TRANSMISSION.0 | Self::DELTA_TRANSMISSION.0;
+    const DELTA: u8 = Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0;
+    const TRANSMISSION: u8 = Self::DIFFUSE_TRANSMISSION.0
+        | Self::GLOSSY_TRANSMISSION.0
+        | Self::DELTA_TRANSMISSION.0
+        | Self::NULL.0;
 
     /// Both sets.
     #[inline]
@@ -88,34 +100,67 @@ impl BsdfFlags {
     }
 }
 
-/// A BSDF sample: direction, its pdf and the weight f·|cos θi| / pdf.
+/// A BSDF sample: direction, its density and the weight f·|cos θi| / pdf
+/// (for a delta lobe, its weight as [`DeltaSample::weight`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BsdfSample {
     /// Incident direction, local frame.
     pub wi: Vec3,
-    /// Density of `wi` (the mixture pdf over all lobes).
-    pub pdf: Pdf<SolidAngle>,
-    /// f(wo, wi) |cos θi| / pdf — what the estimator multiplies by.
+    /// Density of `wi` (the mixture pdf over the continuous lobes), or the
+    /// delta marker.
+    pub pdf: Density<SolidAngle>,
+    /// What the estimator multiplies by.
     pub weight: Rgb,
 }
 
-/// What every BSDF model provides, each in its own file, for front-facing
-/// directions (both `z > 0`: [`Material`] mirrors a back-side configuration
-/// to the front) at the texture coordinates `uv` of the shading point.
+/// A direction drawn from a delta lobe, with what it carries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeltaSample {
+    /// The incident direction, local frame.
+    pub wi: Vec3,
+    /// The lobe's integral `∫ f |cos θi| dωi` over its one direction,
+    /// divided by the probability with which the lobe was picked: what the
+    /// estimator multiplies by.
+    pub weight: Rgb,
+    /// Whether the lobe lets light through unchanged in direction (`wi =
+    /// −wo`: a mask's transparency, a thin sheet's transmission; Mitsuba's
+    /// `Null`), which leaves what the camera sees directly as it was.
+    pub null: bool,
+}
+
+/// What a model's sampling drew.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampled {
+    /// A direction of the continuous lobes, whose density and value are the
+    /// model's `pdf` and `eval` there.
+    Continuous(Vec3),
+    /// A direction of a delta lobe.
+    Delta(DeltaSample),
+}
+
+/// What every BSDF model provides, each in its own file, at the texture
+/// coordinates `uv` of the shading point: for front-facing directions (both
+/// `z > 0`: [`Material`] mirrors a back-side configuration to the front), or
+/// for any directions where the model transmits ([`BsdfFlags::has_transmission`]:
+/// `wo.z < 0` is the inside).
 pub trait BsdfModel: fmt::Display {
     /// The model's name in scene files (Mitsuba's plugin name).
     const NAME: &'static str;
 
-    /// fr(wo, wi), without the cosine.
+    /// fr(wo, wi) of the continuous lobes, without the cosine.
     fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb;
 
-    /// The density with which [`BsdfModel::sample`] returns `wi` given `wo`.
+    /// The density with which [`BsdfModel::sample`] returns `wi` given `wo`
+    /// from its continuous lobes (their pick's probability included).
     fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle>;
 
     /// A direction `wi` from `u`, with the lobe picked by the number `lobe`
     /// returns, drawn only where there is a choice (a model with one lobe
-    /// needs no number for it). Its density is [`BsdfModel::pdf`].
-    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3;
+    /// needs no number for it): of a continuous lobe, with density
+    /// [`BsdfModel::pdf`], or of a delta lobe, with its weight; `None` where
+    /// the lobe drew nothing it scatters to (a microfacet's reflection
+    /// below the surface: `pdf` counts only what is returned).
+    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Option<Sampled>;
 
     /// The lobes.
     fn flags(&self) -> BsdfFlags;
@@ -177,7 +222,13 @@ impl Bsdf {
 
     /// A direction `wi` ([`BsdfModel::sample`]).
     #[inline(always)]
-    pub fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
+    pub fn sample(
+        &self,
+        wo: Vec3,
+        lobe: impl FnOnce() -> f32,
+        u: Vec2,
+        uv: Vec2,
+    ) -> Option<Sampled> {
         each_bsdf!(self, model => model.sample(wo, lobe, u, uv))
     }
 

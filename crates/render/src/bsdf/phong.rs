@@ -12,7 +12,7 @@ use glam::{Vec2, Vec3};
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use super::{BsdfFlags, BsdfModel};
+use super::{BsdfFlags, BsdfModel, Sampled};
 use crate::scene::Rgb;
 use crate::scene::validate::check_reflectance;
 use crate::texture::Texture;
@@ -83,12 +83,14 @@ impl BsdfModel for Phong {
 
     /// A direction from the lobe the number `lobe` picks.
     #[inline(always)]
-    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Vec3 {
-        if lobe() >= self.diffuse_probability(uv) {
-            warp::sample_blinn_phong_reflection(u, wo, self.exponent)
-        } else {
-            warp::sample_cosine_hemisphere(u)
-        }
+    fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, u: Vec2, uv: Vec2) -> Option<Sampled> {
+        Some(Sampled::Continuous(
+            if lobe() >= self.diffuse_probability(uv) {
+                warp::sample_blinn_phong_reflection(u, wo, self.exponent)
+            } else {
+                warp::sample_cosine_hemisphere(u)
+            },
+        ))
     }
 
     fn flags(&self) -> BsdfFlags {

@@ -70,7 +70,7 @@ pub fn light_point(sample: &mut PixelSample, k: u32) -> Vec2 {
 }
 
 /// The lobe choice of block `k` (1D; drawn only where the material has a
-/// choice: see [`crate::material::Material::sample_direction`]).
+/// choice: see [`crate::bsdf::Material::sample_eval`]).
 #[inline]
 pub fn lobe(sample: &mut PixelSample, k: u32) -> f32 {
     sample.set_dimension(at(k, LOBE));

@@ -30,6 +30,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::VisibilityQueue;
+use crate::bsdf::Scattered;
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -221,7 +222,11 @@ pub fn estimate_batch(
             mis,
             pixel,
         };
-        if let Some(sampling) = light_sampling {
+        // Light samples evaluate the continuous lobes: a material of delta
+        // lobes alone gains nothing from them.
+        if let Some(sampling) = light_sampling
+            && !vertex.shading.material.is_delta_only()
+        {
             vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
         }
         if let Some(sampler) = direction_sampler {
@@ -392,10 +397,17 @@ impl Vertex<'_> {
         for k in 0..settings.bsdf_samples {
             let u = dimensions::direction(sample, k);
             let lobe = || dimensions::lobe(sample, k);
-            let Some((wi_local, pdf)) = sampler.sample(shading, lobe, u) else {
+            let Some(scattered) = sampler.sample_eval(shading, lobe, u) else {
                 continue;
             };
-            let f_cos = shading.material.eval(shading.wo, wi_local, shading.uv) * wi_local.z.abs();
+            // fr |cos θi| and the density; a delta lobe's weight is already
+            // divided by its probability.
+            let (wi_local, f_cos, density) = match scattered {
+                Scattered::Continuous { wi, pdf, f } => {
+                    (wi, f * wi.z.abs(), Density::Continuous(pdf))
+                }
+                Scattered::Delta(delta) => (delta.wi, delta.weight, Density::Delta),
+            };
             if f_cos == Rgb::ZERO {
                 continue;
             }
@@ -412,27 +424,34 @@ impl Vertex<'_> {
             if seen.radiance == Rgb::ZERO {
                 continue;
             }
-            let weight = if self.mis {
-                let light_pdf = light_technique_pdf(
-                    settings,
-                    world,
-                    seen.light,
-                    hit.position,
-                    wi,
-                    seen.point.as_ref(),
-                );
-                settings.heuristic.weight(
-                    Technique::new(settings.bsdf_samples as f32, pdf),
-                    &[Technique::new(settings.light_samples as f32, light_pdf)],
-                )
-            } else {
-                1.0
+            // A delta lobe's direction: no light sample can produce it,
+            // weight 1.
+            let contribution = match density {
+                Density::Continuous(pdf) => {
+                    let weight = if self.mis {
+                        let light_pdf = light_technique_pdf(
+                            settings,
+                            world,
+                            seen.light,
+                            hit.position,
+                            wi,
+                            seen.point.as_ref(),
+                        );
+                        settings.heuristic.weight(
+                            Technique::new(settings.bsdf_samples as f32, pdf),
+                            &[Technique::new(settings.light_samples as f32, light_pdf)],
+                        )
+                    } else {
+                        1.0
+                    };
+                    f_cos * seen.radiance * (weight / pdf.value())
+                }
+                Density::Delta => f_cos * seen.radiance,
             };
             let visibility = Ray {
                 t_max: seen.distance,
                 ..ray
             };
-            let contribution = f_cos * seen.radiance * (weight / pdf.value());
             emitter_rays.push(visibility, pixel, contribution);
         }
     }

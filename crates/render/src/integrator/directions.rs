@@ -7,7 +7,7 @@ use sampling::Frame;
 use sampling::pdf::{Pdf, SolidAngle};
 use sampling::warp;
 
-use crate::bsdf::Material;
+use crate::bsdf::{Material, Scattered};
 use crate::scene::Rgb;
 use crate::world::SurfaceHit;
 
@@ -85,48 +85,35 @@ fn local(frame: &Frame, v: Vec3, whole: bool) -> Vec3 {
 }
 
 impl DirectionSampler {
-    /// A local direction and its density, from `u` and, where the material
-    /// has a choice of lobes, the number `lobe` returns; hemisphere warps are
-    /// mirrored to the side of `wo` (which is where a two-sided material
-    /// reflects).
-    #[inline]
-    pub fn sample(
-        self,
-        shading: &Shading,
-        lobe: impl FnOnce() -> f32,
-        u: Vec2,
-    ) -> Option<(Vec3, Pdf<SolidAngle>)> {
-        let w = match self {
-            Self::Bsdf => {
-                return shading
-                    .material
-                    .sample_direction(shading.wo, lobe, u, shading.uv);
-            }
-            Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
-            Self::ThetaPhi => warp::sample_theta_phi(u),
-            Self::Cosine => warp::sample_cosine_hemisphere(u),
-        };
-        let w = if shading.wo.z < 0.0 { flip(w) } else { w };
-        let pdf = self.pdf(shading, w);
-        pdf.is_positive().then_some((w, pdf))
-    }
-
-    /// [`DirectionSampler::sample`] with fr(wo, wi) as well (the material's
-    /// own sampling gets it without orienting the directions again).
+    /// A local direction from `u` and, where the material has a choice of
+    /// lobes, the number `lobe` returns, with its density and fr there (the
+    /// material's own sampling may draw a delta lobe, with its weight);
+    /// hemisphere warps are mirrored to the side of `wo` (which is where a
+    /// two-sided material reflects) and see the continuous lobes only.
     #[inline(always)]
     pub fn sample_eval(
         self,
         shading: &Shading,
         lobe: impl FnOnce() -> f32,
         u: Vec2,
-    ) -> Option<(Vec3, Pdf<SolidAngle>, Rgb)> {
-        if self == Self::Bsdf {
-            return shading
-                .material
-                .sample_eval(shading.wo, lobe, u, shading.uv);
-        }
-        let (w, pdf) = self.sample(shading, lobe, u)?;
-        Some((w, pdf, shading.material.eval(shading.wo, w, shading.uv)))
+    ) -> Option<Scattered> {
+        let w = match self {
+            Self::Bsdf => {
+                return shading
+                    .material
+                    .sample_eval(shading.wo, lobe, u, shading.uv);
+            }
+            Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
+            Self::ThetaPhi => warp::sample_theta_phi(u),
+            Self::Cosine => warp::sample_cosine_hemisphere(u),
+        };
+        let wi = if shading.wo.z < 0.0 { flip(w) } else { w };
+        let pdf = self.pdf(shading, wi);
+        pdf.is_positive().then(|| Scattered::Continuous {
+            wi,
+            pdf,
+            f: shading.material.eval(shading.wo, wi, shading.uv),
+        })
     }
 
     /// fr(wo, wi) and the density [`DirectionSampler::pdf`] of the local `wi`,
@@ -218,9 +205,12 @@ mod tests {
                     let (u_lobe, u) = (rng.next_f32(), rng.next_2d());
                     for sampler in samplers {
                         let sampled = |shading: &Shading| {
-                            sampler
-                                .sample_eval(shading, || u_lobe, u)
-                                .map(|(w, pdf, f)| (bits(w), pdf.value().to_bits(), bits(f)))
+                            sampler.sample_eval(shading, || u_lobe, u).map(|s| match s {
+                                Scattered::Continuous { wi, pdf, f } => {
+                                    (bits(wi), pdf.value().to_bits(), bits(f))
+                                }
+                                Scattered::Delta(d) => (bits(d.wi), 0, bits(d.weight)),
+                            })
                         };
                         assert_eq!(sampled(&partial), sampled(&whole), "{model:?}, {sampler:?}");
                         let wi = frame.to_local(wi_world);

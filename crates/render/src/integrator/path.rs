@@ -27,6 +27,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::{BounceQueue, VisibilityQueue};
+use crate::bsdf::Scattered;
 use crate::geometry::{Ray, SpawnOrigins};
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -71,9 +72,11 @@ impl PathSettings {
 #[derive(Clone, Copy, Debug)]
 struct PathState {
     throughput: Rgb,
-    /// The density of the bounce that produced the current ray; None for the
-    /// camera ray (emitters it sees get full weight).
-    bounce_pdf: Option<Pdf<SolidAngle>>,
+    /// The density of the bounce that produced the current ray (the delta
+    /// marker after a delta lobe: emitters it finds get full weight); `None`
+    /// for the camera ray and the rays that continue it through null lobes
+    /// (a mask's transparency): what they see, the camera sees directly.
+    bounce_pdf: Option<Density<SolidAngle>>,
     /// Where the current ray starts (the previous vertex, not offset).
     previous: Vec3,
     /// Segments so far, the current one included.
@@ -198,8 +201,8 @@ impl Tracer<'_> {
         let path = &mut round.paths[pixel];
         let estimate = &mut round.estimates[pixel];
         estimate.rays += 1;
-        let camera_ray = path.bounce_pdf.is_none();
-        let counts = !(camera_ray && settings.hide_emitters);
+        let seen_directly = path.bounce_pdf.is_none();
+        let counts = !(seen_directly && settings.hide_emitters);
         let Some(hit) = hit else {
             if let Some(env) = world.environment()
                 && counts
@@ -244,6 +247,7 @@ impl Tracer<'_> {
         // Vertex `segments − 1` draws from its dimension block.
         let vertex = path.segments - 1;
         if settings.nee
+            && !shading.material.is_delta_only()
             && let Some((ray, value)) =
                 next_event(settings, world, hit, &shading, &mut origins, sample, vertex)
         {
@@ -254,15 +258,31 @@ impl Tracer<'_> {
         // Continue the path.
         let u_dir = dimensions::direction(sample, vertex);
         let lobe = || dimensions::lobe(sample, vertex);
-        let Some((wi, pdf, f)) = settings.bounce.sample_eval(&shading, lobe, u_dir) else {
+        let Some(scattered) = settings.bounce.sample_eval(&shading, lobe, u_dir) else {
             return;
         };
-        let f_cos = f * wi.z.abs();
-        if f_cos == Rgb::ZERO {
-            return;
-        }
-        path.throughput *= f_cos / pdf.value();
-        path.bounce_pdf = Some(pdf);
+        let wi = match scattered {
+            Scattered::Continuous { wi, pdf, f } => {
+                let f_cos = f * wi.z.abs();
+                if f_cos == Rgb::ZERO {
+                    return;
+                }
+                path.throughput *= f_cos / pdf.value();
+                path.bounce_pdf = Some(Density::Continuous(pdf));
+                wi
+            }
+            Scattered::Delta(delta) => {
+                if delta.weight == Rgb::ZERO {
+                    return;
+                }
+                path.throughput *= delta.weight;
+                // A null lobe continues what the camera sees directly.
+                if !(delta.null && seen_directly) {
+                    path.bounce_pdf = Some(Density::Delta);
+                }
+                delta.wi
+            }
+        };
         path.previous = hit.position;
         path.segments += 1;
 
@@ -354,7 +374,7 @@ fn next_event(
 /// The MIS weight of emission found by a bounce ray from `previous` along
 /// `direction` that hit `light` (at `point`; `None` for the environment),
 /// against having sampled that light by next-event estimation; 1 for camera
-/// rays and without NEE.
+/// rays, after delta lobes and without NEE.
 fn emission_weight(
     settings: &PathSettings,
     world: &World,
@@ -362,9 +382,11 @@ fn emission_weight(
     previous: Vec3,
     direction: Vec3,
     point: Option<&LightPoint>,
-    bounce_pdf: Option<Pdf<SolidAngle>>,
+    bounce_pdf: Option<Density<SolidAngle>>,
 ) -> f32 {
-    let Some(bounce_pdf) = bounce_pdf.filter(|_| settings.nee) else {
+    // Camera rays and rays of delta lobes: no light sample could have
+    // found this emission.
+    let Some(Density::Continuous(bounce_pdf)) = bounce_pdf.filter(|_| settings.nee) else {
         return 1.0;
     };
     let ctx = LightContext { position: previous };
