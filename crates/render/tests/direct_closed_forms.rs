@@ -345,7 +345,8 @@ fn reflected(irradiance: f64, radiance: Rgb) -> DVec3 {
 }
 
 /// The normalised Blinn-Phong BSDF, written out (DESIGN.md §1.4):
-/// `kd/π + ks (m + 8)/(8π) cos^m θh`, for unit `wo`, `wi` about the unit normal `n`.
+/// `kd/π + ks N(m) cos^m θh`, `N(m) = (m + 2)(m + 4) / (8π (m + 2^(−m/2)))`,
+/// for unit `wo`, `wi` about the unit normal `n`.
 #[derive(Clone, Copy)]
 struct PhongFormula {
     kd: DVec3,
@@ -359,7 +360,9 @@ impl PhongFormula {
             return DVec3::ZERO;
         }
         let cos_h = n.dot((wo + wi).normalize()).max(0.0);
-        self.kd / PI + self.ks * ((self.m + 8.0) / (8.0 * PI) * cos_h.powf(self.m))
+        let m = self.m;
+        let normalization = (m + 2.0) * (m + 4.0) / (8.0 * PI * (m + (-m / 2.0).exp2()));
+        self.kd / PI + self.ks * (normalization * cos_h.powf(m))
     }
 
     fn material(&self, sides: Sides) -> Material {

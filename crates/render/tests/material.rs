@@ -41,14 +41,12 @@
 //!
 //! # The energy of the normalised Blinn-Phong lobe
 //!
-//! `ks (m + 8)/(8π) cos^m θh` is only approximately normalised: at normal
-//! incidence its directional albedo is exactly
-//! `ks (m + 8)(m + 2^(−m/2)) / ((m + 2)(m + 4))` (Sloan & Hoffman's
-//! normalisation integral), which exceeds `ks` for every `m > 0`, by up to
-//! 7.5 % near `m = 9`, and it falls off with `θo` (about `ks cos²θo` for a
-//! sharp lobe). So `kd + ks ≤ 1` does *not* keep the albedo `≤ 1` near normal
-//! incidence; [`energy_albedo_is_kd_for_diffuse_and_bounded_for_phong`] checks
-//! the albedo against this closed form and bound.
+//! `ks N(m) cos^m θh` is normalised exactly at normal incidence,
+//! `N(m) = (m + 2)(m + 4) / (8π (m + 2^(−m/2)))` (Sloan & Hoffman's
+//! integral): its directional albedo there is `ks`, and it falls off with
+//! `θo` (about `ks cos²θo` for a sharp lobe), so `kd + ks ≤ 1` keeps the
+//! albedo ≤ 1; [`energy_albedo_is_kd_for_diffuse_and_bounded_for_phong`]
+//! checks both.
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::sync::OnceLock;
@@ -84,69 +82,59 @@ const DETECTABLE_ERROR: f64 = 0.01;
 
 /// The materials under test: diffuse, Phong of exponents 1, 20, 200, and
 /// specular-only Phong (one with `ks = 1` in a channel).
-const MATERIALS: [(&str, Bsdf); 7] = [
-    (
-        "diffuse",
-        Bsdf::Diffuse(Diffuse {
-            reflectance: Texture::Constant(Vec3::new(0.8, 0.5, 0.2)),
-        }),
-    ),
-    (
-        "phong m=1",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::new(0.4, 0.3, 0.2)),
-            specular: Texture::Constant(Vec3::new(0.5, 0.4, 0.6)),
-            exponent: 1.0,
-        }),
-    ),
-    (
-        "phong m=20",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::new(0.3, 0.5, 0.1)),
-            specular: Texture::Constant(Vec3::new(0.6, 0.4, 0.8)),
-            exponent: 20.0,
-        }),
-    ),
-    (
-        "phong m=200",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::new(0.2, 0.1, 0.3)),
-            specular: Texture::Constant(Vec3::new(0.7, 0.9, 0.6)),
-            exponent: 200.0,
-        }),
-    ),
-    (
-        "specular m=1",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::ZERO),
-            specular: Texture::Constant(Vec3::new(0.9, 0.9, 0.9)),
-            exponent: 1.0,
-        }),
-    ),
-    (
-        "specular m=20",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::ZERO),
-            specular: Texture::Constant(Vec3::new(1.0, 0.8, 0.5)),
-            exponent: 20.0,
-        }),
-    ),
-    (
-        "specular m=200",
-        Bsdf::Phong(Phong {
-            diffuse: Texture::Constant(Vec3::ZERO),
-            specular: Texture::Constant(Vec3::new(0.6, 0.7, 0.8)),
-            exponent: 200.0,
-        }),
-    ),
-];
+fn materials() -> [(&'static str, Bsdf); 7] {
+    [
+        (
+            "diffuse",
+            Bsdf::Diffuse(Diffuse {
+                reflectance: Texture::Constant(Vec3::new(0.8, 0.5, 0.2)),
+            }),
+        ),
+        (
+            "phong m=1",
+            Bsdf::Phong(Phong::new(
+                Vec3::new(0.4, 0.3, 0.2),
+                Vec3::new(0.5, 0.4, 0.6),
+                1.0,
+            )),
+        ),
+        (
+            "phong m=20",
+            Bsdf::Phong(Phong::new(
+                Vec3::new(0.3, 0.5, 0.1),
+                Vec3::new(0.6, 0.4, 0.8),
+                20.0,
+            )),
+        ),
+        (
+            "phong m=200",
+            Bsdf::Phong(Phong::new(
+                Vec3::new(0.2, 0.1, 0.3),
+                Vec3::new(0.7, 0.9, 0.6),
+                200.0,
+            )),
+        ),
+        (
+            "specular m=1",
+            Bsdf::Phong(Phong::new(Vec3::ZERO, Vec3::new(0.9, 0.9, 0.9), 1.0)),
+        ),
+        (
+            "specular m=20",
+            Bsdf::Phong(Phong::new(Vec3::ZERO, Vec3::new(1.0, 0.8, 0.5), 20.0)),
+        ),
+        (
+            "specular m=200",
+            Bsdf::Phong(Phong::new(Vec3::ZERO, Vec3::new(0.6, 0.7, 0.8), 200.0)),
+        ),
+    ]
+}
 
 /// Polar angles of the outgoing directions: normal, 45° and grazing 80°.
 const OUTGOING_DEGREES: [f64; 3] = [0.0, 45.0, 80.0];
 
 /// Number of χ² tests in this file: every material and outgoing direction,
 /// from the front and from the back.
-const CHI_SQUARE_TESTS: usize = 2 * MATERIALS.len() * OUTGOING_DEGREES.len();
+const CHI_SQUARE_TESTS: usize = 2 * 7 * OUTGOING_DEGREES.len();
 
 /// The direction of polar angle `theta_deg` and azimuth `phi` around `+z`.
 fn direction(theta_deg: f64, phi: f64) -> Vec3 {
@@ -190,7 +178,7 @@ fn rgb64(c: Rgb) -> [f64; 3] {
 fn exponent(model: &Bsdf) -> Option<f64> {
     match model {
         Bsdf::Diffuse(_) => None,
-        Bsdf::Phong(phong) => Some(f64::from(phong.exponent)),
+        Bsdf::Phong(phong) => Some(f64::from(phong.exponent())),
     }
 }
 
@@ -201,13 +189,6 @@ fn lobes(model: &Bsdf) -> (Rgb, Rgb) {
         Bsdf::Diffuse(diffuse) => (constant(&diffuse.reflectance), Vec3::ZERO),
         Bsdf::Phong(phong) => (constant(&phong.diffuse), constant(&phong.specular)),
     }
-}
-
-/// The directional albedo of the normalised Blinn-Phong lobe of unit `ks`
-/// at normal incidence: `∫ (m+8)/(8π) cos^m θh cos θi dωi` with `θi = 2θh`,
-/// `= (m+8)(m + 2^(−m/2)) / ((m+2)(m+4))`.
-fn glossy_albedo_at_normal(m: f64) -> f64 {
-    (m + 8.0) * (m + (-m / 2.0).exp2()) / ((m + 2.0) * (m + 4.0))
 }
 
 // ---------------------------------------------------------------------------
@@ -285,7 +266,7 @@ fn cases() -> &'static [Case] {
     CASES.get_or_init(|| {
         let mut specs = Vec::new();
         for two_sided in [false, true] {
-            for (name, model) in &MATERIALS {
+            for (name, model) in &materials() {
                 for (k, wo) in outgoing().into_iter().enumerate() {
                     // From the back: another azimuth, below the surface.
                     let wo = if two_sided {
@@ -602,10 +583,9 @@ fn pdf_integrates_to_at_most_one_and_to_one_for_diffuse() {
 }
 
 /// The directional albedo `∫ f |cos θi| dωi` is `kd` for diffuse (at every
-/// wo); for Phong it is `kd + ks A(m)` at normal incidence with the closed
-/// form `A` of [`glossy_albedo_at_normal`], never above that value at other
-/// `wo`, and at most 1 wherever the glossy lobe loses energy (θo ≥ 45° here)
-/// when `kd + ks ≤ 1`.
+/// wo); for Phong it is `kd + ks` at normal incidence (the exact
+/// normalisation), never above that at other `wo`, so at most 1 when
+/// `kd + ks ≤ 1`.
 #[test]
 fn energy_albedo_is_kd_for_diffuse_and_bounded_for_phong() {
     let mut failed = Vec::new();
@@ -613,20 +593,19 @@ fn energy_albedo_is_kd_for_diffuse_and_bounded_for_phong() {
         let (kd, ks) = lobes(&case.model);
         let (kd, ks) = (rgb64(kd), rgb64(ks));
         let normal = case.wo.z.abs() == 1.0;
-        let glossy_max = exponent(&case.model).map_or(0.0, glossy_albedo_at_normal);
         println!("{:40} albedo = {:.6?}", case.label, case.albedo);
         for c in 0..3 {
             let albedo = case.albedo[c];
-            let bound = kd[c] + ks[c] * glossy_max;
+            let bound = kd[c] + ks[c];
             let exact = normal || exponent(&case.model).is_none();
             let ok = if exact {
                 (albedo - bound).abs() <= 1e-6
             } else {
-                albedo <= bound + 1e-6 && (kd[c] + ks[c] > 1.0 || albedo <= 1.0)
+                albedo <= bound + 1e-6
             };
             if !ok {
                 failed.push(format!(
-                    "{}, channel {c}: albedo {albedo:.7}, kd + ks A(m) = {bound:.7}",
+                    "{}, channel {c}: albedo {albedo:.7}, kd + ks = {bound:.7}",
                     case.label
                 ));
             }
@@ -668,7 +647,7 @@ const PAIRS: usize = 20_000;
 #[test]
 fn eval_is_reciprocal() {
     let mut rng = Rng::new(11);
-    for (name, model) in &MATERIALS {
+    for (name, model) in &materials() {
         for (two_sided, side) in [(false, 1.0), (true, 1.0), (true, -1.0)] {
             let m = material(model, two_sided);
             for _ in 0..PAIRS {
@@ -692,7 +671,7 @@ fn eval_is_reciprocal() {
 #[test]
 fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
     let mut rng = Rng::new(12);
-    for (name, model) in &MATERIALS {
+    for (name, model) in &materials() {
         let (one, two) = (material(model, false), material(model, true));
         assert!(!one.is_two_sided() && two.is_two_sided(), "{name}");
         for _ in 0..PAIRS {
@@ -755,7 +734,7 @@ fn one_sided_is_black_from_the_back_and_two_sided_mirrors() {
 fn fused_calls_equal_the_separate_ones_bit_for_bit() {
     let bits = |v: Vec3| v.to_array().map(f32::to_bits);
     let mut rng = Rng::new(13);
-    for (name, model) in &MATERIALS {
+    for (name, model) in &materials() {
         for m in [material(model, false), material(model, true)] {
             for _ in 0..PAIRS {
                 let (side_o, side_i) = (rng.next_f32() < 0.5, rng.next_f32() < 0.3);
@@ -794,7 +773,7 @@ fn fused_calls_equal_the_separate_ones_bit_for_bit() {
 /// true directional albedo) and `kd + ks` for Phong.
 #[test]
 fn albedo_is_the_sum_of_the_reflectances() {
-    for (name, model) in &MATERIALS {
+    for (name, model) in &materials() {
         let (kd, ks) = lobes(model);
         assert_eq!(material(model, false).albedo(UV), kd + ks, "{name}");
     }

@@ -1,11 +1,17 @@
 //! mcrender's `phong`, the lecture's normalised Blinn-Phong BSDF (DESIGN.md
-//! §1.4): fr = kd/π + ks (m+8)/(8π) cos^m θh, kd + ks ≤ 1 per channel.
+//! §1.4): fr = kd/π + ks N(m) cos^m θh, kd + ks ≤ 1 per channel, with the
+//! exact normalisation `N(m) = (m + 2)(m + 4) / (8π (m + 2^(−m/2)))`, for
+//! which the glossy lobe's directional albedo at normal incidence is `ks`
+//! (Sloan & Hoffman's integral `∫ cos^m θh cos θi dωi = 8π (m + 2^(−m/2)) /
+//! ((m + 2)(m + 4))` with `θi = 2θh`); the albedo falls off towards grazing,
+//! so it never exceeds `ks`. The lecture's `(m + 8)/(8π)` approximates it and
+//! overshoots `ks` by up to 7.5 % near m ≈ 9 (docs/strategies.md).
 //! Sampled by picking the diffuse or the glossy lobe with probability ∝
 //! their albedos (the mean over channels), then cosine or half-vector cos^m
 //! sampling; its density is the mixture of both lobes' densities, as MIS
 //! needs.
 
-use std::f32::consts::{FRAC_1_PI, PI};
+use std::f32::consts::FRAC_1_PI;
 use std::fmt;
 
 use glam::{Vec2, Vec3};
@@ -25,7 +31,9 @@ pub struct Phong {
     /// Specular reflectance ks (default 0.2).
     pub specular: Texture<Rgb>,
     /// The exponent m ≥ 0 (default 30).
-    pub exponent: f32,
+    exponent: f32,
+    /// `N(m)`.
+    normalization: f32,
 }
 
 impl fmt::Display for Phong {
@@ -49,7 +57,13 @@ impl Phong {
             diffuse: diffuse.into(),
             specular: specular.into(),
             exponent,
+            normalization: normalization(exponent),
         }
+    }
+
+    /// The exponent m.
+    pub fn exponent(&self) -> f32 {
+        self.exponent
     }
 
     /// The probability of sampling the diffuse lobe: its share of the two
@@ -64,12 +78,11 @@ impl Phong {
 impl BsdfModel for Phong {
     const NAME: &'static str = "phong";
 
-    /// fr = kd/π + ks (m + 8)/(8π) cos^m θh.
+    /// fr = kd/π + ks N(m) cos^m θh.
     #[inline(always)]
     fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
         let h = (wo + wi).normalize();
-        let m = self.exponent;
-        let glossy = (m + 8.0) / (8.0 * PI) * h.z.max(0.0).powf(m);
+        let glossy = self.normalization * h.z.max(0.0).powf(self.exponent);
         self.diffuse.eval(uv) * FRAC_1_PI + self.specular.eval(uv) * glossy
     }
 
@@ -117,6 +130,12 @@ impl BsdfModel for Phong {
         }
         Ok(())
     }
+}
+
+/// `N(m) = (m + 2)(m + 4) / (8π (m + 2^(−m/2)))`, in f64.
+fn normalization(m: f32) -> f32 {
+    let m = f64::from(m);
+    ((m + 2.0) * (m + 4.0) / (8.0 * std::f64::consts::PI * (m + (-m / 2.0).exp2()))) as f32
 }
 
 #[inline(always)]
