@@ -11,7 +11,8 @@
 //! value at any given direction: only its own sampling can produce its
 //! direction, and it returns it with its weight ([`Sampled::Delta`]), which
 //! integrators take with the marker [`sampling::pdf::Density::Delta`] —
-//! weight 1 in MIS, skipped by light sampling.
+//! weight 1 in MIS, skipped by light sampling. The Fresnel and microfacet
+//! mathematics are pure functions in [`fresnel`] and [`microfacet`].
 //!
 //! Parameters that may vary over a surface are [`crate::texture::Texture`]s,
 //! evaluated at the shading point's uv. Wrappers of other BSDFs (Mitsuba's
@@ -23,7 +24,10 @@
 //! variant of [`Bsdf`], and its arm in `each_bsdf!`.
 
 mod diffuse;
+pub mod fresnel;
+pub mod ior;
 mod material;
+pub mod microfacet;
 mod phong;
 
 use std::fmt;
