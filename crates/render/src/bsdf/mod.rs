@@ -23,21 +23,35 @@
 //! Adding a model: a file with its struct implementing [`BsdfModel`], a
 //! variant of [`Bsdf`], and its arm in `each_bsdf!`.
 
+mod conductor;
+mod dielectric;
 mod diffuse;
 pub mod fresnel;
 pub mod ior;
 mod material;
 pub mod microfacet;
 mod phong;
+mod plastic;
+mod rough_conductor;
+mod rough_dielectric;
+mod rough_plastic;
+mod thin_dielectric;
 
 use std::fmt;
 
 use glam::{Vec2, Vec3};
 use sampling::pdf::{Density, Pdf, SolidAngle};
 
+pub use conductor::Conductor;
+pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use material::{Material, Scattered, Sides};
 pub use phong::Phong;
+pub use plastic::Plastic;
+pub use rough_conductor::RoughConductor;
+pub use rough_dielectric::RoughDielectric;
+pub use rough_plastic::RoughPlastic;
+pub use thin_dielectric::ThinDielectric;
 
 use crate::scene::Rgb;
 
@@ -191,6 +205,13 @@ macro_rules! each_bsdf {
         match $bsdf {
             Bsdf::Diffuse($model) => $body,
             Bsdf::Phong($model) => $body,
+            Bsdf::Conductor($model) => $body,
+            Bsdf::RoughConductor($model) => $body,
+            Bsdf::Dielectric($model) => $body,
+            Bsdf::ThinDielectric($model) => $body,
+            Bsdf::RoughDielectric($model) => $body,
+            Bsdf::Plastic($model) => $body,
+            Bsdf::RoughPlastic($model) => $body,
         }
     };
 }
@@ -202,6 +223,20 @@ pub enum Bsdf {
     Diffuse(Diffuse),
     /// Normalised Blinn-Phong (mcrender's `phong`).
     Phong(Phong),
+    /// A smooth metal (Mitsuba's `conductor`).
+    Conductor(Conductor),
+    /// A rough metal (Mitsuba's `roughconductor`).
+    RoughConductor(RoughConductor),
+    /// Smooth glass (Mitsuba's `dielectric`).
+    Dielectric(Dielectric),
+    /// A thin pane of glass (Mitsuba's `thindielectric`).
+    ThinDielectric(ThinDielectric),
+    /// Rough glass (Mitsuba's `roughdielectric`).
+    RoughDielectric(RoughDielectric),
+    /// A smooth coating over a diffuse base (Mitsuba's `plastic`).
+    Plastic(Plastic),
+    /// A rough coating over a diffuse base (Mitsuba's `roughplastic`).
+    RoughPlastic(RoughPlastic),
 }
 
 impl fmt::Display for Bsdf {
