@@ -137,6 +137,17 @@ impl Texels {
     /// The texels of the image file at `path` (PNG, JPEG, OpenEXR, Radiance
     /// HDR, by extension); `raw`: 8- and 16-bit codes are not sRGB-decoded.
     pub fn load(path: &Path, raw: bool) -> Result<Self, String> {
+        Self::read(path, raw).map_err(|reason| {
+            let format = ImageFormat::from_path(path).map_or("image".to_owned(), |f| f.to_string());
+            format!(
+                "cannot read the {format} texture {}: {reason}",
+                path.display()
+            )
+        })
+    }
+
+    /// [`Texels::load`], the error without the file's name.
+    fn read(path: &Path, raw: bool) -> Result<Self, String> {
         let extension = path
             .extension()
             .and_then(|e| e.to_str())
@@ -166,10 +177,6 @@ impl Texels {
                 "\"{extension}\" is not an image format textures read (png, jpg, jpeg, exr, hdr, pfm)"
             )),
         }
-        .map_err(|reason| {
-            let format = ImageFormat::from_path(path).map_or("image".to_owned(), |f| f.to_string());
-            format!("cannot read the {format} texture {}: {reason}", path.display())
-        })
     }
 
     /// The texels of a decoded 8- or 16-bit image: each code `c` of `2^b − 1`

@@ -5,14 +5,20 @@
 //! [`Plugin::finish`] refuses what is left.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use sampling::SamplerKind;
 
 use super::xml::{Child, Document, Ids, PROPERTY_TAGS, Plugin, Position, shorten};
-use crate::bsdf::{Bsdf, Diffuse, Material, Phong, Sides};
+use crate::bsdf::microfacet::{Distribution, Roughness};
+use crate::bsdf::{
+    Bsdf, Conductor, Dielectric, Diffuse, Material, Phong, Plastic, RoughConductor,
+    RoughDielectric, RoughPlastic, Sides, ThinDielectric, ior,
+};
 use crate::light::{ConstantLight, Light, PointLight};
+use crate::scene::Rgb;
 use crate::scene::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
     IntegratorDescription, IntegratorKind, MaterialDescription, SceneDescription, ShapeDescription,
@@ -20,6 +26,9 @@ use crate::scene::description::{
 use crate::scene::error::LoadError;
 use crate::scene::{obj, ply, transform, validate};
 use crate::shape::TriangleMesh;
+use crate::texture::{
+    Bitmap, Checkerboard, FilterType, Texels, Texture, UvTransform, WrapMode, luminance,
+};
 
 /// Mitsuba's default field of view: its 50 mm lens on 36 mm film, 2·atan(36/100).
 const DEFAULT_FOV_DEGREES: f32 = 39.597_755;
@@ -70,30 +79,284 @@ const FILTERS: [Row<FilterBuilder>; 2] = [
 type BsdfBuilder = fn(&mut Builder, &mut Plugin, &str) -> Result<Material, LoadError>;
 
 /// `<bsdf>`s.
-const BSDFS: [Row<BsdfBuilder>; 3] = [
-    ("diffuse", |_, p, _| {
-        let reflectance = p.color("reflectance")?.unwrap_or(Vec3::splat(0.5));
+const BSDFS: [Row<BsdfBuilder>; 10] = [
+    ("diffuse", |b, p, _| {
+        let reflectance = b.rgb_texture(p, "reflectance")?;
         Ok(Material::one_sided(Bsdf::Diffuse(Diffuse::new(
-            reflectance,
+            reflectance.unwrap_or(Texture::Constant(Vec3::splat(0.5))),
         ))))
     }),
-    ("phong", |_, p, _| {
-        let diffuse = p.color("diffuse_reflectance")?.unwrap_or(Vec3::splat(0.5));
-        let specular = p.color("specular_reflectance")?.unwrap_or(Vec3::splat(0.2));
+    ("phong", |b, p, _| {
+        let diffuse = b.rgb_texture(p, "diffuse_reflectance")?;
+        let specular = b.rgb_texture(p, "specular_reflectance")?;
         let exponent = p.float("exponent")?.unwrap_or(30.0);
         Ok(Material::one_sided(Bsdf::Phong(Phong::new(
-            diffuse, specular, exponent,
+            diffuse.unwrap_or(Texture::Constant(Vec3::splat(0.5))),
+            specular.unwrap_or(Texture::Constant(Vec3::splat(0.2))),
+            exponent,
         ))))
     }),
     ("twosided", |b, p, name| {
-        let inner = match p.child("bsdf")? {
-            Some(Child::Inline(mut inner)) => b.bsdf(&mut inner, name)?,
-            Some(Child::Ref(id, at)) => b.scene.materials[b.resolve(&id, &at)?].material.clone(),
-            None => return Err(p.at.error("needs one nested <bsdf> or <ref>")),
+        let mut sides = Vec::new();
+        for child in p.children("bsdf") {
+            let (material, at) = match child {
+                Child::Inline(mut inner) => {
+                    let at = inner.at.clone();
+                    (b.bsdf(&mut inner, name)?, at)
+                }
+                Child::Ref(id, at) => {
+                    (b.scene.materials[b.resolve(&id, &at)?].material.clone(), at)
+                }
+            };
+            if material.flags().has_transmission() {
+                return Err(at.error(format!(
+                    "{} transmits: twosided takes reflectors only",
+                    material.front().name()
+                )));
+            }
+            sides.push((material.front().clone(), at));
+        }
+        match <[_; 2]>::try_from(sides) {
+            Ok([(front, _), (back, _)]) => Ok(Material::new(front, Sides::Back(back))),
+            Err(mut sides) if sides.len() == 1 => Ok(Material::new(sides.remove(0).0, Sides::Both)),
+            Err(sides) => match sides.get(2) {
+                Some((_, at)) => Err(at.error("a third nested <bsdf> (twosided takes one or two)")),
+                None => Err(p.at.error("needs one or two nested <bsdf>s or <ref>s")),
+            },
+        }
+    }),
+    ("conductor", |b, p, _| {
+        let (eta, k) = b.conductor_index(p)?;
+        let specular_reflectance = b.rgb_texture(p, "specular_reflectance")?;
+        Ok(Material::one_sided(Bsdf::Conductor(Conductor {
+            eta,
+            k,
+            specular_reflectance: specular_reflectance.unwrap_or(Texture::Constant(Vec3::ONE)),
+        })))
+    }),
+    ("roughconductor", |b, p, _| {
+        let (eta, k) = b.conductor_index(p)?;
+        let roughness = b.roughness(p)?;
+        let specular_reflectance = b.rgb_texture(p, "specular_reflectance")?;
+        Ok(Material::one_sided(Bsdf::RoughConductor(RoughConductor {
+            roughness,
+            eta,
+            k,
+            specular_reflectance: specular_reflectance.unwrap_or(Texture::Constant(Vec3::ONE)),
+        })))
+    }),
+    ("dielectric", |b, p, _| {
+        let eta = relative_ior(p, "bk7")?;
+        let (specular_reflectance, specular_transmittance) = b.specular_factors(p)?;
+        Ok(Material::one_sided(Bsdf::Dielectric(Dielectric {
+            eta,
+            specular_reflectance,
+            specular_transmittance,
+        })))
+    }),
+    ("thindielectric", |b, p, _| {
+        let eta = relative_ior(p, "bk7")?;
+        let (specular_reflectance, specular_transmittance) = b.specular_factors(p)?;
+        Ok(Material::one_sided(Bsdf::ThinDielectric(ThinDielectric {
+            eta,
+            specular_reflectance,
+            specular_transmittance,
+        })))
+    }),
+    ("roughdielectric", |b, p, _| {
+        let eta = relative_ior(p, "bk7")?;
+        let roughness = b.roughness(p)?;
+        let (specular_reflectance, specular_transmittance) = b.specular_factors(p)?;
+        Ok(Material::one_sided(Bsdf::RoughDielectric(
+            RoughDielectric {
+                roughness,
+                eta,
+                specular_reflectance,
+                specular_transmittance,
+            },
+        )))
+    }),
+    ("plastic", |b, p, _| {
+        let eta = relative_ior(p, "polypropylene")?;
+        let diffuse = b.rgb_texture(p, "diffuse_reflectance")?;
+        let specular = b.rgb_texture(p, "specular_reflectance")?;
+        let nonlinear = p.boolean("nonlinear")?.unwrap_or(false);
+        Ok(Material::one_sided(Bsdf::Plastic(Plastic::new(
+            eta,
+            diffuse.unwrap_or(Texture::Constant(Vec3::splat(0.5))),
+            specular,
+            nonlinear,
+        ))))
+    }),
+    ("roughplastic", |b, p, _| {
+        let eta = relative_ior(p, "polypropylene")?;
+        let diffuse = b.rgb_texture(p, "diffuse_reflectance")?;
+        let specular = b.rgb_texture(p, "specular_reflectance")?;
+        let nonlinear = p.boolean("nonlinear")?.unwrap_or(false);
+        let distribution = distribution(p)?;
+        let alpha = match (p.float("alpha")?, p.float("alpha_u")?, p.float("alpha_v")?) {
+            (alpha, None, None) => alpha.unwrap_or(0.1),
+            (None, Some(u), Some(v)) if u == v => u,
+            (None, Some(_), Some(_)) => {
+                return Err(p
+                    .at
+                    .error("roughplastic is isotropic: alpha_u must equal alpha_v"));
+            }
+            _ => {
+                return Err(p
+                    .at
+                    .error("give either \"alpha\" or both \"alpha_u\" and \"alpha_v\""));
+            }
         };
-        Ok(Material::new(inner.front().clone(), Sides::Both))
+        // Mitsuba's option, always on: the coating's tables sample visible normals.
+        let sample_visible = p.boolean("sample_visible")?.unwrap_or(true);
+        let mut plastic = RoughPlastic::new(
+            distribution,
+            alpha,
+            eta,
+            diffuse.unwrap_or(Texture::Constant(Vec3::splat(0.5))),
+            specular,
+            nonlinear,
+        );
+        plastic.roughness.sample_visible = sample_visible;
+        Ok(Material::one_sided(Bsdf::RoughPlastic(plastic)))
     }),
 ];
+
+/// `int_ior / ext_ior`, each a `<float>` or a name of Mitsuba's table
+/// (`ext_ior` defaults to air, `int_ior` to `int_default`).
+fn relative_ior(p: &mut Plugin, int_default: &str) -> Result<f32, LoadError> {
+    let int = ior(p, "int_ior", int_default)?;
+    let ext = ior(p, "ext_ior", "air")?;
+    if !(int > 0.0 && ext > 0.0) {
+        return Err(p.at.error(format!(
+            "the indices of refraction must be positive (int_ior {int}, ext_ior {ext})"
+        )));
+    }
+    Ok(int / ext)
+}
+
+/// The index of refraction `name`: a `<float>`, or a `<string>` naming one
+/// of Mitsuba's ([`ior::dielectric`]); `default` names it when absent.
+fn ior(p: &mut Plugin, name: &str, default: &str) -> Result<f32, LoadError> {
+    if p.is_string(name) {
+        let value = p.string(name)?.unwrap_or_default();
+        return ior::dielectric(&value).map_err(|m| p.at.error(format!("\"{name}\": {m}")));
+    }
+    match p.float(name)? {
+        Some(value) => Ok(value),
+        None => ior::dielectric(default).map_err(|m| p.at.error(m)),
+    }
+}
+
+/// A microfacet `distribution` (Mitsuba's default Beckmann).
+fn distribution(p: &mut Plugin) -> Result<Distribution, LoadError> {
+    let choices = [
+        ("beckmann", Distribution::Beckmann),
+        ("ggx", Distribution::Ggx),
+    ];
+    Ok(p.keyword("distribution", &choices)?
+        .unwrap_or(Distribution::Beckmann))
+}
+
+/// Builds a texture from its parameters (for either colours or numbers).
+type TextureBuilder = fn(&mut Builder, &mut Plugin) -> Result<TextureSpec, LoadError>;
+
+/// `<texture>`s.
+const TEXTURES: [Row<TextureBuilder>; 2] = [
+    ("bitmap", |b, p| {
+        let filename = p
+            .string("filename")?
+            .ok_or_else(|| p.at.error("needs <string name=\"filename\">"))?;
+        let raw = p.boolean("raw")?.unwrap_or(false);
+        let filters = [
+            ("bilinear", FilterType::Bilinear),
+            ("nearest", FilterType::Nearest),
+        ];
+        let filter = p
+            .keyword("filter_type", &filters)?
+            .unwrap_or(FilterType::Bilinear);
+        let wraps = [
+            ("repeat", WrapMode::Repeat),
+            ("mirror", WrapMode::Mirror),
+            ("clamp", WrapMode::Clamp),
+        ];
+        let wrap = p.keyword("wrap_mode", &wraps)?.unwrap_or(WrapMode::Repeat);
+        let to_uv = to_uv(p)?;
+        let path = b.base_dir.join(&filename);
+        let key = (path.clone(), raw);
+        let texels = match b.texels.get(&key) {
+            Some(texels) => Arc::clone(texels),
+            None => {
+                let texels = Arc::new(Texels::load(&path, raw).map_err(|m| p.at.error(m))?);
+                b.texels.insert(key, Arc::clone(&texels));
+                texels
+            }
+        };
+        Ok(TextureSpec::Bitmap(Arc::new(Bitmap::new(
+            texels, filter, wrap, to_uv,
+        ))))
+    }),
+    ("checkerboard", |_, p| {
+        Ok(TextureSpec::Checkerboard {
+            color0: p.color("color0")?.unwrap_or(Vec3::splat(0.4)),
+            color1: p.color("color1")?.unwrap_or(Vec3::splat(0.2)),
+            to_uv: to_uv(p)?,
+        })
+    }),
+];
+
+/// A texture's `to_uv` (Mitsuba's default: the identity).
+fn to_uv(p: &mut Plugin) -> Result<UvTransform, LoadError> {
+    Ok(p.transform("to_uv")?
+        .map_or(UvTransform::IDENTITY, |m| UvTransform::from_mat4(&m)))
+}
+
+/// A `<texture>` as read, before a parameter makes it one of colours or of
+/// numbers.
+#[derive(Clone)]
+enum TextureSpec {
+    Bitmap(Arc<Bitmap>),
+    Checkerboard {
+        color0: Vec3,
+        color1: Vec3,
+        to_uv: UvTransform,
+    },
+}
+
+impl TextureSpec {
+    /// The texture of colours.
+    fn rgb(&self) -> Texture<Rgb> {
+        match self {
+            Self::Bitmap(bitmap) => Texture::Bitmap(Arc::clone(bitmap)),
+            &Self::Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            } => Texture::Checkerboard(Arc::new(Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            })),
+        }
+    }
+
+    /// The texture of numbers (a colour read as its luminance).
+    fn scalar(&self) -> Texture<f32> {
+        match self {
+            Self::Bitmap(bitmap) => Texture::Bitmap(Arc::clone(bitmap)),
+            &Self::Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            } => Texture::Checkerboard(Arc::new(Checkerboard {
+                color0: luminance(color0),
+                color1: luminance(color1),
+                to_uv,
+            })),
+        }
+    }
+}
 
 /// Builds the geometry of a `<shape>` from its parameters and `to_world`.
 type ShapeBuilder = fn(&Builder, &mut Plugin, &Mat4) -> Result<Geometry, LoadError>;
@@ -182,6 +445,8 @@ pub(super) fn build(
         base_dir,
         ids: Ids::default(),
         scene: Parts::default(),
+        textures: HashMap::new(),
+        texels: HashMap::new(),
     };
     builder.scene_children(document)?;
     Ok(builder.scene.into_description(source))
@@ -227,11 +492,15 @@ impl Parts {
     }
 }
 
-/// What builders share: where meshes are, the ids declared so far, the scene.
+/// What builders share: where meshes are, the ids declared so far, the
+/// scene, the top-level textures by id, and the texels of every image file
+/// read (shared by the textures that name it).
 struct Builder<'s> {
     base_dir: &'s Path,
     ids: Ids,
     scene: Parts,
+    textures: HashMap<String, TextureSpec>,
+    texels: HashMap<(PathBuf, bool), Arc<Texels>>,
 }
 
 impl Builder<'_> {
@@ -255,11 +524,12 @@ impl Builder<'_> {
             let tag = element.tag.as_str();
             match tag {
                 "default" => element.no_children()?,
-                "integrator" | "sensor" | "bsdf" | "shape" | "emitter" => {
+                "integrator" | "sensor" | "bsdf" | "shape" | "emitter" | "texture" => {
                     let p = &mut Plugin::read(element, &mut self.ids)?;
                     match tag {
                         "integrator" => self.integrator(p)?,
                         "sensor" => self.sensor(p)?,
+                        "texture" => self.top_level_texture(p)?,
                         "bsdf" => {
                             let fallback = format!("bsdf {}", self.scene.materials.len());
                             self.material(p, fallback)?;
@@ -372,6 +642,140 @@ impl Builder<'_> {
         let material = lookup(&BSDFS, p)?(self, p, name)?;
         p.finish()?;
         Ok(material)
+    }
+
+    /// A top-level `<texture id>`, kept for the `<ref>`s to it.
+    fn top_level_texture(&mut self, p: &mut Plugin) -> Result<(), LoadError> {
+        let Some(id) = p.id.clone() else {
+            return Err(p
+                .at
+                .error("a top-level <texture> needs an id to be referenced by"));
+        };
+        let texture = self.texture_spec(p)?;
+        self.textures.insert(id, texture);
+        Ok(())
+    }
+
+    /// The texture a `<texture>` describes.
+    fn texture_spec(&mut self, p: &mut Plugin) -> Result<TextureSpec, LoadError> {
+        let texture = lookup(&TEXTURES, p)?(self, p)?;
+        p.finish()?;
+        Ok(texture)
+    }
+
+    /// The parameter `name` as a nested `<texture>` or a `<ref>` to one.
+    fn texture_child(
+        &mut self,
+        p: &mut Plugin,
+        name: &str,
+    ) -> Result<Option<TextureSpec>, LoadError> {
+        match p.texture(name) {
+            None => Ok(None),
+            Some(Child::Inline(mut texture)) => self.texture_spec(&mut texture).map(Some),
+            Some(Child::Ref(id, at)) => match self.textures.get(&id) {
+                Some(texture) => Ok(Some(texture.clone())),
+                None => Err(at.error(format!(
+                    "no texture with id \"{id}\" is declared before this reference"
+                ))),
+            },
+        }
+    }
+
+    /// The colour parameter `name`: an `<rgb>`, `<spectrum>` or `<float>`, or
+    /// a texture.
+    fn rgb_texture(
+        &mut self,
+        p: &mut Plugin,
+        name: &str,
+    ) -> Result<Option<Texture<Rgb>>, LoadError> {
+        if let Some(c) = p.color(name)? {
+            return Ok(Some(Texture::Constant(c)));
+        }
+        Ok(self.texture_child(p, name)?.map(|t| t.rgb()))
+    }
+
+    /// The number parameter `name`: a `<float>`, or a texture (a colour one
+    /// read by its luminance).
+    fn float_texture(
+        &mut self,
+        p: &mut Plugin,
+        name: &str,
+    ) -> Result<Option<Texture<f32>>, LoadError> {
+        if let Some(x) = p.float(name)? {
+            return Ok(Some(Texture::Constant(x)));
+        }
+        Ok(self.texture_child(p, name)?.map(|t| t.scalar()))
+    }
+
+    /// A conductor's complex index: a `material` preset (Mitsuba's default
+    /// `none`, a perfect mirror) or `eta` and `k` (defaults 0 and 1), not both.
+    fn conductor_index(
+        &mut self,
+        p: &mut Plugin,
+    ) -> Result<(Texture<Rgb>, Texture<Rgb>), LoadError> {
+        let material = p.string("material")?;
+        if p.has("eta") || material.as_deref().is_none_or(|m| m == "none") {
+            if material.as_deref().is_some_and(|m| m != "none") {
+                return Err(p
+                    .at
+                    .error("give either \"material\" or \"eta\" and \"k\", not both"));
+            }
+            let eta = self.rgb_texture(p, "eta")?;
+            let k = self.rgb_texture(p, "k")?;
+            return Ok((
+                eta.unwrap_or(Texture::Constant(Vec3::ZERO)),
+                k.unwrap_or(Texture::Constant(Vec3::ONE)),
+            ));
+        }
+        let name = material.unwrap_or_default();
+        let (eta, k) = ior::conductor(&name).map_err(|m| p.at.error(m))?;
+        Ok((Texture::Constant(eta), Texture::Constant(k)))
+    }
+
+    /// A rough model's microfacets: `distribution`, `alpha` or both
+    /// `alpha_u` and `alpha_v` (Mitsuba's default 0.1), textured or not,
+    /// `sample_visible`.
+    fn roughness(&mut self, p: &mut Plugin) -> Result<Roughness, LoadError> {
+        let distribution = distribution(p)?;
+        let (alpha_u, alpha_v) = if p.has("alpha_u") || p.has("alpha_v") {
+            if p.has("alpha") {
+                return Err(p
+                    .at
+                    .error("give either \"alpha\" or \"alpha_u\" and \"alpha_v\", not both"));
+            }
+            match (
+                self.float_texture(p, "alpha_u")?,
+                self.float_texture(p, "alpha_v")?,
+            ) {
+                (Some(u), Some(v)) => (u, v),
+                _ => return Err(p.at.error("give both \"alpha_u\" and \"alpha_v\"")),
+            }
+        } else {
+            let alpha = self
+                .float_texture(p, "alpha")?
+                .unwrap_or(Texture::Constant(0.1));
+            (alpha.clone(), alpha)
+        };
+        Ok(Roughness {
+            distribution,
+            alpha_u,
+            alpha_v,
+            sample_visible: p.boolean("sample_visible")?.unwrap_or(true),
+        })
+    }
+
+    /// A dielectric's `specular_reflectance` and `specular_transmittance`
+    /// (Mitsuba's defaults 1).
+    fn specular_factors(
+        &mut self,
+        p: &mut Plugin,
+    ) -> Result<(Texture<Rgb>, Texture<Rgb>), LoadError> {
+        let reflectance = self.rgb_texture(p, "specular_reflectance")?;
+        let transmittance = self.rgb_texture(p, "specular_transmittance")?;
+        Ok((
+            reflectance.unwrap_or(Texture::Constant(Vec3::ONE)),
+            transmittance.unwrap_or(Texture::Constant(Vec3::ONE)),
+        ))
     }
 
     /// Adds the material of a `<bsdf>` to the scene (registering its id) and

@@ -16,7 +16,7 @@ use crate::scene::error::LoadError;
 use crate::scene::{transform, validate};
 
 /// The elements that are plugins (they have a `type`).
-pub(super) const PLUGIN_TAGS: [&str; 8] = [
+pub(super) const PLUGIN_TAGS: [&str; 9] = [
     "integrator",
     "sensor",
     "sampler",
@@ -25,6 +25,7 @@ pub(super) const PLUGIN_TAGS: [&str; 8] = [
     "bsdf",
     "shape",
     "emitter",
+    "texture",
 ];
 
 /// The elements that are named parameters of a plugin.
@@ -506,10 +507,12 @@ pub(super) struct Plugin {
     pub(super) tag: String,
     pub(super) ty: String,
     pub(super) id: Option<String>,
+    /// The `name` attribute: which parameter of its parent a nested plugin is.
+    pub(super) name: Option<String>,
     props: Vec<Prop>,
     nested: Vec<Plugin>,
-    /// `<ref id>` children, with their positions.
-    refs: Vec<(String, Position)>,
+    /// `<ref id>` children, with their positions and `name`s.
+    refs: Vec<(String, Position, Option<String>)>,
     pub(super) at: Position,
 }
 
@@ -547,6 +550,7 @@ impl Plugin {
             tag: element.tag.clone(),
             ty,
             id,
+            name: element.get("name").map(str::to_owned),
             props: Vec::new(),
             nested: Vec::new(),
             refs: Vec::new(),
@@ -567,9 +571,11 @@ impl Plugin {
                 "ref" => {
                     child.check_attributes(&["id", "name"])?;
                     child.no_children()?;
-                    plugin
-                        .refs
-                        .push((child.require("id")?.to_owned(), child.at.clone()));
+                    plugin.refs.push((
+                        child.require("id")?.to_owned(),
+                        child.at.clone(),
+                        child.get("name").map(str::to_owned),
+                    ));
                 }
                 tag => return Err(child.at.error(format!("unknown element <{tag}>"))),
             }
@@ -720,15 +726,66 @@ impl Plugin {
         let inline = self.plugin(tag)?;
         let refs = std::mem::take(&mut self.refs);
         let second = match (&inline, &refs[..]) {
-            (Some(_), [(_, at), ..]) | (None, [_, (_, at), ..]) => Some(at),
+            (Some(_), [(_, at, _), ..]) | (None, [_, (_, at, _), ..]) => Some(at),
             _ => None,
         };
         if let Some(at) = second {
             return Err(at.error(format!("a second {tag} (one is allowed here)")));
         }
-        Ok(inline
-            .map(Child::Inline)
-            .or_else(|| refs.into_iter().next().map(|(id, at)| Child::Ref(id, at))))
+        Ok(inline.map(Child::Inline).or_else(|| {
+            refs.into_iter()
+                .next()
+                .map(|(id, at, _)| Child::Ref(id, at))
+        }))
+    }
+
+    /// Takes every nested `<tag>` plugin and `<ref>`, in file order (a
+    /// `twosided`'s one or two BSDFs).
+    pub(super) fn children(&mut self, tag: &str) -> Vec<Child> {
+        let mut found: Vec<(usize, Child)> = self
+            .nested
+            .extract_if(.., |n| n.tag == tag)
+            .map(|n| (n.at.offset, Child::Inline(n)))
+            .collect();
+        found.extend(
+            std::mem::take(&mut self.refs)
+                .into_iter()
+                .map(|(id, at, _)| (at.offset, Child::Ref(id, at))),
+        );
+        found.sort_by_key(|(offset, _)| *offset);
+        found.into_iter().map(|(_, child)| child).collect()
+    }
+
+    /// Takes the parameter `name` given as a nested `<texture name>` or a
+    /// `<ref name>`, if it is one.
+    pub(super) fn texture(&mut self, name: &str) -> Option<Child> {
+        if let Some(index) = self
+            .nested
+            .iter()
+            .position(|n| n.tag == "texture" && n.name.as_deref() == Some(name))
+        {
+            return Some(Child::Inline(self.nested.remove(index)));
+        }
+        let index = self
+            .refs
+            .iter()
+            .position(|(_, _, n)| n.as_deref() == Some(name))?;
+        let (id, at, _) = self.refs.remove(index);
+        Some(Child::Ref(id, at))
+    }
+
+    /// Whether the parameter `name` is given, in any form.
+    pub(super) fn has(&self, name: &str) -> bool {
+        self.props.iter().any(|p| p.name == name)
+            || self.nested.iter().any(|n| n.name.as_deref() == Some(name))
+            || self.refs.iter().any(|(_, _, n)| n.as_deref() == Some(name))
+    }
+
+    /// Whether the parameter `name` is a `<string>`.
+    pub(super) fn is_string(&self, name: &str) -> bool {
+        self.props
+            .iter()
+            .any(|p| p.name == name && matches!(p.value, Value::String(_)))
     }
 
     /// Checks that every parameter and nested element was used.
@@ -743,7 +800,7 @@ impl Plugin {
             .nested
             .iter()
             .map(|n| &n.at)
-            .chain(self.refs.iter().map(|r| &r.1));
+            .chain(self.refs.iter().map(|(_, at, _)| at));
         if let Some(at) = nested.min_by_key(|at| at.offset) {
             return Err(at.error(format!("cannot be nested in {what}")));
         }
