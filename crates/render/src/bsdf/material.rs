@@ -67,6 +67,8 @@ pub struct Material {
     sides: Sides,
     /// The lobes of both sides.
     flags: BsdfFlags,
+    /// Whether either side's model reads azimuths.
+    depends_on_azimuth: bool,
 }
 
 impl fmt::Display for Material {
@@ -90,10 +92,13 @@ impl Material {
             Sides::FrontOnly | Sides::Both | Sides::Own => BsdfFlags::NONE,
         };
         let flags = front.flags().union(back);
+        let depends_on_azimuth = front.depends_on_azimuth()
+            || matches!(&sides, Sides::Back(back) if back.depends_on_azimuth());
         Self {
             front,
             sides,
             flags,
+            depends_on_azimuth,
         }
     }
 
@@ -253,7 +258,7 @@ impl Material {
     /// ([`Bsdf::depends_on_azimuth`] of either side).
     #[inline]
     pub fn depends_on_azimuth(&self) -> bool {
-        self.front.depends_on_azimuth() || self.back().is_some_and(|(b, _)| b.depends_on_azimuth())
+        self.depends_on_azimuth
     }
 
     /// The front side's [`Bsdf::albedo`].

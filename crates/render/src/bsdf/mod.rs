@@ -18,7 +18,10 @@
 //! evaluated at the shading point's uv. Wrappers of other BSDFs (Mitsuba's
 //! `twosided`, later `mask` and `bumpmap`) are fields of [`Material`], not
 //! variants of [`Bsdf`]: the enum stays flat, so its dispatch inlines into
-//! the integrators (a recursive enum would leave a call per evaluation).
+//! the integrators (a recursive enum would leave a call per evaluation) —
+//! for the lecture's models; the others are one out-of-line call away
+//! (`hot_bsdf!`), which keeps diffuse scenes' shading code as small as it
+//! was before they came.
 //!
 //! Adding a model: a file with its struct implementing [`BsdfModel`], a
 //! variant of [`Bsdf`], and its arm in `each_bsdf!`.
@@ -216,6 +219,21 @@ macro_rules! each_bsdf {
     };
 }
 
+/// The dispatch of the hot methods: the lecture's models (`diffuse`,
+/// `phong`) inline into the integrators, every other model through the
+/// out-of-line `$rest` (one call, small beside what those models cost),
+/// so that the models this renderer has grown leave the code and register
+/// use of diffuse scenes as they were.
+macro_rules! hot_bsdf {
+    ($bsdf:expr, $model:ident => $body:expr, $rest:expr) => {
+        match $bsdf {
+            Bsdf::Diffuse($model) => $body,
+            Bsdf::Phong($model) => $body,
+            _ => $rest,
+        }
+    };
+}
+
 /// The closed set of BSDF models ([`BsdfModel`]).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Bsdf {
@@ -250,18 +268,46 @@ impl Bsdf {
     /// call in the path tracer's bounce.
     #[inline(always)]
     pub fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
-        each_bsdf!(self, model => model.eval(wo, wi, uv))
+        hot_bsdf!(self, model => model.eval(wo, wi, uv), self.eval_out_of_line(wo, wi, uv))
     }
 
     /// The density with which [`Bsdf::sample`] returns `wi` given `wo`.
     #[inline(always)]
     pub fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
-        each_bsdf!(self, model => model.pdf(wo, wi, uv))
+        hot_bsdf!(self, model => model.pdf(wo, wi, uv), self.pdf_out_of_line(wo, wi, uv))
     }
 
     /// A direction `wi` ([`BsdfModel::sample`]).
     #[inline(always)]
     pub fn sample(
+        &self,
+        wo: Vec3,
+        lobe: impl FnOnce() -> f32,
+        u: Vec2,
+        uv: Vec2,
+    ) -> Option<Sampled> {
+        hot_bsdf!(
+            self,
+            model => model.sample(wo, lobe, u, uv),
+            self.sample_out_of_line(wo, lobe, u, uv)
+        )
+    }
+
+    /// [`Bsdf::eval`] of the models `hot_bsdf!` does not inline.
+    #[inline(never)]
+    fn eval_out_of_line(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
+        each_bsdf!(self, model => model.eval(wo, wi, uv))
+    }
+
+    /// [`Bsdf::pdf`] of the models `hot_bsdf!` does not inline.
+    #[inline(never)]
+    fn pdf_out_of_line(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
+        each_bsdf!(self, model => model.pdf(wo, wi, uv))
+    }
+
+    /// [`Bsdf::sample`] of the models `hot_bsdf!` does not inline.
+    #[inline(never)]
+    fn sample_out_of_line(
         &self,
         wo: Vec3,
         lobe: impl FnOnce() -> f32,
