@@ -64,7 +64,7 @@ fn conductors_take_presets_or_indices_and_roughness() {
     let m = material(
         r#"<bsdf type="roughconductor">
             <string name="distribution" value="ggx"/>
-            <float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.4"/>
+            <float name="alpha_u" value="0.4"/><float name="alpha_v" value="0.4"/>
             <rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3.9, 2.4, 2.1"/>
             <rgb name="specular_reflectance" value="0.9"/>
         </bsdf>"#,
@@ -78,7 +78,7 @@ fn conductors_take_presets_or_indices_and_roughness() {
             constant(&c.roughness.alpha_u),
             constant(&c.roughness.alpha_v)
         ),
-        (0.1, 0.4)
+        (0.4, 0.4)
     );
     assert_eq!(constant(&c.k), Vec3::new(3.9, 2.4, 2.1));
     assert_eq!(constant(&c.specular_reflectance), Vec3::splat(0.9));
@@ -308,6 +308,10 @@ fn mistakes_are_refused_with_their_line() {
             "must differ",
         ),
         (
+            r#"<bsdf type="roughdielectric"><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.3"/></bsdf>"#,
+            "anisotropic roughness",
+        ),
+        (
             r#"<bsdf type="roughplastic"><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.3"/></bsdf>"#,
             "isotropic",
         ),
@@ -344,4 +348,33 @@ fn mistakes_are_refused_with_their_line() {
         );
         assert_eq!(message.lines().count(), 1, "{message}");
     }
+}
+
+/// A shape without a `<bsdf>` is diffuse 0.5, and black if it emits, as
+/// Mitsuba's `Shape` makes its default (checked against Mitsuba 3.9.1; the
+/// comparison renders of `tests/mitsuba_renders.rs` rely on it).
+#[test]
+fn shapes_without_a_bsdf_are_grey_and_emitters_black() {
+    let xml = r#"<scene version="3.0.0">
+        <shape type="sphere"/>
+        <shape type="rectangle"><emitter type="area"/></shape>
+        <shape type="disk"/>
+        <shape type="disk"><emitter type="area"/></shape>
+    </scene>"#;
+    let scene = mitsuba::load_str(xml, Path::new(""), "m.xml", &[]).unwrap();
+    let reflectance = |i: usize| match scene.materials[scene.shapes[i].material].material.front() {
+        Bsdf::Diffuse(d) => constant(&d.reflectance),
+        other => panic!("{other}"),
+    };
+    assert_eq!(
+        [
+            reflectance(0),
+            reflectance(1),
+            reflectance(2),
+            reflectance(3)
+        ],
+        [Vec3::splat(0.5), Vec3::ZERO, Vec3::splat(0.5), Vec3::ZERO]
+    );
+    assert_eq!(scene.shapes[0].material, scene.shapes[2].material);
+    assert_eq!(scene.materials.len(), 2, "one default of each kind");
 }

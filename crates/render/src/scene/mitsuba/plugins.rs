@@ -425,6 +425,15 @@ pub(crate) fn default_bsdf() -> MaterialDescription {
     }
 }
 
+/// Mitsuba's bsdf for an emitting shape without one: black diffuse (its
+/// `Shape` constructor sets the default's reflectance to 0 for emitters).
+fn default_emitter_bsdf() -> MaterialDescription {
+    MaterialDescription {
+        name: "default (emitter)".into(),
+        material: Material::one_sided(Bsdf::Diffuse(Diffuse::new(Vec3::ZERO))),
+    }
+}
+
 /// Mitsuba's `hdrfilm` defaults: 768 × 576 with a Gaussian filter of σ 0.5.
 fn default_film() -> FilmDescription {
     FilmDescription {
@@ -459,7 +468,8 @@ struct Parts {
     sensor: Option<(CameraDescription, FilmDescription, u32, SamplerKind)>,
     materials: Vec<MaterialDescription>,
     bsdf_ids: HashMap<String, usize>,
-    default_material: Option<usize>,
+    /// The defaults of shapes without a bsdf: reflectors', emitters'.
+    default_materials: [Option<usize>; 2],
     shapes: Vec<ShapeDescription>,
     emitters: Vec<Light>,
 }
@@ -734,7 +744,9 @@ impl Builder<'_> {
 
     /// A rough model's microfacets: `distribution`, `alpha` or both
     /// `alpha_u` and `alpha_v` (Mitsuba's default 0.1), textured or not,
-    /// `sample_visible`.
+    /// `sample_visible`. The models take anisotropic roughness, but the
+    /// loader refuses it: its axes would be the shading frame's arbitrary
+    /// tangents, where Mitsuba's follow dp/du.
     fn roughness(&mut self, p: &mut Plugin) -> Result<Roughness, LoadError> {
         let distribution = distribution(p)?;
         let (alpha_u, alpha_v) = if p.has("alpha_u") || p.has("alpha_v") {
@@ -747,7 +759,14 @@ impl Builder<'_> {
                 self.float_texture(p, "alpha_u")?,
                 self.float_texture(p, "alpha_v")?,
             ) {
-                (Some(u), Some(v)) => (u, v),
+                (Some(u), Some(v)) if u == v => (u, v),
+                (Some(_), Some(_)) => {
+                    return Err(p.at.error(
+                        "anisotropic roughness (alpha_u ≠ alpha_v) is not supported: \
+                         mcrender's shading frames do not follow the surface's dp/du, \
+                         which orients it in Mitsuba",
+                    ));
+                }
                 _ => return Err(p.at.error("give both \"alpha_u\" and \"alpha_v\"")),
             }
         } else {
@@ -816,11 +835,7 @@ impl Builder<'_> {
         let to_world = p.transform("to_world")?.unwrap_or(Mat4::IDENTITY);
         let flip_normals = p.boolean("flip_normals")?.unwrap_or(false);
         let geometry = lookup(&SHAPES, p)?(self, p, &to_world)?;
-        let material = match p.child("bsdf")? {
-            Some(Child::Inline(mut bsdf)) => self.material(&mut bsdf, format!("{name}.bsdf"))?,
-            Some(Child::Ref(id, at)) => self.resolve(&id, &at)?,
-            None => self.default_material(),
-        };
+        let bsdf = p.child("bsdf")?;
         let emission = match p.plugin("emitter")? {
             None => None,
             Some(mut emitter) => {
@@ -833,6 +848,11 @@ impl Builder<'_> {
                 emitter.finish()?;
                 Some(radiance)
             }
+        };
+        let material = match bsdf {
+            Some(Child::Inline(mut bsdf)) => self.material(&mut bsdf, format!("{name}.bsdf"))?,
+            Some(Child::Ref(id, at)) => self.resolve(&id, &at)?,
+            None => self.default_material(emission.is_some()),
         };
         p.finish()?;
         self.scene.shapes.push(ShapeDescription {
@@ -867,11 +887,16 @@ impl Builder<'_> {
         Ok(mesh)
     }
 
-    /// The index of [`default_bsdf`], added on first use.
-    fn default_material(&mut self) -> usize {
+    /// The index of [`default_bsdf`], or of [`default_emitter_bsdf`] for an
+    /// `emitter`, added on first use.
+    fn default_material(&mut self, emitter: bool) -> usize {
         let materials = &mut self.scene.materials;
-        *self.scene.default_material.get_or_insert_with(|| {
-            materials.push(default_bsdf());
+        *self.scene.default_materials[usize::from(emitter)].get_or_insert_with(|| {
+            materials.push(if emitter {
+                default_emitter_bsdf()
+            } else {
+                default_bsdf()
+            });
             materials.len() - 1
         })
     }
