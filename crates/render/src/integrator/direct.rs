@@ -30,6 +30,7 @@ use super::batch::Batch;
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::VisibilityQueue;
+use super::ris::{Resampler, RisSettings};
 use crate::bsdf::Scattered;
 use crate::geometry::Ray;
 use crate::light::{LightContext, LightPoint, LightSampling};
@@ -53,11 +54,14 @@ pub enum Strategy {
     LightSolidAngle,
     /// Light (solid angle) and BSDF sampling combined by MIS.
     Mis,
+    /// Resampled importance sampling of `Le · fr · |cos θ|` from light or
+    /// light-and-BSDF candidates ([`super::ris`]).
+    Ris,
 }
 
 impl Strategy {
     /// Every strategy, in the order of the lecture.
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::UniformHemisphere,
         Self::ThetaPhi,
         Self::Cosine,
@@ -65,6 +69,7 @@ impl Strategy {
         Self::LightArea,
         Self::LightSolidAngle,
         Self::Mis,
+        Self::Ris,
     ];
 
     /// The command-line name.
@@ -77,6 +82,7 @@ impl Strategy {
             Self::LightArea => "light-area",
             Self::LightSolidAngle => "light-solid-angle",
             Self::Mis => "mis",
+            Self::Ris => "ris",
         }
     }
 
@@ -92,13 +98,16 @@ impl Strategy {
             Self::ThetaPhi => Some(DirectionSampler::ThetaPhi),
             Self::Cosine => Some(DirectionSampler::Cosine),
             Self::Bsdf => Some(DirectionSampler::Bsdf),
-            Self::LightArea | Self::LightSolidAngle | Self::Mis => None,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris => None,
         }
     }
 
     /// Whether the strategy samples lights, and so can see delta lights.
     pub fn samples_lights(self) -> bool {
-        matches!(self, Self::LightArea | Self::LightSolidAngle | Self::Mis)
+        matches!(
+            self,
+            Self::LightArea | Self::LightSolidAngle | Self::Mis | Self::Ris
+        )
     }
 }
 
@@ -128,6 +137,9 @@ pub struct DirectSettings {
     pub heuristic: Heuristic,
     /// Whether emitters seen directly by the camera are hidden.
     pub hide_emitters: bool,
+    /// The candidates of `ris` (its `light_samples` resampled samples each
+    /// draw `candidates`).
+    pub ris: RisSettings,
 }
 
 impl Default for DirectSettings {
@@ -142,6 +154,7 @@ impl Default for DirectSettings {
             pick: LightPick::Power,
             heuristic: Heuristic::POWER,
             hide_emitters: false,
+            ris: RisSettings::default(),
         }
     }
 }
@@ -157,6 +170,35 @@ pub struct Queues {
     /// Per pixel, the sums of its light and of its direction samples.
     light_sums: Vec<Rgb>,
     direction_sums: Vec<Rgb>,
+}
+
+impl DirectSettings {
+    /// Whether the strategy can estimate `world`'s direct light: an error
+    /// where it cannot at all (`light-area` samples lights by area, and a
+    /// light at infinity has none: its measure is the solid angle, which
+    /// `light-solid-angle` samples), a warning where it misses lights (no
+    /// direction sample can hit a point light).
+    pub fn applicability(&self, world: &World) -> Result<Option<String>, String> {
+        let lights = world.lights();
+        if self.strategy == Strategy::LightArea
+            && let Some(infinite) = lights.iter().find(|l| l.is_infinite())
+        {
+            return Err(format!(
+                "strategy light-area samples lights by their area, and the scene's {} light \
+                 at infinity has none (its measure is the solid angle): use light-solid-angle \
+                 or mis",
+                infinite.kind_name()
+            ));
+        }
+        let delta = lights.iter().filter(|l| l.is_delta()).count();
+        Ok((delta > 0 && !self.strategy.samples_lights()).then(|| {
+            format!(
+                "strategy {} cannot see the scene's {delta} point light(s): their light is \
+                 missing from its estimate (light-area, light-solid-angle and mis see them)",
+                self.strategy.name()
+            )
+        }))
+    }
 }
 
 /// The direct-lighting estimates of a batch of camera rays (traced by the
@@ -188,10 +230,13 @@ pub fn estimate_batch(
     emitter_rays.clear();
     let light_sampling = match settings.strategy {
         Strategy::LightArea => Some(LightSampling::Area),
-        Strategy::LightSolidAngle | Strategy::Mis => Some(LightSampling::SolidAngle),
+        Strategy::LightSolidAngle | Strategy::Mis | Strategy::Ris => {
+            Some(LightSampling::SolidAngle)
+        }
         _ => None,
     };
-    let mis = settings.strategy == Strategy::Mis;
+    // `ris` is MIS-combined with its BSDF samples as `mis` is.
+    let mis = matches!(settings.strategy, Strategy::Mis | Strategy::Ris);
     let direction_sampler = if mis {
         Some(DirectionSampler::Bsdf)
     } else {
@@ -223,9 +268,14 @@ pub fn estimate_batch(
             pixel,
         };
         // Light samples evaluate the continuous lobes: a material of delta
-        // lobes alone gains nothing from them.
-        if let Some(sampling) = light_sampling
-            && !vertex.shading.material.is_delta_only()
+        // lobes alone gains nothing from them (nor from resampled ones).
+        let delta_only = vertex.shading.material.is_delta_only();
+        if settings.strategy == Strategy::Ris {
+            if !delta_only {
+                vertex.queue_resampled(sample, shadows, &mut estimate.rays);
+            }
+        } else if let Some(sampling) = light_sampling
+            && !delta_only
         {
             vertex.queue_light_samples(sampling, sample, shadows, &mut estimate.rays);
         }
@@ -239,8 +289,10 @@ pub fn estimate_batch(
     shadows.trace(world, Coherence::Coherent);
     if light_sampling.is_some() && settings.light_samples > 0 && !world.lights().is_empty() {
         let per_pixel = match settings.allocation {
-            LightAllocation::PerLight => world.lights().len() as u32 * settings.light_samples,
-            LightAllocation::Total => settings.light_samples,
+            LightAllocation::PerLight if settings.strategy != Strategy::Ris => {
+                world.lights().len() as u32 * settings.light_samples
+            }
+            _ => settings.light_samples,
         };
         add_means(
             shadows,
@@ -370,6 +422,55 @@ impl Vertex<'_> {
                 world.shadow_ray(&mut hit.spawn_origins(), sample.wi, sample.distance),
                 pixel,
                 f_cos * sample.radiance * (weight / divisor),
+            );
+        }
+    }
+
+    /// `ris`: N resampled samples (over every light: the allocation does
+    /// not apply), each queued as a shadow ray with its contribution.
+    fn queue_resampled(
+        &self,
+        sample: &mut PixelSample,
+        shadows: &mut VisibilityQueue,
+        rays: &mut u32,
+    ) {
+        let &Self {
+            settings,
+            world,
+            hit,
+            ref shading,
+            pixel,
+            ..
+        } = self;
+        let resampler = Resampler {
+            world,
+            hit,
+            shading,
+            pick: settings.pick,
+            sampling: LightSampling::SolidAngle,
+        };
+        let m = settings.ris.candidates;
+        for k in 0..settings.light_samples {
+            let block = |i| dimensions::direct_candidate(k, m, i);
+            let Some(kept) = resampler.sample(settings.ris, sample, block, rays) else {
+                continue;
+            };
+            // Weighted against the BSDF samples by the power heuristic of its
+            // light-sampling density, as theirs are against it (a point
+            // light: 1): a deterministic partition of unity (`super::ris`).
+            let weight = kept.light_pdf.map_or(1.0, |light_pdf| {
+                let (_, wi_local) = shading.eval(kept.wi);
+                let bsdf_pdf = shading.material.pdf(shading.wo, wi_local, shading.uv);
+                settings.heuristic.weight(
+                    Technique::new(settings.light_samples as f32, light_pdf),
+                    &[Technique::new(settings.bsdf_samples as f32, bsdf_pdf)],
+                )
+            });
+            *rays += 1;
+            shadows.push(
+                world.shadow_ray(&mut hit.spawn_origins(), kept.wi, kept.distance),
+                pixel,
+                kept.value * weight,
             );
         }
     }
