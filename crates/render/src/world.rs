@@ -81,6 +81,9 @@ struct PrimitiveInfo {
     facing: f32,
     /// Index of the first of three vertex normals in `vertex_normals`, if any.
     normals: Option<u32>,
+    /// Index of the first of three vertex uvs in `vertex_uvs`, if any (they
+    /// replace the triangle's barycentric uv).
+    uvs: Option<u32>,
 }
 
 /// Emission a ray sees, if nothing lies in front ([`World::emission_along`]).
@@ -177,6 +180,8 @@ pub struct World {
     emitters: Emitters,
     info: Vec<PrimitiveInfo>,
     vertex_normals: Vec<Vec3>,
+    /// The three texture coordinates of each mesh triangle that has them.
+    vertex_uvs: Vec<Vec2>,
     materials: Vec<Material>,
     lights: Vec<Light>,
     /// One distribution per [`LightPick`], in `LightPick::ALL` order.
@@ -200,6 +205,7 @@ impl World {
         let mut primitives = Vec::new();
         let mut info = Vec::new();
         let mut vertex_normals = Vec::new();
+        let mut vertex_uvs = Vec::new();
         let mut lights = Vec::new();
         for shape in &scene.shapes {
             let material = u32::try_from(shape.material)
@@ -219,15 +225,17 @@ impl World {
                     (lights.len() - 1) as u32
                 })
             };
-            let mut add = |primitive: Shape, normals: Option<u32>, light: Option<u32>| {
-                primitives.push(primitive);
-                info.push(PrimitiveInfo {
-                    material,
-                    light,
-                    facing: if shape.flip_normals { -1.0 } else { 1.0 },
-                    normals,
-                });
-            };
+            let mut add =
+                |primitive: Shape, normals: Option<u32>, uvs: Option<u32>, light: Option<u32>| {
+                    primitives.push(primitive);
+                    info.push(PrimitiveInfo {
+                        material,
+                        light,
+                        facing: if shape.flip_normals { -1.0 } else { 1.0 },
+                        normals,
+                        uvs,
+                    });
+                };
             match &shape.geometry {
                 Geometry::Mesh(mesh) => {
                     for face in 0..mesh.indices.len() {
@@ -236,17 +244,21 @@ impl World {
                             vertex_normals.extend(n);
                             (vertex_normals.len() - 3) as u32
                         });
-                        add(triangle, normals, light(triangle));
+                        let uvs = mesh.vertex_uvs(face).map(|uv| {
+                            vertex_uvs.extend(uv);
+                            (vertex_uvs.len() - 3) as u32
+                        });
+                        add(triangle, normals, uvs, light(triangle));
                     }
                 }
                 // Traced as its two triangles, sampled as one light.
                 &Geometry::Shape(emitter @ Shape::Parallelogram(parallelogram)) => {
                     let light = light(emitter);
                     for triangle in parallelogram.triangles() {
-                        add(Shape::Triangle(triangle), None, light);
+                        add(Shape::Triangle(triangle), None, None, light);
                     }
                 }
-                &Geometry::Shape(shape) => add(shape, None, light(shape)),
+                &Geometry::Shape(shape) => add(shape, None, None, light(shape)),
             }
         }
         let mut environment = None;
@@ -289,6 +301,7 @@ impl World {
             emitters,
             info,
             vertex_normals,
+            vertex_uvs,
             materials,
             lights,
             light_picks,
@@ -416,11 +429,18 @@ impl World {
                 };
             }
         }
+        let uv = match info.uvs {
+            Some(first) => {
+                let uv = &self.vertex_uvs[first as usize..first as usize + 3];
+                uv[0] * (1.0 - hit.b1 - hit.b2) + uv[1] * hit.b1 + uv[2] * hit.b2
+            }
+            None => surface.uv,
+        };
         SurfaceHit {
             position: surface.position,
             geometric_normal,
             shading_normal,
-            uv: surface.uv,
+            uv,
             light: info.light,
             material: info.material,
         }

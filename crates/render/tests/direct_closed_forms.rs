@@ -183,6 +183,7 @@ impl Builder {
         let mesh = TriangleMesh {
             positions: vec![a, b, c],
             normals: None,
+            uvs: None,
             indices: vec![[0, 1, 2]],
         };
         self.emitting("triangle light", Geometry::Mesh(mesh), radiance, false)

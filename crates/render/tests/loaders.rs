@@ -822,3 +822,63 @@ fn validation_errors_name_the_element() {
         assert!(err.message.contains(fragment), "{what}: {err}");
     }
 }
+
+/// Texture coordinates: OBJ's `vt` and PLY's `u v` (or `s t`, `texture_u
+/// texture_v`) are read per vertex with v flipped to 1 − v, as Mitsuba's
+/// loaders flip them; a file where only some vertices have them is refused.
+#[test]
+fn meshes_read_texture_coordinates_flipped_as_mitsuba() {
+    let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0.25 0.0\nvt 1 0.75\nvt 0.5 1\nf 1/1 2/2 3/3\n";
+    let mesh = obj::load_mesh(&scratch("uvs.obj", obj)).unwrap();
+    assert_eq!(
+        mesh.uvs,
+        Some(vec![
+            glam::Vec2::new(0.25, 1.0),
+            glam::Vec2::new(1.0, 0.25),
+            glam::Vec2::new(0.5, 0.0)
+        ])
+    );
+    let mixed = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1 3 4\n";
+    let err = obj::load_mesh(&scratch("mixed-uvs.obj", mixed)).unwrap_err();
+    assert!(
+        err.to_string().contains("texture coordinates (vt)"),
+        "{err}"
+    );
+    for (u, v) in [("u", "v"), ("s", "t"), ("texture_u", "texture_v")] {
+        let ply = format!(
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+             property float z\nproperty float {u}\nproperty float {v}\nelement face 1\n\
+             property list uchar int vertex_indices\nend_header\n\
+             0 0 0 0.25 0\n1 0 0 1 0.75\n1 1 0 0.5 1\n3 0 1 2\n"
+        );
+        let mesh = ply::load(&scratch(&format!("uvs-{u}.ply"), ply.as_bytes())).unwrap();
+        assert_eq!(
+            mesh.uvs.as_ref().map(|uvs| uvs[1]),
+            Some(glam::Vec2::new(1.0, 0.25)),
+            "{u} {v}"
+        );
+    }
+    let no_v = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                property float z\nproperty float u\nelement face 1\n\
+                property list uchar int vertex_indices\nend_header\n0 0 0 0\n1 0 0 1\n1 1 0 0\n3 0 1 2\n";
+    let err = ply::load(&scratch("uvs-no-v.ply", no_v.as_bytes())).unwrap_err();
+    assert!(err.to_string().contains("both u and v"), "{err}");
+    // A NaN coordinate is refused by validation, naming the shape.
+    let nan = scratch(
+        "uvs-nan.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nvt nan 0\nf 1/1 2/1 3/1\n",
+    );
+    let xml = format!(
+        r#"<scene version="3.0.0"><shape type="obj" id="nan"><string name="filename" value="{}"/></shape>
+            <shape type="rectangle"><emitter type="area"/></shape></scene>"#,
+        nan.display()
+    );
+    let mut scene = mitsuba::load_str(&xml, Path::new(""), "m.xml", &[]).unwrap();
+    let err = validate::validate_and_clean(&mut scene)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("texture coordinate 0") && err.contains("nan"),
+        "{err}"
+    );
+}

@@ -2,7 +2,8 @@
 //! scene: for each case of `tests/data/bsdfs/renders/` (a sphere of the BSDF
 //! under test on a grey plane, a rectangular area light, a constant
 //! background; 32², box filter, `path` with `max_depth` −1 — two parameter
-//! sets per model, twosided with two BSDFs, a checkerboard texture), the
+//! sets per model, twosided with two BSDFs, a checkerboard texture, a bitmap
+//! on the sphere and on an OBJ quad through its `vt` coordinates), the
 //! XML file Mitsuba rendered is loaded by our loader and rendered at
 //! [`SPP`] samples per pixel, and compared with Mitsuba's mean image of
 //! 16 × 1024 samples, whose variance of the mean is stored beside it
@@ -121,7 +122,7 @@ fn compare(name: &str) -> Outcome {
 #[test]
 fn bsdfs_render_as_mitsuba_renders_them() {
     let names = cases();
-    assert!(names.len() >= 16, "cases: {names:?}");
+    assert!(names.len() >= 17, "cases: {names:?}");
     let outcomes: Vec<Outcome> = names.par_iter().map(|name| compare(name)).collect();
     let mut failed = Vec::new();
     for Outcome { name, test, mean_z } in &outcomes {

@@ -1,8 +1,9 @@
 //! Wavefront OBJ meshes and their MTL materials (through `tobj`), as meshes
 //! for other loaders or as a whole scene given on the command line.
 //!
-//! Faces are triangulated as fans; negative (relative) indices and per-vertex
-//! normals (`vn`) are honoured; a vertex is one (v, vt, vn) combination.
+//! Faces are triangulated as fans; negative (relative) indices, per-vertex
+//! normals (`vn`) and texture coordinates (`vt`, v flipped to 1 − v as
+//! Mitsuba does) are honoured; a vertex is one (v, vt, vn) combination.
 //! Degenerate triangles are kept: [`super::validate::validate_and_clean`]
 //! removes and counts them for every scene format alike.
 //!
@@ -19,7 +20,7 @@ use std::cell::RefCell;
 use std::io::{self, BufRead, Read};
 use std::path::Path;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 use super::description::{
     CameraDescription, FilmDescription, FilterDescription, FovAxis, Geometry,
@@ -71,8 +72,13 @@ pub fn load_mesh(path: &Path) -> Result<TriangleMesh, LoadError> {
     {
         return Err(mixed_normals(path));
     }
+    let with_uvs = file.meshes.first().is_some_and(|m| m.mesh.uvs.is_some());
+    if file.meshes.iter().any(|m| m.mesh.uvs.is_some() != with_uvs) {
+        return Err(LoadError::file(path, MIXED_UVS));
+    }
     let mut merged = TriangleMesh {
         normals: with_normals.then(Vec::new),
+        uvs: with_uvs.then(Vec::new),
         ..Default::default()
     };
     for part in file.meshes {
@@ -83,6 +89,9 @@ pub fn load_mesh(path: &Path) -> Result<TriangleMesh, LoadError> {
         merged.positions.extend(part.mesh.positions);
         if let (Some(all), Some(normals)) = (&mut merged.normals, part.mesh.normals) {
             all.extend(normals);
+        }
+        if let (Some(all), Some(uvs)) = (&mut merged.uvs, part.mesh.uvs) {
+            all.extend(uvs);
         }
     }
     Ok(merged)
@@ -203,8 +212,11 @@ fn bsdf(m: &tobj::Material) -> Bsdf {
 }
 
 fn mixed_normals(path: &Path) -> LoadError {
-    LoadError::file(path, "some faces have normals (vn) and some do not")
+    LoadError::file(path, MIXED_NORMALS)
 }
+
+const MIXED_NORMALS: &str = "some faces have normals (vn) and some do not";
+const MIXED_UVS: &str = "some faces have texture coordinates (vt) and some do not";
 
 /// Reads an OBJ file, with its MTL files if `with_materials`.
 fn read(path: &Path, with_materials: bool) -> Result<ObjFile, LoadError> {
@@ -247,7 +259,7 @@ pub fn parse(text: &str, path: &Path, mtl_source: Option<MtlSource>) -> Result<O
     let meshes = models
         .into_iter()
         .map(|model| {
-            let mesh = convert(&model.mesh).ok_or_else(|| mixed_normals(path))?;
+            let mesh = convert(&model.mesh).map_err(|m| LoadError::file(path, m))?;
             let material = model.mesh.material_id.filter(|&m| m < materials.len());
             Ok(ObjMesh {
                 name: model.name,
@@ -259,8 +271,9 @@ pub fn parse(text: &str, path: &Path, mtl_source: Option<MtlSource>) -> Result<O
     Ok(ObjFile { meshes, materials })
 }
 
-/// tobj's mesh as ours; `None` if only some vertices have normals.
-fn convert(mesh: &tobj::Mesh) -> Option<TriangleMesh> {
+/// tobj's mesh as ours; an error if only some vertices have normals or
+/// texture coordinates.
+fn convert(mesh: &tobj::Mesh) -> Result<TriangleMesh, &'static str> {
     let to_vec3 = |xs: &[f32]| xs.chunks_exact(3).map(Vec3::from_slice).collect::<Vec<_>>();
     let positions = to_vec3(&mesh.positions);
     let normals = match to_vec3(&mesh.normals) {
@@ -268,16 +281,28 @@ fn convert(mesh: &tobj::Mesh) -> Option<TriangleMesh> {
         n if n.len() == positions.len() => {
             Some(n.into_iter().map(Vec3::normalize_or_zero).collect())
         }
-        _ => return None,
+        _ => return Err(MIXED_NORMALS),
+    };
+    // v flipped, as Mitsuba's OBJ loader does.
+    let uvs = match mesh.texcoords.len() / 2 {
+        0 => None,
+        n if n == positions.len() => Some(
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(|t| Vec2::new(t[0], 1.0 - t[1]))
+                .collect(),
+        ),
+        _ => return Err(MIXED_UVS),
     };
     let indices = mesh
         .indices
         .chunks_exact(3)
         .map(|t| [t[0], t[1], t[2]])
         .collect();
-    Some(TriangleMesh {
+    Ok(TriangleMesh {
         positions,
         normals,
+        uvs,
         indices,
     })
 }

@@ -1,6 +1,8 @@
 //! Stanford PLY meshes (ASCII, binary little and big endian) through `ply-rs-bw`.
 //!
-//! Reads the `vertex` element's `x y z` and, if present, `nx ny nz`, and the
+//! Reads the `vertex` element's `x y z` and, if present, `nx ny nz` and the
+//! texture coordinates `u v` (or `s t`, `texture_u texture_v`, `texture_s
+//! texture_t`, as Mitsuba; v flipped to 1 − v, as Mitsuba does), and the
 //! `face` element's `vertex_indices` (or `vertex_index`) lists; polygons are
 //! triangulated as fans around their first vertex. Other properties and
 //! elements are ignored. Degenerate triangles are kept for
@@ -9,7 +11,7 @@
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{Property, PropertyAccess, PropertyAccessResult};
 
@@ -19,15 +21,25 @@ use crate::shape::TriangleMesh;
 /// The most vertices a mesh may declare: indices are `u32`.
 pub const MAX_VERTICES: usize = u32::MAX as usize;
 
-/// The vertex properties read: position, then normal.
-const VERTEX_KEYS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
+/// The vertex properties read: position, normal, texture coordinates.
+const VERTEX_KEYS: [&str; 8] = ["x", "y", "z", "nx", "ny", "nz", "u", "v"];
+
+/// The other names of the texture coordinates `u` and `v`.
+const UV_ALIASES: [(&str, usize); 6] = [
+    ("s", 6),
+    ("t", 7),
+    ("texture_u", 6),
+    ("texture_v", 7),
+    ("texture_s", 6),
+    ("texture_t", 7),
+];
 
 /// What a mesh needs of one PLY element (a vertex or a face); the parser
 /// drops every other property instead of storing it.
 #[derive(Default)]
 struct Element {
     /// [`VERTEX_KEYS`] as numbers; `None` if absent or a list.
-    values: [Option<f32>; 6],
+    values: [Option<f32>; 8],
     /// `vertex_indices` (or `vertex_index`); `None` inside if not a list of
     /// non-negative integers.
     indices: Option<Option<Vec<u32>>>,
@@ -39,7 +51,13 @@ impl PropertyAccess for Element {
     }
 
     fn set_property(&mut self, name: &str, property: Property) -> PropertyAccessResult {
-        if let Some(k) = VERTEX_KEYS.iter().position(|&key| key == name) {
+        let key = VERTEX_KEYS.iter().position(|&key| key == name).or_else(|| {
+            UV_ALIASES
+                .iter()
+                .find(|(alias, _)| *alias == name)
+                .map(|&(_, k)| k)
+        });
+        if let Some(k) = key {
             self.values[k] = property.to_f32_lossy();
         } else if name == "vertex_indices" || name == "vertex_index" {
             self.indices = Some(property.to_u32_list());
@@ -100,7 +118,7 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<TriangleMesh, LoadErro
             .get("vertex")
             .is_some_and(|e| e.properties.contains_key(key))
     };
-    let with_normals = match VERTEX_KEYS[3..].iter().filter(|k| has(k)).count() {
+    let with_normals = match VERTEX_KEYS[3..6].iter().filter(|k| has(k)).count() {
         0 => false,
         3 => true,
         _ => return Err(fail("vertex normals need all of nx, ny and nz".into())),
@@ -137,6 +155,29 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<TriangleMesh, LoadErro
         None
     };
 
+    let uv_names = |k: usize| {
+        std::iter::once(VERTEX_KEYS[k])
+            .chain(UV_ALIASES.iter().filter(|a| a.1 == k).map(|a| a.0))
+            .any(has)
+    };
+    let uvs = match (uv_names(6), uv_names(7)) {
+        (false, false) => None,
+        (true, true) => Some(
+            (0..)
+                .zip(vertices)
+                .map(|(i, v)| match (v.values[6], v.values[7]) {
+                    (Some(u), Some(w)) if u.is_finite() && w.is_finite() => {
+                        Ok(Vec2::new(u, 1.0 - w))
+                    }
+                    _ => Err(fail(format!(
+                        "vertex {i}: its texture coordinates are not two finite numbers"
+                    ))),
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+        _ => return Err(fail("texture coordinates need both u and v".into())),
+    };
+
     let mut indices = Vec::new();
     for (f, face) in element("face")?.iter().enumerate() {
         let list = face
@@ -166,6 +207,7 @@ pub fn parse(reader: impl BufRead, path: &Path) -> Result<TriangleMesh, LoadErro
     Ok(TriangleMesh {
         positions,
         normals,
+        uvs,
         indices,
     })
 }

@@ -269,6 +269,7 @@ mod tests {
         let mut mesh = TriangleMesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
             normals: None,
+            uvs: None,
             indices: vec![[0, 1, 2], [0, 2, 3]],
         };
         smooth_vertex_normals(&mut mesh);

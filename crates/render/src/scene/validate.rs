@@ -216,6 +216,18 @@ fn clean_mesh(mesh: &mut TriangleMesh) -> Result<usize, String> {
             return Err(format!("normal {i} ({}) is zero or not finite", normals[i]));
         }
     }
+    if let Some(uvs) = &mesh.uvs {
+        if uvs.len() != mesh.positions.len() {
+            return Err(format!(
+                "has {} texture coordinates for {} vertices",
+                uvs.len(),
+                mesh.positions.len()
+            ));
+        }
+        if let Some(i) = uvs.iter().position(|uv| !uv.is_finite()) {
+            return Err(format!("texture coordinate {i} ({}) is not finite", uvs[i]));
+        }
+    }
     let count = mesh.positions.len();
     if let Some((t, tri)) = mesh
         .indices

@@ -55,10 +55,44 @@ CASES = {
     '<rgb name="specular_reflectance" value="0.6"/><boolean name="nonlinear" value="true"/></bsdf>',
     "twosided_conductor_diffuse": '<bsdf type="twosided"><bsdf type="roughconductor"><float name="alpha" value="0.3"/></bsdf>'
     '<bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.7, 0.3"/></bsdf></bsdf>',
+    "bitmap_obj_uvs": '<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+    '<string name="filename" value="texture.png"/></texture></bsdf>',
     "diffuse_checkerboard": '<bsdf type="diffuse"><texture type="checkerboard" name="reflectance">'
     '<rgb name="color0" value="0.8, 0.3, 0.1"/><rgb name="color1" value="0.1, 0.3, 0.8"/>'
     '<transform name="to_uv"><scale x="6" y="3"/></transform></texture></bsdf>',
 }
+
+# Shapes some cases add: an OBJ quad behind the sphere whose texture
+# coordinates (vt) map texture.png onto it rotated and mirrored.
+EXTRA = {
+    "bitmap_obj_uvs": """<shape type="obj"><string name="filename" value="quad.obj"/>
+        <bsdf type="diffuse"><texture type="bitmap" name="reflectance">
+            <string name="filename" value="texture.png"/><string name="filter_type" value="nearest"/>
+        </texture></bsdf>
+    </shape>""",
+}
+
+QUAD_OBJ = """# a vertical quad behind the sphere, its uvs a quarter turn and a mirror
+v -1.2 0 -0.9
+v 1.2 0 -0.9
+v 1.2 1.6 -0.9
+v -1.2 1.6 -0.9
+vt 0.1 0.0
+vt 0.1 1.0
+vt 1.0 1.0
+vt 1.0 0.3
+vn 0 0 1
+f 1/1/1 2/2/1 3/3/1
+f 1/1/1 3/3/1 4/4/1
+"""
+
+
+def write_texture(path):
+    """A 4x4 sRGB PNG of distinct colours (no two texels alike)."""
+    i, j = np.meshgrid(np.arange(4), np.arange(4), indexing="ij")
+    rgb = np.stack([(i + 1) / 4.0, (j + 1) / 4.0, ((i + 2 * j) % 5) / 4.0], -1)
+    mi.Bitmap((rgb * 255).round().astype(np.uint8), pixel_format=mi.Bitmap.PixelFormat.RGB).write(path)
+
 
 SCENE = """<scene version="3.0.0">
     <!-- made by make_renders.py: a sphere of the BSDF under test on a grey plane -->
@@ -73,6 +107,7 @@ SCENE = """<scene version="3.0.0">
     <shape type="sphere"><point name="center" value="0, 0.5, 0"/><float name="radius" value="0.5"/>
         {bsdf}
     </shape>
+    {extra}
     <shape type="rectangle">
         <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
         <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
@@ -89,11 +124,14 @@ SCENE = """<scene version="3.0.0">
 def main():
     mi.set_variant("llvm_ad_rgb")
     os.makedirs(HERE, exist_ok=True)
+    with open(os.path.join(HERE, "quad.obj"), "w") as f:
+        f.write(QUAD_OBJ)
+    write_texture(os.path.join(HERE, "texture.png"))
     names = sys.argv[1:] or list(CASES)
     for name in names:
         path = os.path.join(HERE, name + ".xml")
         with open(path, "w") as f:
-            f.write(SCENE.format(spp=SPP, bsdf=CASES[name]))
+            f.write(SCENE.format(spp=SPP, bsdf=CASES[name], extra=EXTRA.get(name, "")))
         t = time.time()
         scene = mi.load_file(path)
         passes = np.stack([np.array(mi.render(scene, seed=k, spp=SPP))[:, :, :3] for k in range(PASSES)])
