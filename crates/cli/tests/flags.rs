@@ -326,6 +326,11 @@ const ELSEWHERE: &[(&[&str], &str, &str)] = &[
         "--state",
         "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
     ),
+    (
+        &["merge"],
+        "--allow-gaps",
+        "checkpoint.rs::four_processes_on_disjoint_ranges_merge_to_the_single_render_bit_for_bit",
+    ),
 ];
 
 /// Runs every row, each in its own directory, and reports the rows that
@@ -808,7 +813,7 @@ fn light_allocation(dir: &Path) {
 }
 
 fn light_pick(dir: &Path) {
-    let picks = ["uniform", "power", "area"];
+    let picks = ["uniform", "power", "area", "bvh"];
     let light = ["--strategy", "light-solid-angle"];
     each_value(dir, lamps(dir), &light, "--light-pick", &picks, 1);
     each_value(dir, lamps_path(dir), &[], "--light-pick", &picks, 1);

@@ -15,6 +15,7 @@ pub mod image_io;
 pub mod input;
 pub mod integrator;
 pub mod light;
+pub mod limits;
 pub mod load;
 pub mod metrics;
 pub mod render_state;

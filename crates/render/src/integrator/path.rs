@@ -84,8 +84,9 @@ struct PathState {
     /// for the camera ray and the rays that continue it through null lobes
     /// (a mask's transparency): what they see, the camera sees directly.
     bounce_pdf: Option<Density<SolidAngle>>,
-    /// Where the current ray starts (the previous vertex, not offset).
-    previous: Vec3,
+    /// Where the current ray starts (the previous vertex, not offset, with
+    /// its shading normal; none for the camera), as light picks see it.
+    previous: LightContext,
     /// Segments so far, the current one included.
     segments: u32,
 }
@@ -134,7 +135,7 @@ pub fn estimate_batch(
     paths.extend(camera_rays.iter().map(|ray| PathState {
         throughput: Rgb::ONE,
         bounce_pdf: None,
-        previous: ray.origin,
+        previous: LightContext::at(ray.origin),
         segments: 1,
     }));
     let tracer = Tracer {
@@ -218,7 +219,7 @@ impl Tracer<'_> {
                     settings,
                     world,
                     env,
-                    path.previous,
+                    &path.previous,
                     direction,
                     None,
                     path.bounce_pdf,
@@ -237,7 +238,7 @@ impl Tracer<'_> {
                     settings,
                     world,
                     light,
-                    path.previous,
+                    &path.previous,
                     direction,
                     Some(&hit.light_point()),
                     path.bounce_pdf,
@@ -298,7 +299,7 @@ impl Tracer<'_> {
                 delta.wi
             }
         };
-        path.previous = hit.position;
+        path.previous = hit.light_context();
         path.segments += 1;
 
         if path.segments > settings.rr_depth {
@@ -333,7 +334,7 @@ impl Tracer<'_> {
             settings,
             world,
             seen.light,
-            path.previous,
+            &path.previous,
             ray.direction,
             seen.point.as_ref(),
             path.bounce_pdf,
@@ -381,13 +382,11 @@ fn next_event(
         let ray = world.shadow_ray(origins, kept.wi, kept.distance);
         return Some((ray, kept.value * weight));
     }
-    let (light, pick) = world.choose_light(settings.light_pick, || {
+    let ctx = hit.light_context();
+    let (light, pick) = world.choose_light(settings.light_pick, &ctx, || {
         dimensions::light_pick(numbers, vertex)
     })?;
     let u_light = dimensions::light_point(numbers, vertex);
-    let ctx = LightContext {
-        position: hit.position,
-    };
     let sample = world.lights()[light].sample(&ctx, u_light, settings.light_sampling)?;
     if sample.radiance == Rgb::ZERO {
         return None;
@@ -414,7 +413,7 @@ fn emission_weight(
     settings: &PathSettings,
     world: &World,
     light: usize,
-    previous: Vec3,
+    previous: &LightContext,
     direction: Vec3,
     point: Option<&LightPoint>,
     bounce_pdf: Option<Density<SolidAngle>>,
@@ -424,9 +423,8 @@ fn emission_weight(
     let Some(Density::Continuous(bounce_pdf)) = bounce_pdf.filter(|_| settings.nee) else {
         return 1.0;
     };
-    let ctx = LightContext { position: previous };
-    let light_pdf = world.light_probability_with(settings.light_pick, light)
-        * world.lights()[light].pdf(&ctx, direction, point, settings.light_sampling);
+    let light_pdf = world.light_probability_with(settings.light_pick, light, previous)
+        * world.lights()[light].pdf(previous, direction, point, settings.light_sampling);
     power_heuristic(bounce_pdf, light_pdf)
 }
 
