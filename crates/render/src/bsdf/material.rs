@@ -168,8 +168,10 @@ impl Material {
     /// cosine) at texture coordinates `uv`.
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb {
-        self.oriented(wo, wi)
-            .map_or(Rgb::ZERO, |(bsdf, wo, wi)| bsdf.eval(wo, wi, uv))
+        match self.oriented(wo, wi) {
+            Some((bsdf, wo, wi)) => bsdf.eval(wo, wi, uv),
+            None => Rgb::ZERO,
+        }
     }
 
     /// The density with which [`Material::sample`] returns `wi` given `wo`
@@ -177,18 +179,20 @@ impl Material {
     // Always inlined, for the same reason as `sample_eval`.
     #[inline(always)]
     pub fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle> {
-        self.oriented(wo, wi)
-            .map_or(Pdf::ZERO, |(bsdf, wo, wi)| bsdf.pdf(wo, wi, uv))
+        match self.oriented(wo, wi) {
+            Some((bsdf, wo, wi)) => bsdf.pdf(wo, wi, uv),
+            None => Pdf::ZERO,
+        }
     }
 
     /// [`Material::eval`] and [`Material::pdf`] together, orienting the
     /// directions once (next-event estimation needs both).
     #[inline(always)]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> (Rgb, Pdf<SolidAngle>) {
-        self.oriented(wo, wi)
-            .map_or((Rgb::ZERO, Pdf::ZERO), |(bsdf, wo, wi)| {
-                (bsdf.eval(wo, wi, uv), bsdf.pdf(wo, wi, uv))
-            })
+        match self.oriented(wo, wi) {
+            Some((bsdf, wo, wi)) => (bsdf.eval(wo, wi, uv), bsdf.pdf(wo, wi, uv)),
+            None => (Rgb::ZERO, Pdf::ZERO),
+        }
     }
 
     /// Sample an incident direction: pick a lobe with `u_lobe`, then warp
