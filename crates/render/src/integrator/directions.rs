@@ -97,23 +97,33 @@ impl DirectionSampler {
         lobe: impl FnOnce() -> f32,
         u: Vec2,
     ) -> Option<Scattered> {
+        if self == Self::Bsdf {
+            return shading
+                .material
+                .sample_eval(shading.wo, lobe, u, shading.uv);
+        }
+        let (wi, pdf) = self.sample_warp(shading, u)?;
+        Some(Scattered::Continuous {
+            wi,
+            pdf,
+            f: shading.material.eval(shading.wo, wi, shading.uv),
+        })
+    }
+
+    /// A local direction of a hemisphere warp from `u`, mirrored to the side
+    /// of `wo`, with its density (`None` where it is 0, and for
+    /// [`DirectionSampler::Bsdf`], whose directions are the material's).
+    #[inline(always)]
+    pub fn sample_warp(self, shading: &Shading, u: Vec2) -> Option<(Vec3, Pdf<SolidAngle>)> {
         let w = match self {
-            Self::Bsdf => {
-                return shading
-                    .material
-                    .sample_eval(shading.wo, lobe, u, shading.uv);
-            }
+            Self::Bsdf => return None,
             Self::UniformHemisphere => warp::sample_uniform_hemisphere(u),
             Self::ThetaPhi => warp::sample_theta_phi(u),
             Self::Cosine => warp::sample_cosine_hemisphere(u),
         };
         let wi = if shading.wo.z < 0.0 { flip(w) } else { w };
         let pdf = self.pdf(shading, wi);
-        pdf.is_positive().then(|| Scattered::Continuous {
-            wi,
-            pdf,
-            f: shading.material.eval(shading.wo, wi, shading.uv),
-        })
+        pdf.is_positive().then_some((wi, pdf))
     }
 
     /// fr(wo, wi) and the density [`DirectionSampler::pdf`] of the local `wi`,
