@@ -114,8 +114,8 @@ pub fn estimate_batch(
         for k in 0..settings.samples {
             // Blocks after a lens's (`World::first_block`), as every integrator's.
             let u = dimensions::direction(sample, k + world.first_block());
-            // Hemisphere warps have no lobes to choose.
-            let Some((wi_local, pdf)) = settings.sampler.sample(&shading, || 0.0, u) else {
+            // A hemisphere warp (check refuses the BSDF's sampling).
+            let Some((wi_local, pdf)) = settings.sampler.sample_warp(&shading, u) else {
                 continue;
             };
             let wi = shading.frame.to_world(wi_local);

@@ -28,6 +28,7 @@ use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
 use super::queues::{BounceQueue, VisibilityQueue};
 use super::ris::{Resampler, RisSettings};
+use crate::bsdf::Scattered;
 use crate::geometry::{Ray, SpawnOrigins};
 use crate::light::{LightContext, LightPoint, LightSampling};
 use crate::scene::Rgb;
@@ -78,9 +79,11 @@ impl PathSettings {
 #[derive(Clone, Copy, Debug)]
 struct PathState {
     throughput: Rgb,
-    /// The density of the bounce that produced the current ray; None for the
-    /// camera ray (emitters it sees get full weight).
-    bounce_pdf: Option<Pdf<SolidAngle>>,
+    /// The density of the bounce that produced the current ray (the delta
+    /// marker after a delta lobe: emitters it finds get full weight); `None`
+    /// for the camera ray and the rays that continue it through null lobes
+    /// (a mask's transparency): what they see, the camera sees directly.
+    bounce_pdf: Option<Density<SolidAngle>>,
     /// Where the current ray starts (the previous vertex, not offset, with
     /// its shading normal; none for the camera), as light picks see it.
     previous: LightContext,
@@ -206,8 +209,8 @@ impl Tracer<'_> {
         let path = &mut round.paths[pixel];
         let estimate = &mut round.estimates[pixel];
         estimate.rays += 1;
-        let camera_ray = path.bounce_pdf.is_none();
-        let counts = !(camera_ray && settings.hide_emitters);
+        let seen_directly = path.bounce_pdf.is_none();
+        let counts = !(seen_directly && settings.hide_emitters);
         let Some(hit) = hit else {
             if let Some(env) = world.environment()
                 && counts
@@ -253,6 +256,7 @@ impl Tracer<'_> {
         // camera's, if it has one).
         let vertex = path.segments - 1 + world.first_block();
         if settings.nee
+            && !shading.material.is_delta_only()
             && let Some((ray, value)) = next_event(
                 settings,
                 world,
@@ -271,15 +275,31 @@ impl Tracer<'_> {
         // Continue the path.
         let u_dir = dimensions::direction(sample, vertex);
         let lobe = || dimensions::lobe(sample, vertex);
-        let Some((wi, pdf, f)) = settings.bounce.sample_eval(&shading, lobe, u_dir) else {
+        let Some(scattered) = settings.bounce.sample_eval(&shading, lobe, u_dir) else {
             return;
         };
-        let f_cos = f * wi.z.abs();
-        if f_cos == Rgb::ZERO {
-            return;
-        }
-        path.throughput *= f_cos / pdf.value();
-        path.bounce_pdf = Some(pdf);
+        let wi = match scattered {
+            Scattered::Continuous { wi, pdf, f } => {
+                let f_cos = f * wi.z.abs();
+                if f_cos == Rgb::ZERO {
+                    return;
+                }
+                path.throughput *= f_cos / pdf.value();
+                path.bounce_pdf = Some(Density::Continuous(pdf));
+                wi
+            }
+            Scattered::Delta(delta) => {
+                if delta.weight == Rgb::ZERO {
+                    return;
+                }
+                path.throughput *= delta.weight;
+                // A null lobe continues what the camera sees directly.
+                if !(delta.null && seen_directly) {
+                    path.bounce_pdf = Some(Density::Delta);
+                }
+                delta.wi
+            }
+        };
         path.previous = hit.light_context();
         path.segments += 1;
 
@@ -389,7 +409,7 @@ fn next_event(
 /// The MIS weight of emission found by a bounce ray from `previous` along
 /// `direction` that hit `light` (at `point`; `None` for the environment),
 /// against having sampled that light by next-event estimation; 1 for camera
-/// rays and without NEE.
+/// rays, after delta lobes and without NEE.
 fn emission_weight(
     settings: &PathSettings,
     world: &World,
@@ -397,9 +417,11 @@ fn emission_weight(
     previous: &LightContext,
     direction: Vec3,
     point: Option<&LightPoint>,
-    bounce_pdf: Option<Pdf<SolidAngle>>,
+    bounce_pdf: Option<Density<SolidAngle>>,
 ) -> f32 {
-    let Some(bounce_pdf) = bounce_pdf.filter(|_| settings.nee) else {
+    // Camera rays and rays of delta lobes: no light sample could have
+    // found this emission.
+    let Some(Density::Continuous(bounce_pdf)) = bounce_pdf.filter(|_| settings.nee) else {
         return 1.0;
     };
     let light_pdf = world.light_probability_with(settings.light_pick, light, previous)

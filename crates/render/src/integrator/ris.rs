@@ -41,6 +41,7 @@ use sampling::pdf::{Density, Pdf, SolidAngle};
 
 use super::dimensions;
 use super::directions::{DirectionSampler, Shading};
+use crate::bsdf::Scattered;
 use crate::light::LightSampling;
 use crate::scene::{Rgb, luminance};
 use crate::world::{LightPick, SurfaceHit, World};
@@ -248,7 +249,17 @@ impl Resampler<'_> {
         let (world, shading) = (self.world, self.shading);
         let u = dimensions::direction(numbers, k);
         let lobe = || dimensions::lobe(numbers, k);
-        let (wi_local, bsdf_pdf, f) = DirectionSampler::Bsdf.sample_eval(shading, lobe, u)?;
+        // A delta lobe's direction is no candidate: its density is no
+        // number to resample by, and the strategy's own BSDF samples, which
+        // weigh it 1, bring what it sees.
+        let Scattered::Continuous {
+            wi: wi_local,
+            pdf: bsdf_pdf,
+            f,
+        } = DirectionSampler::Bsdf.sample_eval(shading, lobe, u)?
+        else {
+            return None;
+        };
         let f_cos = f * wi_local.z.abs();
         if f_cos == Rgb::ZERO {
             return None;

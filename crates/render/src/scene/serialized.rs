@@ -223,6 +223,8 @@ impl<R: Read> Stream<'_, R> {
         Ok(TriangleMesh {
             positions,
             normals,
+            // The files' texture coordinates are not read yet.
+            uvs: None,
             indices: corners
                 .chunks_exact(3)
                 .map(|t| [t[0], t[1], t[2]])

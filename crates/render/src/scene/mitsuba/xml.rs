@@ -997,9 +997,11 @@ pub(super) struct Plugin {
     pub(super) tag: String,
     pub(super) ty: String,
     pub(super) id: Option<String>,
+    /// The `name` attribute: which parameter of its parent a nested plugin is.
+    pub(super) name: Option<String>,
     props: Vec<Prop>,
     nested: Vec<Plugin>,
-    /// `<ref id>` children, with the tag of what they name.
+    /// `<ref id>` children, with the tag of what they name and their `name`s.
     refs: Vec<Ref>,
     pub(super) at: Position,
     warnings: Warnings,
@@ -1010,6 +1012,8 @@ struct Ref {
     id: String,
     /// The tag of the element `id` names.
     tag: String,
+    /// Its `name` attribute: which parameter of the parent it gives.
+    name: Option<String>,
     at: Position,
 }
 
@@ -1030,6 +1034,7 @@ impl Plugin {
             tag: element.tag.clone(),
             ty,
             id: element.get("id").map(str::to_owned),
+            name: element.get("name").map(str::to_owned),
             props: Vec::new(),
             nested: Vec::new(),
             refs: Vec::new(),
@@ -1065,6 +1070,7 @@ impl Plugin {
                     plugin.refs.push(Ref {
                         id: id.to_owned(),
                         tag: target.tag.clone(),
+                        name: child.get("name").map(str::to_owned),
                         at: child.at.clone(),
                     });
                 }
@@ -1084,11 +1090,6 @@ impl Plugin {
     /// parameters that are accepted and have no effect.
     pub(super) fn discard(&mut self, name: &str) {
         self.take(name);
-    }
-
-    /// Whether the parameter `name` is given.
-    pub(super) fn has(&self, name: &str) -> bool {
-        self.props.iter().any(|p| p.name == name)
     }
 
     /// The error for a type this tag does not have, listing the `known` ones.
@@ -1296,6 +1297,38 @@ impl Plugin {
             .collect();
         found.sort_by_key(|(offset, _)| *offset);
         found.into_iter().map(|(_, child)| child).collect()
+    }
+
+    /// Takes the parameter `name` given as a nested `<texture name>` or a
+    /// `<ref name>`, if it is one.
+    pub(super) fn texture(&mut self, name: &str) -> Option<Child> {
+        if let Some(index) = self
+            .nested
+            .iter()
+            .position(|n| n.tag == "texture" && n.name.as_deref() == Some(name))
+        {
+            return Some(Child::Inline(self.nested.remove(index)));
+        }
+        let index = self
+            .refs
+            .iter()
+            .position(|r| r.name.as_deref() == Some(name))?;
+        let r = self.refs.remove(index);
+        Some(Child::Ref(r.id, r.at))
+    }
+
+    /// Whether the parameter `name` is given, in any form.
+    pub(super) fn has(&self, name: &str) -> bool {
+        self.props.iter().any(|p| p.name == name)
+            || self.nested.iter().any(|n| n.name.as_deref() == Some(name))
+            || self.refs.iter().any(|r| r.name.as_deref() == Some(name))
+    }
+
+    /// Whether the parameter `name` is a `<string>`.
+    pub(super) fn is_string(&self, name: &str) -> bool {
+        self.props
+            .iter()
+            .any(|p| p.name == name && matches!(p.value, Value::String(_)))
     }
 
     /// Checks that every parameter and nested element was used.
