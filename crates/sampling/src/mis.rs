@@ -239,6 +239,23 @@ mod tests {
     }
 
     #[test]
+    fn the_exponent_is_the_one_given() {
+        assert_eq!(Heuristic::BALANCE.beta(), 1.0);
+        assert_eq!(Heuristic::POWER.beta(), 2.0);
+        for beta in [0.5, 3.5, f32::INFINITY] {
+            assert_eq!(Heuristic::power(beta).map(Heuristic::beta), Ok(beta));
+        }
+    }
+
+    #[test]
+    fn techniques_print_their_count_and_density() {
+        assert_eq!(
+            format!("{:?}", t(2.0, 0.5)),
+            "Technique { count: 2.0, pdf: Pdf<SolidAngle>(0.5) }"
+        );
+    }
+
+    #[test]
     fn invalid_exponents_are_rejected() {
         for beta in [0.0, -1.0, f32::NAN] {
             assert!(Heuristic::power(beta).is_err(), "β = {beta}");
