@@ -212,7 +212,9 @@ mod tests {
             (0.0, 0.0),
             (0.3, 0.3),
             (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON),
-            (1.0, ONE_MINUS_EPSILON),
+            // Clamped to the largest f32 below 1, whatever the constant says.
+            (1.0, 1.0f32.next_down()),
+            (f32::INFINITY, 1.0f32.next_down()),
             (-1.0, 0.0),
             (f32::NAN, 0.0),
         ] {
@@ -241,7 +243,7 @@ mod tests {
         let e = distribution(&[1.0, 24.0]);
         let s = e.sample(0.04);
         assert_eq!(s.index, 0);
-        assert_eq!(s.remainder, ONE_MINUS_EPSILON);
+        assert_eq!(s.remainder, 1.0f32.next_down());
     }
 
     #[test]
