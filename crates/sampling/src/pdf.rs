@@ -211,4 +211,27 @@ mod tests {
         assert_eq!(joint.value(), 2.0);
         assert!(!Pdf::<Area>::new(f32::INFINITY).is_positive());
     }
+
+    #[test]
+    fn only_positive_finite_densities_are_divisors() {
+        for (value, positive) in [
+            (0.0, false),
+            (-0.0, false),
+            (-1.0, false),
+            (f32::NAN, false),
+            (f32::INFINITY, false),
+            (f32::from_bits(1), true),
+            (1.0, true),
+            (f32::MAX, true),
+        ] {
+            assert_eq!(Pdf::<Area>::new(value).is_positive(), positive, "{value}");
+        }
+    }
+
+    #[test]
+    fn clones_keep_the_value() {
+        // `vec![x; n]` clones its element n − 1 times.
+        let copies = vec![Pdf::<SolidAngle>::new(2.5); 3];
+        assert!(copies.iter().all(|p| p.value() == 2.5), "{copies:?}");
+    }
 }
