@@ -229,6 +229,38 @@ mod tests {
     }
 
     #[test]
+    fn densities_compare_by_value() {
+        let (one, two) = (Pdf::<Area>::new(1.0), Pdf::<Area>::new(2.0));
+        assert_ne!(one, two);
+        assert_eq!(one, Pdf::new(1.0));
+        assert_eq!(Pdf::<Area>::default(), Pdf::ZERO);
+        assert!(one < two);
+        assert_eq!(two.partial_cmp(&one), Some(std::cmp::Ordering::Greater));
+        assert_eq!(one.partial_cmp(&one), Some(std::cmp::Ordering::Equal));
+        assert_eq!(one.partial_cmp(&Pdf::new(f32::NAN)), None);
+        let mut sum = one;
+        sum += two;
+        assert_eq!(sum.value(), 3.0);
+    }
+
+    #[test]
+    fn densities_print_their_measure() {
+        assert_eq!(format!("{:?}", Pdf::<Area>::new(0.25)), "Pdf<Area>(0.25)");
+        let continuous = Density::Continuous(Pdf::<SolidAngle>::new(4.0));
+        assert_eq!(format!("{continuous:?}"), "Pdf<SolidAngle>(4)");
+        assert_eq!(format!("{:?}", Density::<Discrete>::Delta), "Delta");
+    }
+
+    #[test]
+    fn a_delta_has_no_density() {
+        let pdf = Pdf::<SolidAngle>::new(4.0);
+        assert_eq!(Density::Continuous(pdf).continuous(), Some(pdf));
+        assert!(!Density::Continuous(pdf).is_delta());
+        assert_eq!(Density::<SolidAngle>::Delta.continuous(), None);
+        assert!(Density::<SolidAngle>::Delta.is_delta());
+    }
+
+    #[test]
     fn clones_keep_the_value() {
         // `vec![x; n]` clones its element n − 1 times.
         let copies = vec![Pdf::<SolidAngle>::new(2.5); 3];
