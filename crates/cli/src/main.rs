@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use mcrender_cli::scene_args::SceneArgs;
-use mcrender_cli::{info, lab, merge_command, one_line, render_command};
+use mcrender_cli::{clap_error_line, info, lab, merge_command, one_line, render_command};
 
 /// A physically based Monte Carlo renderer and estimator lab.
 #[derive(Parser)]
@@ -44,6 +44,17 @@ enum Command {
 fn main() -> ExitCode {
     // Last line of defence: a bug must still end in one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
+        // A closed stdout (`mcrender warp … | head`) is not a bug: stop
+        // quietly with the status of a writer killed by SIGPIPE (128 + 13).
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or_default();
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
         eprintln!("mcrender: internal error (please report): {info}");
     }));
     let cli = match Cli::try_parse() {
@@ -82,15 +93,6 @@ fn usage_error(error: &clap::Error) -> ExitCode {
         let _ = error.print();
         return ExitCode::from(error.exit_code().clamp(0, 255) as u8);
     }
-    let text = error.render().to_string();
-    let message = text
-        .lines()
-        .map(str::trim)
-        .take_while(|line| !line.starts_with("Usage:") && !line.starts_with("For more information"))
-        .filter(|line| !line.is_empty())
-        .map(|line| line.strip_prefix("error: ").unwrap_or(line))
-        .collect::<Vec<_>>()
-        .join("; ");
-    eprintln!("mcrender: error: {message} (see `mcrender --help`)");
+    eprintln!("mcrender: error: {}", clap_error_line(error));
     ExitCode::from(2)
 }

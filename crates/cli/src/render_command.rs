@@ -10,31 +10,26 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use render::accel::{AccelError, AccelKind};
 use render::film::Film;
 use render::image_io::WriteOptions;
-use render::integrator::{
-    DirectSettings, DirectionSampler, Integrator, LightAllocation, PathSettings, RisSettings,
-    RisSource, Strategy,
-};
-use render::light::LightSampling;
-use render::limits::MAX_TECHNIQUE_SAMPLES;
+use render::integrator::{Integrator, Strategy};
 use render::render_state::{
     RenderIdentity, SampleSet, StateHeader, scene_fingerprint, settings_fingerprint,
 };
 use render::renderer::{self, RenderSettings};
-use render::scene::{FilterDescription, IntegratorKind};
-use render::world::{LightPick, World};
-use sampling::mis::Heuristic;
-use sampling::{Sampler, SamplerKind};
+use render::scene::FilterDescription;
+use render::world::World;
+use sampling::Sampler;
 
 use crate::output::{check_distinct, check_output, write_film_images};
+use crate::render_options::RenderOptions;
 use crate::scene_args::SceneArgs;
+use crate::significant;
 use crate::state_file::{StateLock, read_state, write_state};
-use crate::workers::{cancel_flag, thread_pool};
+use crate::workers::{UNBOUNDED_SPP, cancel_flag, thread_pool};
 
 /// Options of `mcrender render`; command-line values override the scene file's.
 #[derive(Args, Debug)]
@@ -66,28 +61,21 @@ pub struct RenderArgs {
     /// requested samples; checkpoints go on to FILE unless --checkpoint is given.
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
-    /// Stop at the first pass (1 spp) boundary after SECONDS; `--spp` caps it.
+    /// Render until SECONDS have passed (stopping at the first pass boundary
+    /// after them); `--spp` caps it, the scene's spp does not. An EXR
+    /// output says the spp it holds (header attribute `spp`).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time: Option<f64>,
     /// Seed of every random stream.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     seed: u64,
-    /// Sampler: independent, stratified or sobol (default: the scene's, else independent).
-    #[arg(long, value_parser = SamplerKind::parse)]
-    sampler: Option<SamplerKind>,
     /// Worker threads, 1 to 1024 (default: all cores). The image does not depend on it.
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
-    /// Integrator, overriding the scene's.
-    #[arg(long, value_parser = integrator_parser())]
-    integrator: Option<IntegratorKind>,
     /// Acceleration backend (default: embree in builds with `--features
     /// embree`, else bvh8). The image does not depend on it.
     #[arg(long, value_enum)]
     accel: Option<AccelName>,
-    /// Maximum path segments (Mitsuba's max_depth: 1 emitters, 2 direct, −1 unbounded).
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(i32).range(-1..))]
-    max_depth: Option<i32>,
     /// Also write the per-pixel variance of the mean to FILE.
     #[arg(long, value_name = "FILE")]
     variance: Option<PathBuf>,
@@ -95,67 +83,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
     #[command(flatten)]
-    direct: DirectArgs,
-    #[command(flatten)]
-    path: PathArgs,
-    #[command(flatten)]
-    ris: RisArgs,
+    options: RenderOptions,
     /// Exposure in stops applied to PNG output.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
-}
-
-/// The knobs of the direct-lighting estimators (`--integrator direct`).
-#[derive(Args, Debug)]
-struct DirectArgs {
-    /// Direct-lighting estimator (implies `--integrator direct`).
-    #[arg(long, value_parser = Strategy::parse)]
-    strategy: Option<Strategy>,
-    /// Light samples per shading point (per light with `--light-allocation
-    /// per-light`), at most 65536 in all.
-    #[arg(long, value_name = "N", value_parser = technique_samples)]
-    light_samples: Option<u32>,
-    /// Direction samples per shading point (BSDF, hemisphere, cosine, θ/φ;
-    /// the BSDF half of `mis`), at most 65536.
-    #[arg(long, value_name = "N", value_parser = technique_samples)]
-    bsdf_samples: Option<u32>,
-    /// Spread light samples over every light, or draw N lights in total.
-    #[arg(long, value_enum)]
-    light_allocation: Option<AllocationName>,
-    /// Distribution that picks lights with `--light-allocation total`.
-    #[arg(long, value_enum)]
-    light_pick: Option<PickName>,
-    /// MIS heuristic (default: power, β = 2).
-    #[arg(long, value_enum)]
-    mis_heuristic: Option<HeuristicName>,
-    /// Exponent β > 0 of the power heuristic (default 2). Given alone it
-    /// selects the power heuristic; with `--mis-heuristic balance` (which has
-    /// no exponent) it is refused.
-    #[arg(long, value_name = "B")]
-    mis_beta: Option<f32>,
-}
-
-/// The teaching knobs of the path tracer (`--integrator path`).
-#[derive(Args, Debug)]
-struct PathArgs {
-    /// Next-event estimation at every vertex (off: pure BSDF sampling, emission on hit).
-    #[arg(long, value_enum)]
-    nee: Option<Switch>,
-    /// How bounce directions are drawn.
-    #[arg(long, value_enum)]
-    bounce: Option<BounceName>,
-    /// How next-event estimation samples a light.
-    #[arg(long, value_enum)]
-    nee_sampling: Option<NeeSamplingName>,
-}
-
-/// `on` / `off`.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-enum Switch {
-    /// Enabled.
-    On,
-    /// Disabled.
-    Off,
 }
 
 /// `--accel` values.
@@ -174,211 +105,6 @@ impl From<AccelName> for AccelKind {
             AccelName::Embree => Self::Embree,
         }
     }
-}
-
-/// `--bounce` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum BounceName {
-    /// Uniform on the hemisphere.
-    Uniform,
-    /// ∝ cos θ.
-    Cosine,
-    /// The material's sampling.
-    Bsdf,
-}
-
-/// `--nee-sampling` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum NeeSamplingName {
-    /// Uniform points on the light.
-    Area,
-    /// Uniform in the light's solid angle where available.
-    SolidAngle,
-    /// Solid angle for spheres and for polygons that look large, area otherwise.
-    Auto,
-    /// Resampled from `--ris-candidates` candidates (each drawn as `auto`
-    /// draws; `--ris-source`).
-    Ris,
-}
-
-/// The candidates of resampled importance sampling (`--strategy ris`,
-/// `--nee-sampling ris`).
-#[derive(Args, Debug)]
-struct RisArgs {
-    /// Candidates per resampled sample (default 4).
-    #[arg(long, value_name = "M", value_parser = clap::value_parser!(u32).range(1..=65536))]
-    ris_candidates: Option<u32>,
-    /// Where the candidates come from: light sampling (default), or mis,
-    /// light and BSDF sampling in turn.
-    #[arg(long, value_parser = RisSource::parse)]
-    ris_source: Option<RisSource>,
-}
-
-impl RisArgs {
-    /// `settings` with the command line's candidates and source applied.
-    fn apply(&self, mut settings: RisSettings) -> RisSettings {
-        if let Some(m) = self.ris_candidates {
-            settings.candidates = m;
-        }
-        if let Some(source) = self.ris_source {
-            settings.source = source;
-        }
-        settings
-    }
-
-    /// Whether any was given.
-    fn any(&self) -> bool {
-        self.ris_candidates.is_some() || self.ris_source.is_some()
-    }
-}
-
-impl PathArgs {
-    /// Apply the command-line knobs (and `--light-pick`, and the candidates
-    /// of `--nee-sampling ris`) to the path settings.
-    fn apply(
-        &self,
-        settings: &mut PathSettings,
-        pick: Option<LightPick>,
-        ris: &RisArgs,
-    ) -> Result<()> {
-        if ris.any() && !matches!(self.nee_sampling, Some(NeeSamplingName::Ris)) {
-            bail!("--ris-candidates and --ris-source apply to --nee-sampling ris");
-        }
-        if let Some(nee) = self.nee {
-            settings.nee = nee == Switch::On;
-        }
-        if let Some(bounce) = self.bounce {
-            settings.bounce = match bounce {
-                BounceName::Uniform => DirectionSampler::UniformHemisphere,
-                BounceName::Cosine => DirectionSampler::Cosine,
-                BounceName::Bsdf => DirectionSampler::Bsdf,
-            };
-        }
-        if let Some(sampling) = self.nee_sampling {
-            settings.light_sampling = match sampling {
-                NeeSamplingName::Area => LightSampling::Area,
-                NeeSamplingName::SolidAngle => LightSampling::SolidAngle,
-                NeeSamplingName::Auto | NeeSamplingName::Ris => LightSampling::Auto,
-            };
-            settings.nee_ris = (matches!(sampling, NeeSamplingName::Ris))
-                .then(|| ris.apply(RisSettings::default()));
-        }
-        if let Some(pick) = pick {
-            settings.light_pick = pick;
-        }
-        Ok(())
-    }
-
-    /// Whether any path-tracing knob was given.
-    fn any(&self) -> bool {
-        self.nee.is_some() || self.bounce.is_some() || self.nee_sampling.is_some()
-    }
-}
-
-/// `--light-allocation` values.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-enum AllocationName {
-    /// N samples of every light.
-    PerLight,
-    /// N samples in total.
-    Total,
-}
-
-/// `--light-pick` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum PickName {
-    /// Every light equally likely.
-    Uniform,
-    /// ∝ emitted power.
-    Power,
-    /// ∝ surface area.
-    Area,
-    /// ∝ what each light can bring to the shading point, by the light BVH
-    /// (lights at infinity beside it).
-    Bvh,
-}
-
-/// `--mis-heuristic` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum HeuristicName {
-    /// (n p)^β / Σ (n p)^β, β from `--mis-beta` (default 2).
-    Power,
-    /// n p / Σ n p.
-    Balance,
-}
-
-impl DirectArgs {
-    /// Apply the command-line knobs (and the candidates of `ris`) to the
-    /// scene's direct settings.
-    fn apply(&self, settings: &mut DirectSettings, ris: &RisArgs) -> Result<()> {
-        if let Some(strategy) = self.strategy {
-            settings.strategy = strategy;
-        }
-        if settings.strategy == Strategy::Ris {
-            settings.ris = ris.apply(settings.ris);
-            if self.light_allocation == Some(AllocationName::PerLight) {
-                bail!(
-                    "ris draws its candidates from every light: --light-allocation per-light does not apply to it"
-                );
-            }
-        } else if ris.any() {
-            bail!("--ris-candidates and --ris-source apply to --strategy ris");
-        }
-        if let Some(n) = self.light_samples {
-            settings.light_samples = n;
-        }
-        if let Some(n) = self.bsdf_samples {
-            settings.bsdf_samples = n;
-        }
-        if let Some(allocation) = self.light_allocation {
-            settings.allocation = match allocation {
-                AllocationName::PerLight => LightAllocation::PerLight,
-                AllocationName::Total => LightAllocation::Total,
-            };
-        }
-        if let Some(pick) = self.pick() {
-            settings.pick = pick;
-        }
-        settings.heuristic = match (self.mis_heuristic, self.mis_beta) {
-            (Some(HeuristicName::Balance), Some(_)) => bail!(
-                "--mis-beta is the exponent of the power heuristic: \
-                 it does not apply to --mis-heuristic balance"
-            ),
-            (Some(HeuristicName::Balance), None) => Heuristic::BALANCE,
-            (_, Some(beta)) => {
-                Heuristic::power(beta).map_err(|e| anyhow::anyhow!("--mis-beta: {e}"))?
-            }
-            (Some(HeuristicName::Power), None) => Heuristic::POWER,
-            (None, None) => settings.heuristic,
-        };
-        Ok(())
-    }
-
-    /// The `--light-pick` distribution, if given.
-    fn pick(&self) -> Option<LightPick> {
-        self.light_pick.map(|pick| match pick {
-            PickName::Uniform => LightPick::Uniform,
-            PickName::Power => LightPick::Power,
-            PickName::Area => LightPick::Area,
-            PickName::Bvh => LightPick::Bvh,
-        })
-    }
-
-    /// Whether any direct-lighting-only knob was given.
-    fn any(&self) -> bool {
-        self.strategy.is_some()
-            || self.light_samples.is_some()
-            || self.bsdf_samples.is_some()
-            || self.light_allocation.is_some()
-            || self.mis_heuristic.is_some()
-            || self.mis_beta.is_some()
-    }
-}
-
-/// `--integrator`: every [`IntegratorKind`] by name, with its summary in the help.
-fn integrator_parser() -> impl TypedValueParser<Value = IntegratorKind> {
-    let names = IntegratorKind::ALL.map(|k| PossibleValue::new(k.name()).help(k.summary()));
-    PossibleValuesParser::new(names).try_map(|name| IntegratorKind::parse(&name))
 }
 
 /// Run `mcrender render`.
@@ -419,24 +145,17 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let mut scene = loaded.scene;
     if let Some(spp) = args.spp {
         scene.spp = spp;
+    } else if args.time.is_some() && args.spp_range.is_none() {
+        // `--time` alone: the time decides, not the scene's spp.
+        scene.spp = UNBOUNDED_SPP;
     }
+    let unbounded = scene.spp == UNBOUNDED_SPP && args.spp_range.is_none();
     let requested = match &args.spp_range {
         Some(range) => range.clone(),
         None if scene.spp == 0 => bail!("--spp must be at least 1"),
         None => 0..scene.spp,
     };
-    if let Some(kind) = args.integrator {
-        scene.integrator.kind = kind;
-    }
-    if let Some(sampler) = args.sampler {
-        scene.sampler = sampler;
-    }
-    if args.direct.strategy.is_some() && args.integrator.is_none() {
-        scene.integrator.kind = IntegratorKind::Direct;
-    }
-    if let Some(depth) = args.max_depth {
-        scene.integrator.max_depth = depth;
-    }
+    args.options.configure(&mut scene)?;
     let time_limit = crate::workers::time_budget(args.time)?;
     if matches!(scene.film.filter, FilterDescription::Gaussian { .. }) {
         eprintln!(
@@ -459,35 +178,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let build_start = Instant::now();
     let world = pool.install(|| World::build_with(&scene, accel))?;
     let build_seconds = build_start.elapsed().as_secs_f64();
-    let mut integrator = Integrator::new(&scene.integrator)
-        .map_err(|e| anyhow::anyhow!("{}: integrator: {e}", scene.source))?;
-    match &mut integrator {
-        Integrator::Direct(settings) => {
-            if args.path.any() {
-                bail!("--nee, --bounce and --nee-sampling apply to --integrator path");
-            }
-            args.direct.apply(settings, &args.ris)?;
-            check_sample_counts(settings, world.lights().len(), &args.direct, &scene.source)?;
-            if let Some(warning) = settings
-                .applicability(&world)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", scene.source))?
-            {
-                eprintln!("mcrender: warning: {warning}");
-            }
-        }
-        Integrator::Path(settings) => {
-            if args.direct.any() {
-                bail!(
-                    "--strategy and the other direct-lighting options apply to --integrator direct"
-                );
-            }
-            args.path.apply(settings, args.direct.pick(), &args.ris)?;
-        }
-        _ if args.direct.any() || args.path.any() || args.ris.any() => {
-            bail!("the sampling options apply to --integrator direct or path")
-        }
-        _ => {}
-    }
+    let integrator = args.options.integrator(&scene, &world)?;
 
     let (width, height) = (scene.film.width, scene.film.height);
     let mut settings = RenderSettings {
@@ -512,7 +203,10 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     settings.spp = requested.end - next;
 
     let cancel = cancel_flag()?;
-    let bar = progress_bar(requested.len() as u64);
+    let bar = match time_limit {
+        Some(limit) if unbounded => progress_bar_timed(limit),
+        _ => progress_bar(requested.len() as u64),
+    };
     let mut header = StateHeader {
         identity,
         requested: requested.clone(),
@@ -523,10 +217,15 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
     let outcome = pool.install(|| {
         renderer::render_into(&world, &integrator, film, &settings, &cancel, |film, p| {
             let samples = p.spp_done as f64 * width as f64 * height as f64;
-            bar.set_position((next - requested.start + p.spp_done) as u64);
+            if unbounded {
+                bar.set_position(p.elapsed.as_millis() as u64);
+            } else {
+                bar.set_position((next - requested.start + p.spp_done) as u64);
+            }
             bar.set_message(format!(
-                "{:.1} Msamples/s",
-                samples / p.elapsed.as_secs_f64() / 1e6
+                "{} spp, {} Msamples/s",
+                next - requested.start + p.spp_done,
+                significant(samples / p.elapsed.as_secs_f64() / 1e6)
             ));
             let Some(path) = checkpoint else { return };
             if checkpoint_failed || last_checkpoint.elapsed() < checkpoint_every {
@@ -556,6 +255,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
 
     let options = WriteOptions {
         exposure_stops: args.exposure,
+        // Under --time the count is the time's: the file says it.
+        spp: args.time.map(|_| spp_held),
     };
     write_film_images(&outcome.film, &output, args.variance.as_deref(), &options)?;
     header.samples = SampleSet::from_range(requested.start..end);
@@ -563,6 +264,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         write_state(path, &header, &outcome.film)?;
     }
     let render_seconds = outcome.elapsed.as_secs_f64();
+    let per_sample = estimator_samples(&integrator, &world);
     let samples = outcome.spp_done as u64 * width as u64 * height as u64;
     if let Some(path) = &args.stats {
         let stats = serde_json::json!({
@@ -571,13 +273,14 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "width": width,
             "height": height,
             "spp": spp_held,
-            "spp_requested": requested.len(),
+            "spp_requested": (!unbounded).then_some(requested.len()),
+            "time_limit_seconds": args.time,
             "spp_this_run": outcome.spp_done,
             "samples_held": header.samples.to_string(),
             "seed": args.seed,
             "sampler": scene.sampler.name(),
             "threads": pool.current_num_threads(),
-            "integrator": format!("{:?}", integrator),
+            "integrator": crate::settings_json::integrator(&integrator),
             "accel": accel.name(),
             "seconds": { "load": load_seconds, "bvh_build": build_seconds, "render": render_seconds },
             "primitives": world.primitive_count(),
@@ -586,6 +289,8 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
             "mrays_per_second": outcome.rays as f64 / render_seconds / 1e6,
             "samples": samples,
             "msamples_per_second": samples as f64 / render_seconds / 1e6,
+            "estimator_samples_per_sample": per_sample,
+            "mestimator_samples_per_second": per_sample.map(|n| n as f64 * samples as f64 / render_seconds / 1e6),
             "rejected_samples": outcome.film.rejected_samples(),
             "cancelled": outcome.cancelled,
         });
@@ -609,14 +314,49 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
+    let estimator = per_sample.filter(|&n| n > 1).map_or_else(String::new, |n| {
+        format!(
+            "; {} M light and direction samples/s, {n} per pixel sample",
+            significant(n as f64 * samples as f64 / render_seconds / 1e6)
+        )
+    });
     eprintln!(
-        "mcrender: {} spp in {:.2} s ({:.1} Msamples/s) → {}{saved}",
+        "mcrender: {} spp in {:.2} s ({} Msamples/s{estimator}) → {}{saved}",
         outcome.spp_done,
         render_seconds,
-        samples as f64 / render_seconds / 1e6,
+        significant(samples as f64 / render_seconds / 1e6),
         output.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The light and direction samples one pixel sample of the direct
+/// integrator draws (per-light allocation: every light's; `ris`: every
+/// candidate, and its BSDF samples), `None` for the other integrators: what "samples per second"
+/// means to an estimator.
+pub fn estimator_samples(integrator: &Integrator, world: &World) -> Option<u64> {
+    let Integrator::Direct(s) = integrator else {
+        return None;
+    };
+    let lights = u64::from(s.light_samples_per_point(world.lights().len()));
+    let candidates = if s.strategy == Strategy::Ris {
+        u64::from(s.ris.candidates)
+    } else {
+        1
+    };
+    let light = if s.strategy.samples_lights() {
+        lights * candidates
+    } else {
+        0
+    };
+    // `mis` and `ris` add their BSDF samples to the light samples.
+    let directions =
+        if s.strategy.samples_lights() && !matches!(s.strategy, Strategy::Mis | Strategy::Ris) {
+            0
+        } else {
+            u64::from(s.bsdf_samples)
+        };
+    Some(light + directions)
 }
 
 /// Says how many samples the film rejected, if any.
@@ -681,57 +421,6 @@ fn resume(path: &Path, identity: &RenderIdentity, requested: &Range<u32>) -> Res
     Ok((state.film, next))
 }
 
-/// A sample count of one technique: 0 to [`MAX_TECHNIQUE_SAMPLES`].
-fn technique_samples(text: &str) -> Result<u32, String> {
-    match text.trim().parse::<u64>() {
-        Ok(n) if n <= u64::from(MAX_TECHNIQUE_SAMPLES) => Ok(n as u32),
-        Ok(n) => Err(format!(
-            "{n} is more than the {MAX_TECHNIQUE_SAMPLES} samples per shading point allowed"
-        )),
-        Err(_) => Err(format!("expected a number of samples, got `{text}`")),
-    }
-}
-
-/// Refuses direct-lighting sample counts (from the command line or, named
-/// by `source`, from the scene) over [`MAX_TECHNIQUE_SAMPLES`] per shading
-/// point — with `per-light`, N for each of the `lights` lights.
-fn check_sample_counts(
-    settings: &DirectSettings,
-    lights: usize,
-    args: &DirectArgs,
-    source: &str,
-) -> Result<()> {
-    let limit = MAX_TECHNIQUE_SAMPLES;
-    let per_point = settings.light_samples_per_point(lights);
-    if per_point > limit {
-        let what = match args.light_samples {
-            Some(_) => "--light-samples".to_owned(),
-            None => format!("{source}: emitter_samples"),
-        };
-        let each = match settings.allocation {
-            LightAllocation::PerLight if settings.strategy != Strategy::Ris => format!(
-                " ({} for each of {lights} lights with --light-allocation per-light)",
-                settings.light_samples
-            ),
-            _ => String::new(),
-        };
-        bail!(
-            "{what}: {per_point} light samples per shading point{each}, more than the {limit} allowed"
-        );
-    }
-    if settings.bsdf_samples > limit {
-        let what = match args.bsdf_samples {
-            Some(_) => "--bsdf-samples".to_owned(),
-            None => format!("{source}: bsdf_samples"),
-        };
-        bail!(
-            "{what}: {} direction samples per shading point, more than the {limit} allowed",
-            settings.bsdf_samples
-        );
-    }
-    Ok(())
-}
-
 /// `A..B` with A < B: samples A to B − 1.
 fn parse_spp_range(text: &str) -> Result<Range<u32>, String> {
     let bounds = text
@@ -763,6 +452,18 @@ fn default_output(scene: Option<&Path>) -> PathBuf {
         |s| s.to_string_lossy().into_owned(),
     );
     PathBuf::from(format!("{stem}.exr"))
+}
+
+/// A progress bar over the time budget (`--time` alone), with throughput,
+/// on a terminal; hidden otherwise.
+fn progress_bar_timed(limit: Duration) -> ProgressBar {
+    let bar =
+        ProgressBar::with_draw_target(Some(limit.as_millis() as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {elapsed} of the time budget  {msg}")
+            .expect("the template is valid"),
+    );
+    bar
 }
 
 /// A progress bar with ETA and throughput on a terminal; hidden otherwise.

@@ -273,6 +273,22 @@ fn bad_inputs() -> Vec<BadInput> {
             &["--sampler", "halton"],
             &["halton", "independent, stratified, sobol"],
         ),
+        render_ok(
+            "--strategy cosnie (a typo)",
+            &["--strategy", "cosnie"],
+            &["cosnie", "did you mean `cosine`?"],
+        ),
+        render_ok(
+            "--sampler sobl (a typo)",
+            &["--sampler", "sobl"],
+            &["did you mean `sobol`?"],
+        ),
+        case(
+            "warp theta_phi (a typo)",
+            &[],
+            &["warp", "theta_phi"],
+            &["unknown warp `theta_phi`", "did you mean `theta-phi`?"],
+        ),
         render_ok("--spp -5", &["--spp", "-5"], &["--spp", "-5"]),
         render_ok("-D without =", &["-D", "res"], &["-D", "NAME=VALUE", "res"]),
         render_ok("-D without a name", &["-D", "=5"], &["-D", "NAME=VALUE"]),
@@ -317,6 +333,66 @@ fn bad_inputs() -> Vec<BadInput> {
             "--mis-beta with the path tracer",
             &["--integrator", "path", "--mis-beta", "3"],
             &["--integrator direct"],
+        ),
+        // Options their integrator or strategy would ignore.
+        render_ok(
+            "--light-pick with the albedo integrator",
+            &["--integrator", "albedo", "--light-pick", "power"],
+            &["--integrator direct or path"],
+        ),
+        render_ok(
+            "--light-pick with per-light allocation",
+            &[
+                "--strategy",
+                "mis",
+                "--light-allocation",
+                "per-light",
+                "--light-pick",
+                "area",
+            ],
+            &["--light-pick", "per-light"],
+        ),
+        render_ok(
+            "--mis-heuristic without mis",
+            &["--strategy", "light-area", "--mis-heuristic", "balance"],
+            &["--mis-heuristic", "light-area"],
+        ),
+        render_ok(
+            "--mis-beta without mis",
+            &["--strategy", "bsdf", "--mis-beta", "3"],
+            &["--mis-beta", "bsdf"],
+        ),
+        render_ok(
+            "--light-samples with a direction strategy",
+            &["--strategy", "cosine", "--light-samples", "4"],
+            &["--light-samples", "cosine", "no light"],
+        ),
+        render_ok(
+            "--light-pick with a direction strategy",
+            &[
+                "--strategy",
+                "uniform-hemisphere",
+                "--light-pick",
+                "uniform",
+            ],
+            &["--light-pick", "uniform-hemisphere"],
+        ),
+        render_ok(
+            "--bsdf-samples with a light strategy",
+            &["--strategy", "light-solid-angle", "--bsdf-samples", "4"],
+            &["--bsdf-samples", "light-solid-angle", "no direction"],
+        ),
+        render_ok(
+            "--nee-sampling with --nee off",
+            &[
+                "--integrator",
+                "path",
+                "--nee",
+                "off",
+                "--nee-sampling",
+                "area",
+            ],
+            &["--nee-sampling", "--nee off"],
         ),
         case("unknown subcommand", &[], &["frobnicate"], &["frobnicate"]),
         render_ok(
@@ -1073,6 +1149,38 @@ fn stats_and_variance_files() {
         variance.pixels().iter().any(|p| p.max_element() > 0.0),
         "the variance image is all zero"
     );
+
+    // As a PNG it is the log-scaled heat map with a title and a colour bar,
+    // not near-black linear values.
+    let args = [
+        "render",
+        &cornell,
+        "-D",
+        "res=16",
+        "--spp",
+        "3",
+        "-o",
+        "out.exr",
+        "--variance",
+        "var.png",
+    ];
+    assert_success(&run(&dir, &args), "render --variance var.png");
+    let map = read(&dir.join("var.png"));
+    assert!(
+        map.width() > 16 * 4 && map.height() > 16 * 4,
+        "{}×{}: no colour bar or title",
+        map.width(),
+        map.height()
+    );
+    let colourful = map
+        .pixels()
+        .iter()
+        .filter(|p| p.max_element() - p.min_element() > 0.2)
+        .count();
+    assert!(
+        colourful > 16 * 16,
+        "{colourful} coloured pixels: not a heat map"
+    );
 }
 
 /// The image does not depend on the thread count, and does on the seed.
@@ -1189,6 +1297,129 @@ fn time_limit_stops_early() {
     assert_finite(&read(&dir.join("out.exr")), "out.exr");
 }
 
+/// `--time` alone renders until the time is up, past the scene's spp (64
+/// in the Cornell box), and the EXR says how many spp it holds; `--spp`
+/// caps it; without `--time` the file has no `spp` attribute (the images of
+/// `bench/image_check.sh` stay byte-identical).
+#[test]
+fn time_alone_ignores_the_scene_spp_and_the_file_says_its_spp() {
+    let dir = scratch("time-alone");
+    let cornell = cornell_xml();
+    let base = ["render", &cornell, "-D", "res=4", "--stats", "stats.json"];
+    let spp_of = |name: &str| render::image_io::exr_spp(&dir.join(name));
+
+    let output = run(
+        &dir,
+        &[&base[..], &["--time", "0.5", "-o", "t.exr"]].concat(),
+    );
+    assert_success(&output, "render --time 0.5");
+    let stats = read_json(&dir.join("stats.json"));
+    let spp = stats["spp"].as_u64().expect("spp");
+    assert!(spp > 64, "stopped at the scene's spp: {stats}");
+    assert_eq!(stats["spp_requested"], serde_json::Value::Null, "{stats}");
+    assert_eq!(stats["time_limit_seconds"], 0.5, "{stats}");
+    assert_eq!(spp_of("t.exr"), Some(spp as u32));
+
+    let capped = [&base[..], &["--time", "30", "--spp", "8", "-o", "c.exr"]].concat();
+    assert_success(&run(&dir, &capped), "render --time 30 --spp 8");
+    assert_eq!(read_json(&dir.join("stats.json"))["spp"], 8);
+    assert_eq!(spp_of("c.exr"), Some(8));
+
+    assert_success(
+        &run(&dir, &[&base[..], &["-o", "s.exr"]].concat()),
+        "render",
+    );
+    assert_eq!(read_json(&dir.join("stats.json"))["spp"], 64);
+    assert_eq!(spp_of("s.exr"), None);
+}
+
+/// `--stats` names the integrator's settings as fields and counts the light
+/// and direction samples one pixel sample of the direct integrator draws
+/// (every light's under per-light allocation, every candidate and BSDF sample of `ris`), so that per-light renders
+/// report their real throughput; the last line says it when it is not 1.
+#[test]
+fn stats_name_the_settings_and_count_estimator_samples() {
+    let dir = scratch("estimator-samples");
+    let cornell = cornell_xml();
+    let four_lights = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../render/tests/data/emitters-everywhere/scene.xml")
+        .display()
+        .to_string();
+    let cases: [(&str, &[&str], Option<u64>); 6] = [
+        (
+            &cornell,
+            &["--strategy", "ris", "--ris-candidates", "3"],
+            Some(4),
+        ),
+        (
+            &cornell,
+            &[
+                "--strategy",
+                "mis",
+                "--light-samples",
+                "3",
+                "--bsdf-samples",
+                "2",
+            ],
+            Some(5),
+        ),
+        (
+            &cornell,
+            &["--strategy", "light-area", "--light-samples", "4"],
+            Some(4),
+        ),
+        (&cornell, &["--strategy", "bsdf"], Some(1)),
+        (
+            &four_lights,
+            &[
+                "--strategy",
+                "light-area",
+                "--light-allocation",
+                "per-light",
+                "--light-samples",
+                "2",
+            ],
+            Some(8),
+        ),
+        (&cornell, &["--integrator", "path"], None),
+    ];
+    for (scene, flags, expected) in cases {
+        let size: &[&str] = if scene == cornell {
+            &["-D", "res=4"]
+        } else {
+            &[]
+        };
+        let args = [&["render", scene, "--spp", "2"][..], size, flags]
+            .concat()
+            .into_iter()
+            .chain(["-o", "out.exr", "--stats", "stats.json"])
+            .collect::<Vec<_>>();
+        let output = run(&dir, &args);
+        assert_success(&output, &format!("{flags:?}"));
+        let stats = read_json(&dir.join("stats.json"));
+        assert_eq!(
+            stats["estimator_samples_per_sample"].as_u64(),
+            expected,
+            "{flags:?}: {stats}"
+        );
+        let kind = if expected.is_some() { "direct" } else { "path" };
+        assert_eq!(stats["integrator"]["kind"], kind, "{stats}");
+        let line = stderr(&output);
+        match expected {
+            Some(n) if n > 1 => {
+                assert!(line.contains(&format!(", {n} per pixel sample)")), "{line}");
+                assert_eq!(stats["integrator"]["strategy"], flags[1], "{stats}");
+                let rate = stats["mestimator_samples_per_second"]
+                    .as_f64()
+                    .expect("rate");
+                let samples = stats["msamples_per_second"].as_f64().expect("rate");
+                assert!((rate / samples - n as f64).abs() < 1e-9, "{stats}");
+            }
+            _ => assert!(!line.contains("per pixel sample"), "{line}"),
+        }
+    }
+}
+
 /// `-D` overrides a scene's `<default>`s: spp and resolution.
 #[test]
 fn define_overrides_scene_defaults() {
@@ -1245,7 +1476,8 @@ fn integrator_and_depth_overrides() {
     assert!(black > 16 * 16 / 2, "{black} black pixels");
 }
 
-/// A bare OBJ scene with an orbiter camera takes the window size of the file.
+/// A bare OBJ scene with an orbiter camera takes the window size of the file;
+/// an older file without one leaves the scene's film.
 #[test]
 fn obj_scene_with_orbiter_camera() {
     let dir = scratch("orbiter");
@@ -1265,6 +1497,15 @@ fn obj_scene_with_orbiter_camera() {
     );
     assert_success(&output, "render lamp.obj");
     assert_rendered(&read(&dir.join("out.exr")), (32, 24), 0.0, "out.exr");
+
+    // An older gKit file (`s size` alone, no `f` line) keeps the scene's film.
+    write_files(&dir, &[("old.txt", "c 0 1 0\np 0 0\nr 20 0\ns 6\n")]);
+    let cornell = cornell_xml();
+    let args = [
+        "render", &cornell, "-D", "res=16", "--camera", "old.txt", "--spp", "2", "-o", "old.exr",
+    ];
+    assert_success(&run(&dir, &args), "render --camera old.txt");
+    assert_eq!(read(&dir.join("old.exr")).width(), 16);
 }
 
 /// `info` describes the Cornell box: geometry, lights with power, materials,
