@@ -220,6 +220,20 @@ mod tests {
         assert!((s.x - 1.0 / 6.0).abs() < 1e-7);
         assert_eq!(d.sample(0.25).x, 2.0 / 3.0);
         assert!(d.sample(1.0).x < 1.0);
+        assert_eq!((d.len(), d.is_empty()), (3, false));
+    }
+
+    #[test]
+    fn the_most_bins_allowed_still_hold_their_samples() {
+        // At 2²⁴ bins those in [1/2, 1) are one f32 wide: the limit is the
+        // last count at which every bin can hold its sample.
+        let d = PiecewiseConstant1D::new(&vec![1.0f32; MAX_BINS]).expect("MAX_BINS bins");
+        assert_eq!(d.len(), MAX_BINS);
+        for u in [0.0, 0.3, 0.5, 0.75, 1.0f32.next_down()] {
+            let s = d.sample(u);
+            assert_eq!(bin_of(s.x, MAX_BINS), Some(s.index), "u = {u}");
+            assert_eq!(s.pdf, 1.0, "u = {u}");
+        }
     }
 
     #[test]
