@@ -10,6 +10,7 @@ pub use crate::accel::Coherence;
 use crate::accel::{Accel, AccelError, AccelKind};
 use crate::bsdf::Material;
 use crate::camera::Camera;
+use crate::film::filter::PixelFilter;
 use crate::geometry::{self, Ray, SpawnOrigins};
 use crate::light::{AreaLight, Light, LightBvh, LightContext, LightPoint};
 use crate::scene::{Geometry, LoadError, Rgb, SceneDescription};
@@ -203,6 +204,9 @@ pub struct World {
     environment: Option<usize>,
     /// The camera for the description's film size.
     pub camera: Camera,
+    /// Where each pixel's samples go on the film (the reconstruction filter
+    /// over the rendered window).
+    pub pixel_filter: PixelFilter,
 }
 
 impl World {
@@ -330,6 +334,7 @@ impl World {
             light_bvh,
             environment,
             camera: Camera::new(&scene.camera, scene.film.width, scene.film.height),
+            pixel_filter: PixelFilter::new(&scene.film),
         })
     }
 
@@ -609,6 +614,14 @@ impl World {
     /// Number of primitives in the BVH.
     pub fn primitive_count(&self) -> usize {
         self.info.len()
+    }
+
+    /// The first dimension block of the integrators: 1 when the camera has
+    /// a lens (it draws its aperture from block 0), else 0
+    /// ([`crate::integrator::dimensions`]).
+    #[inline]
+    pub fn first_block(&self) -> u32 {
+        u32::from(self.camera.has_aperture())
     }
 }
 

@@ -2,10 +2,11 @@
 //! the same code as its fuzz target: each must end in a clean `Ok` or `Err`,
 //! quickly — no panic, hang or runaway allocation. No fuzzer is needed.
 //! Files named `limit-*` declare more than a resource limit allows
-//! (docs/robustness.md) and must be rejected; files named `ok-*` are valid
-//! inputs and must be accepted, so that every target is shown to reach past
-//! its first checks. Every target must have a folder with at least one `ok-*`
-//! input: a target without inputs fails the test, it is not skipped.
+//! (docs/robustness.md), and files named `refused-*` are hostile inputs that
+//! were once accepted (issue 23): both must be rejected; files named `ok-*`
+//! are valid inputs and must be accepted, so that every target is shown to
+//! reach past its first checks. Every target must have a folder with at least
+//! one `ok-*` input: a target without inputs fails the test, it is not skipped.
 
 mod fuzz_harness;
 
@@ -40,7 +41,7 @@ fn every_fuzzer_finding_loads_or_fails_cleanly() {
             let accepted = run(&data);
             let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
             let named = |prefix: &str| name.as_ref().is_some_and(|n| n.starts_with(prefix));
-            if accepted && named("limit-") {
+            if accepted && (named("limit-") || named("refused-")) {
                 accepted_over_limit.push(file.display().to_string());
             }
             if named("ok-") {

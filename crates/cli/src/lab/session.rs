@@ -259,8 +259,8 @@ impl LabScene {
         Ok(Self {
             source: scene.source.clone(),
             world,
-            width: scene.film.width,
-            height: scene.film.height,
+            width: scene.film.image_size().0,
+            height: scene.film.image_size().1,
             spp: scene.spp,
             settings: scene,
             pool,

@@ -10,10 +10,15 @@
 //! ```
 //!
 //! The path tracer gives block `k` to path vertex `k` (the camera ray's hit is
-//! vertex 0). Resampling (`integrator::ris`) draws candidate `i` from a block
+//! vertex 0). A camera with a lens takes block 0 for itself — its aperture
+//! point from the block's light-point pair ([`aperture`]) — and the
+//! integrators' blocks then start at 1 ([`crate::world::World::first_block`]);
+//! pinhole and orthographic cameras draw nothing, so that their renders are
+//! those of the layout above. Resampling (`integrator::ris`) draws candidate `i` from a block
 //! of its own — pick and point for a light candidate, lobe and direction for
 //! a BSDF one, the reservoir's number at +7: the direct integrator's
-//! resampled sample `k` of `M` candidates uses blocks `kM … kM + M − 1`; the
+//! resampled sample `k` of `M` candidates uses blocks `kM … kM + M − 1` (after
+//! a lens's block); the
 //! path tracer's vertex `k` its own block for candidate 0 (a light candidate,
 //! which needs no reservoir number) and blocks from [`PATH_CANDIDATES`] on for
 //! the others, so that no candidate reuses the bounce's direction. The direct integrator gives block `k` to its `k`-th light sample
@@ -62,6 +67,14 @@ fn at(k: u32, offset: u32) -> u32 {
     FIRST_BLOCK
         .saturating_add(k.saturating_mul(BLOCK))
         .saturating_add(offset)
+}
+
+/// The point on a thin lens's aperture (2D; block 0's light-point pair, when
+/// the camera owns block 0).
+#[inline]
+pub fn aperture(sample: &mut PixelSample) -> Vec2 {
+    sample.set_dimension(at(0, LIGHT_POINT));
+    sample.next_2d()
 }
 
 /// The light pick of block `k` (1D; drawn only where there is a choice: see

@@ -9,7 +9,7 @@
 use glam::{Mat3, Mat4, Vec3};
 
 use super::description::{
-    CameraDescription, FilterDescription, Geometry, SceneDescription, ShapeDescription,
+    CameraDescription, Geometry, Projection, SceneDescription, ShapeDescription,
 };
 use super::error::LoadError;
 use crate::light::Light;
@@ -51,22 +51,30 @@ pub struct ValidationReport {
 /// a NaN or infinite number anywhere; a camera that cannot see (singular
 /// `to_world`, fov outside (0°, 180°), clip planes not 0 < near < far); a
 /// reflectance outside [0, 1] or kd + ks > 1 in some channel; a negative
-/// emission; a material index out of range; a mesh with an index out of range,
-/// a zero normal or no proper triangle; a flat rectangle or disk; a scene with
-/// no shape or no emitter.
+/// emission; a material index out of range; a mesh with an index out of range
+/// or a zero normal; a flat rectangle or disk; a scene with no shape or no
+/// emitter. A mesh left without a proper triangle is dropped with a warning
+/// (in [`SceneDescription::warnings`]).
 pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationReport, LoadError> {
     let source = scene.source.clone();
     let fail = |element: &str, message: String| LoadError::element(&source, element, message);
 
     let film = &scene.film;
     check_film_size(film.width, film.height).map_err(|m| fail("film", m))?;
-    if let FilterDescription::Gaussian { stddev } = film.filter
-        && !(stddev.is_finite() && stddev > 0.0)
-    {
-        return Err(fail(
-            "rfilter",
-            format!("gaussian stddev {stddev} is not a positive number"),
-        ));
+    film.filter.check().map_err(|m| fail("rfilter", m))?;
+    if let Some(crop) = film.crop {
+        let fits = |offset: u32, size: u32, full: u32| {
+            size > 0 && offset.checked_add(size).is_some_and(|end| end <= full)
+        };
+        if !(fits(crop.x, crop.width, film.width) && fits(crop.y, crop.height, film.height)) {
+            return Err(fail(
+                "film",
+                format!(
+                    "the crop window {}×{} at ({}, {}) does not fit the {}×{} film",
+                    crop.width, crop.height, crop.x, crop.y, film.width, film.height
+                ),
+            ));
+        }
     }
     if scene.spp == 0 {
         return Err(fail("sampler", "sample_count must be at least 1".into()));
@@ -100,11 +108,23 @@ pub fn validate_and_clean(scene: &mut SceneDescription) -> Result<ValidationRepo
     }
 
     let mut report = ValidationReport::default();
-    for shape in &mut scene.shapes {
+    let mut kept = Vec::with_capacity(scene.shapes.len());
+    for mut shape in std::mem::take(&mut scene.shapes) {
         let element = format!("shape \"{}\"", shape.name);
-        report.degenerate_triangles_removed += check_shape(shape, scene.materials.len())
+        let removed = check_shape(&mut shape, scene.materials.len())
             .map_err(|m| LoadError::element(&source, &element, m))?;
+        report.degenerate_triangles_removed += removed;
+        if matches!(&shape.geometry, Geometry::Mesh(mesh) if mesh.indices.is_empty()) {
+            // Exporters leave such shapes (a collapsed object): drop, not fail.
+            scene.warnings.push(format!(
+                "{source}: {element}: no triangle of non-zero area is left \
+                 (of {removed}): the shape is dropped"
+            ));
+        } else {
+            kept.push(shape);
+        }
     }
+    scene.shapes = kept;
 
     if scene.shapes.is_empty() {
         return Err(fail("scene", "has no shapes".into()));
@@ -151,6 +171,23 @@ fn check_camera(camera: &CameraDescription) -> Result<(), String> {
     let fov = camera.fov_degrees;
     if !(fov > 0.0 && fov < 180.0) {
         return Err(format!("fov {fov}° is not in (0°, 180°)"));
+    }
+    match camera.projection {
+        Projection::Perspective { principal_point } if !principal_point.is_finite() => {
+            return Err(format!(
+                "principal point offset {principal_point} is not finite"
+            ));
+        }
+        Projection::ThinLens {
+            aperture_radius,
+            focus_distance,
+        } if !(aperture_radius >= 0.0 && focus_distance > 0.0 && focus_distance.is_finite()) => {
+            return Err(format!(
+                "aperture_radius {aperture_radius} must be ≥ 0 and focus_distance \
+                 {focus_distance} positive"
+            ));
+        }
+        _ => {}
     }
     let (near, far) = (camera.near_clip, camera.far_clip);
     if !(near > 0.0 && far > near && far.is_finite()) {
@@ -214,7 +251,7 @@ fn is_degenerate(p: [Vec3; 3]) -> bool {
 }
 
 /// Checks a mesh's indices and numbers, removes its degenerate triangles and
-/// returns how many there were.
+/// returns how many there were (the caller drops a mesh left empty).
 fn clean_mesh(mesh: &mut TriangleMesh) -> Result<usize, String> {
     check_finite(&mesh.positions, "vertex")?;
     if let Some(normals) = &mesh.normals {
@@ -247,8 +284,5 @@ fn clean_mesh(mesh: &mut TriangleMesh) -> Result<usize, String> {
     let positions = &mesh.positions;
     mesh.indices
         .retain(|tri| !is_degenerate(tri.map(|i| positions[i as usize])));
-    if mesh.indices.is_empty() {
-        return Err("has no triangle of non-zero area".into());
-    }
     Ok(before - mesh.indices.len())
 }
