@@ -26,6 +26,10 @@ pub mod sampler;
 pub mod stats;
 pub mod warp;
 
+/// The largest f32 below 1: where a uniform number in [0, 1) is clamped
+/// after arithmetic that could round it up to 1.
+pub const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
 pub use frame::Frame;
 pub use glam::{Vec2, Vec3};
 pub use pdf::{Area, Density, Discrete, Pdf, SolidAngle};

@@ -43,10 +43,9 @@
 
 use glam::Vec2;
 
+use crate::ONE_MINUS_EPSILON;
 use crate::rng::{SampleStream, mix64};
 
-/// The largest `f32` below 1.
-const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 /// Samples of one sobol_burley sequence.
 const SOBOL_SAMPLES: u32 = 1 << 16;
 /// Salts keeping the per-pixel, per-dimension keys of different uses apart.

@@ -23,6 +23,7 @@
 use std::f32::consts::{FRAC_PI_2, PI};
 
 use glam::Vec3;
+use sampling::ONE_MINUS_EPSILON;
 
 use super::LightContext;
 use crate::geometry::Bounds3;
@@ -348,11 +349,11 @@ impl LightBvh {
                     }
                     let p_first = first / total;
                     if u < p_first {
-                        u = (u / p_first).min(ONE_BELOW);
+                        u = (u / p_first).min(ONE_MINUS_EPSILON);
                         probability *= p_first;
                         node += 1;
                     } else {
-                        u = ((u - p_first) / (1.0 - p_first)).min(ONE_BELOW);
+                        u = ((u - p_first) / (1.0 - p_first)).min(ONE_MINUS_EPSILON);
                         probability *= 1.0 - p_first;
                         node = second as usize;
                     }
@@ -399,9 +400,6 @@ impl LightBvh {
         self.nodes.len()
     }
 }
-
-/// The largest f32 below 1.
-const ONE_BELOW: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Reorder `lights` (at least two) and return where the second child's
 /// begin: the bucket split of least [`LightBounds::cost`] over the three

@@ -1,11 +1,8 @@
 //! A discrete distribution over `0..n`, sampled by binary search in its CDF.
 
 use super::{DistributionError, validated_total};
+use crate::ONE_MINUS_EPSILON;
 use crate::pdf::{Discrete, Pdf};
-
-/// The largest f32 below 1 (`1 − 2⁻²⁴`): uniforms are clamped to it so that
-/// they stay in `[0, 1)`.
-const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Chooses index `i` with probability `p_i = w_i / Σ_j w_j`.
 ///
