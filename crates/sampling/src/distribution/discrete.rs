@@ -1,11 +1,8 @@
 //! A discrete distribution over `0..n`, sampled by binary search in its CDF.
 
 use super::{DistributionError, validated_total};
+use crate::ONE_MINUS_EPSILON;
 use crate::pdf::{Discrete, Pdf};
-
-/// The largest f32 below 1 (`1 − 2⁻²⁴`): uniforms are clamped to it so that
-/// they stay in `[0, 1)`.
-const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Chooses index `i` with probability `p_i = w_i / Σ_j w_j`.
 ///
@@ -212,7 +209,9 @@ mod tests {
             (0.0, 0.0),
             (0.3, 0.3),
             (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON),
-            (1.0, ONE_MINUS_EPSILON),
+            // Clamped to the largest f32 below 1, whatever the constant says.
+            (1.0, 1.0f32.next_down()),
+            (f32::INFINITY, 1.0f32.next_down()),
             (-1.0, 0.0),
             (f32::NAN, 0.0),
         ] {
@@ -241,7 +240,7 @@ mod tests {
         let e = distribution(&[1.0, 24.0]);
         let s = e.sample(0.04);
         assert_eq!(s.index, 0);
-        assert_eq!(s.remainder, ONE_MINUS_EPSILON);
+        assert_eq!(s.remainder, 1.0f32.next_down());
     }
 
     #[test]
