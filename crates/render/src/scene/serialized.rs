@@ -17,7 +17,7 @@ use std::io::Read;
 use std::path::Path;
 
 use flate2::read::ZlibDecoder;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::error::LoadError;
 use crate::shape::TriangleMesh;
@@ -204,9 +204,13 @@ impl<R: Read> Stream<'_, R> {
         } else {
             None
         };
-        if flags & HAS_TEXCOORDS != 0 {
-            self.scalars(vertices.saturating_mul(2), double)?;
-        }
+        // Stored as Mitsuba holds them (no v flip, unlike OBJ and PLY).
+        let uvs = if flags & HAS_TEXCOORDS != 0 {
+            let uv = self.scalars(vertices.saturating_mul(2), double)?;
+            Some(uv.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect())
+        } else {
+            None
+        };
         if flags & HAS_COLORS != 0 {
             self.scalars(vertices.saturating_mul(3), double)?;
         }
@@ -223,8 +227,7 @@ impl<R: Read> Stream<'_, R> {
         Ok(TriangleMesh {
             positions,
             normals,
-            // The files' texture coordinates are not read yet.
-            uvs: None,
+            uvs,
             indices: corners
                 .chunks_exact(3)
                 .map(|t| [t[0], t[1], t[2]])
@@ -326,6 +329,9 @@ mod tests {
                         "v{version} {double}"
                     );
                     assert_eq!(mesh.indices, vec![[0, 1, 2], [0, 2, 3]]);
+                    // The uvs as written (i/4, 1/2), not flipped.
+                    let uvs = mesh.uvs.as_ref().expect("texture coordinates");
+                    assert_eq!(uvs[3], glam::Vec2::new(0.75, 0.5), "v{version} {double}");
                     assert_eq!(mesh.normals.is_some(), index != 1);
                     if let Some(normals) = mesh.normals {
                         assert_eq!(normals[0], Vec3::Z);
