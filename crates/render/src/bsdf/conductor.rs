@@ -8,7 +8,6 @@
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Pdf, SolidAngle};
 
 use super::{BsdfFlags, BsdfModel, DeltaSample, Sampled, fresnel};
 use crate::scene::Rgb;
@@ -38,16 +37,6 @@ impl fmt::Display for Conductor {
 
 impl BsdfModel for Conductor {
     const NAME: &'static str = "conductor";
-
-    /// No continuous lobe.
-    fn eval(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Rgb {
-        Rgb::ZERO
-    }
-
-    /// No continuous lobe.
-    fn pdf(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Pdf<SolidAngle> {
-        Pdf::ZERO
-    }
 
     /// The mirror direction, weight `F(cos θo) · specular_reflectance`.
     fn sample(&self, wo: Vec3, _lobe: impl FnOnce() -> f32, _u: Vec2, uv: Vec2) -> Option<Sampled> {

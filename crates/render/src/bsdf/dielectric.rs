@@ -12,7 +12,6 @@
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Pdf, SolidAngle};
 
 use super::{BsdfFlags, BsdfModel, DeltaSample, Sampled, fresnel};
 use crate::scene::Rgb;
@@ -42,16 +41,6 @@ impl fmt::Display for Dielectric {
 
 impl BsdfModel for Dielectric {
     const NAME: &'static str = "dielectric";
-
-    /// No continuous lobe.
-    fn eval(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Rgb {
-        Rgb::ZERO
-    }
-
-    /// No continuous lobe.
-    fn pdf(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Pdf<SolidAngle> {
-        Pdf::ZERO
-    }
 
     /// Reflection with probability `F`, else refraction.
     fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, _u: Vec2, uv: Vec2) -> Option<Sampled> {

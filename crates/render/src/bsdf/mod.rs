@@ -168,12 +168,18 @@ pub trait BsdfModel: fmt::Display {
     /// The model's name in scene files (Mitsuba's plugin name).
     const NAME: &'static str;
 
-    /// fr(wo, wi) of the continuous lobes, without the cosine.
-    fn eval(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Rgb;
+    /// fr(wo, wi) of the continuous lobes, without the cosine; by default
+    /// zero, for models of delta lobes only (mirrors, smooth glass).
+    fn eval(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Rgb {
+        Rgb::ZERO
+    }
 
     /// The density with which [`BsdfModel::sample`] returns `wi` given `wo`
-    /// from its continuous lobes (their pick's probability included).
-    fn pdf(&self, wo: Vec3, wi: Vec3, uv: Vec2) -> Pdf<SolidAngle>;
+    /// from its continuous lobes (their pick's probability included); by
+    /// default zero, for models of delta lobes only.
+    fn pdf(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Pdf<SolidAngle> {
+        Pdf::ZERO
+    }
 
     /// A direction `wi` from `u`, with the lobe picked by the number `lobe`
     /// returns, drawn only where there is a choice (a model with one lobe

@@ -9,7 +9,6 @@
 use std::fmt;
 
 use glam::{Vec2, Vec3};
-use sampling::pdf::{Pdf, SolidAngle};
 
 use super::dielectric::check_eta;
 use super::{BsdfFlags, BsdfModel, DeltaSample, Sampled, fresnel};
@@ -49,16 +48,6 @@ impl fmt::Display for ThinDielectric {
 
 impl BsdfModel for ThinDielectric {
     const NAME: &'static str = "thindielectric";
-
-    /// No continuous lobe.
-    fn eval(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Rgb {
-        Rgb::ZERO
-    }
-
-    /// No continuous lobe.
-    fn pdf(&self, _wo: Vec3, _wi: Vec3, _uv: Vec2) -> Pdf<SolidAngle> {
-        Pdf::ZERO
-    }
 
     /// Reflection with probability `R`, else straight through.
     fn sample(&self, wo: Vec3, lobe: impl FnOnce() -> f32, _u: Vec2, uv: Vec2) -> Option<Sampled> {
